@@ -1,0 +1,75 @@
+"""Policies behind one interface, so the CLI, the viewer and eval can swap them.
+
+A policy maps the env's current observations to one action per live agent.
+``make_policy(name, env, actor=None)`` builds one by name.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from sandbox.env import CoverageEnv
+from sandbox.world import STAY
+
+POLICIES = ("learned", "lloyd", "random", "idle")
+
+
+class Policy(Protocol):
+    name: str
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None: ...
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]: ...
+
+
+class RandomPolicy:
+    """Uniform random actions from a seeded generator of its own."""
+
+    name = "random"
+
+    def __init__(self, seed: int | None = None) -> None:
+        self._rng = np.random.default_rng(seed)
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
+        if seed is not None:
+            self._rng = np.random.default_rng(seed + 7919)
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        if env.continuous:
+            return {a: self._rng.uniform(-1, 1, size=2).astype(np.float32) for a in env.agents}
+        return {a: int(self._rng.integers(5)) for a in env.agents}
+
+
+class IdlePolicy:
+    """Every UAV stays where it is: the do-nothing baseline."""
+
+    name = "idle"
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
+        pass
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        if env.continuous:
+            return {a: np.zeros(2, dtype=np.float32) for a in env.agents}
+        return {a: STAY for a in env.agents}
+
+
+def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int | None = None) -> Policy:
+    """Build a policy by name; ``actor`` is a checkpoint path for ``learned``."""
+    from sandbox.errors import UserError
+
+    if name == "random":
+        return RandomPolicy(seed)
+    if name == "idle":
+        return IdlePolicy()
+    if name == "lloyd":
+        from .lloyd import LloydPolicy
+
+        return LloydPolicy()
+    if name == "learned":
+        from .maddpg import LearnedPolicy
+
+        return LearnedPolicy.from_checkpoint(actor, env)
+    raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")

@@ -1,0 +1,469 @@
+"""The DDMDAC coverage task as a PettingZoo ``ParallelEnv``.
+
+``step()`` only wires together the pure pieces: the pymunk :class:`World`
+moves the bodies, :mod:`sandbox.geometry` gives the comm graph (Eq. 2), the
+reachable sets (Algorithm 1), the covered areas (Eqs. 3-6), the collision
+penalty (Eqs. 7-8) and the reward (Eq. 9), and :func:`build_observations`
+turns the state into one fixed-length vector per UAV.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+import shapely.affinity
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from . import geometry
+from .scenario import Scenario
+from .world import ACTION_VECTORS, STAY, World, top_speed
+
+#: Neighbour slots in an observation (nearest reachable agents first).
+NEIGHBOURS = 8
+#: Target sensor: the UAV's centre plus 8 directions at r/2 and at r.
+SENSOR_DIRS = 8
+OBS_LAYOUT: tuple[tuple[str, int], ...] = (
+    ("self_pos", 2),  # position, world centre = 0, half-extent = 1
+    ("self_vel", 2),  # velocity / top speed
+    ("target_centroid", 2),  # centroid of the target minus own position
+    ("target_sensor", 1 + 2 * SENSOR_DIRS),  # 1 where a sample point of the own disk lies in the target
+    ("own_coverage", 1),  # mu(T & own disk) / disk area
+    ("group_coverage", 1),  # mu(z_i) / mu(T): the coverage of the reachable set
+    ("group_size", 1),  # (reachable agents - 1) / NEIGHBOURS
+    ("ranges", 2),  # coverage radius, comm range
+    ("neighbours", 5 * NEIGHBOURS),  # dx, dy, dvx, dvy, present, nearest first
+)
+OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v1:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+
+REWARD_PATHS = ("fast", "exact")
+
+
+def _sensor_offsets(radius: float) -> np.ndarray:
+    ang = np.arange(SENSOR_DIRS) * 2 * math.pi / SENSOR_DIRS
+    ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    return np.concatenate([np.zeros((1, 2)), 0.5 * radius * ring, radius * ring])
+
+
+def nearest_reachable(pos: np.ndarray, labels: np.ndarray, k: int, search_radius: float) -> np.ndarray:
+    """For each agent, up to ``k`` agents of its component, nearest first (-1 pads).
+
+    Exact for small swarms; above :data:`geometry.DENSE_LIMIT` agents only
+    reachable agents within ``search_radius`` are considered (STRtree).
+    """
+    n = len(pos)
+    out = np.full((n, k), -1, dtype=np.int64)
+    if n < 2:
+        return out
+    if n <= geometry.DENSE_LIMIT:
+        diff = pos[:, None, :] - pos[None, :, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)
+        d2[labels[:, None] != labels[None, :]] = np.inf
+        np.fill_diagonal(d2, np.inf)
+        order = np.argsort(d2, axis=1, kind="stable")[:, :k]
+        ok = np.isfinite(np.take_along_axis(d2, order, axis=1))
+        out[:, : order.shape[1]] = np.where(ok, order, -1)
+        return out
+    pts = shapely.points(pos)
+    i, j = shapely.STRtree(pts).query(pts, predicate="dwithin", distance=search_radius)
+    keep = (i != j) & (labels[i] == labels[j])
+    i, j = i[keep], j[keep]
+    d = np.hypot(*(pos[i] - pos[j]).T)
+    order = np.lexsort((j, d, i))
+    i, j = i[order], j[order]
+    starts = np.searchsorted(i, np.arange(n))
+    rank = np.arange(len(i)) - starts[i]
+    sel = rank < k
+    out[i[sel], rank[sel]] = j[sel]
+    return out
+
+
+def build_observations(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    labels: np.ndarray,
+    sensor: np.ndarray,
+    own_cov: np.ndarray,
+    group_cov: np.ndarray,
+    centroid: np.ndarray,
+    world_center: np.ndarray,
+    world_half: np.ndarray,
+    radius: float,
+    comm_range: float,
+    vmax: float,
+) -> np.ndarray:
+    """One ``OBS_SIZE`` float32 vector per live agent (rows follow ``pos``).
+
+    Only what the paper lets a UAV know: its own state, where the target is
+    (Assumption 1), what its own coverage disk sees of the target, and the
+    states of the agents it can reach through the comm graph (Section 2.4).
+    """
+    n = len(pos)
+    obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+    if n == 0:
+        return obs
+    near = nearest_reachable(pos, labels, NEIGHBOURS, 2.0 * comm_range)
+    present = near >= 0
+    idx = np.where(present, near, 0)
+    rel_p = (pos[idx] - pos[:, None, :]) * present[..., None]
+    rel_v = (vel[idx] - vel[:, None, :]) / vmax * present[..., None]
+    sizes = np.bincount(labels)[labels]
+    cols = [
+        (pos - world_center) / world_half,
+        vel / vmax,
+        centroid[None, :] - pos,
+        sensor,
+        own_cov[:, None],
+        group_cov[:, None],
+        ((sizes - 1) / NEIGHBOURS)[:, None],
+        np.broadcast_to([radius, comm_range], (n, 2)),
+        np.concatenate([rel_p, rel_v, present[..., None]], axis=2).reshape(n, -1),
+    ]
+    obs[:] = np.concatenate(cols, axis=1)
+    return obs
+
+
+class CoverageEnv(ParallelEnv):
+    """N UAVs covering a target polygon (DDMDAC, PettingZoo parallel API).
+
+    Actions: ``Discrete(5)`` = north, west, south, east, stay (or, with
+    ``continuous=True``, a ``Box(-1, 1, (2,))`` thrust). Rewards: Eq. 9 per
+    UAV. Infos per UAV: ``coverage`` (of its reachable set, 0..1),
+    ``own_coverage``, ``components``, ``collisions``, ``component_size``.
+    """
+
+    metadata = {"name": "ddmdac_coverage_v1", "render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        render_mode: str | None = None,
+        reward_path: str = "fast",
+        continuous: bool = False,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        if reward_path not in REWARD_PATHS:
+            raise ValueError(f"reward_path must be one of {REWARD_PATHS}, got {reward_path!r}")
+        self.scenario = scenario
+        self.render_mode = render_mode
+        self.reward_path = reward_path
+        self.continuous = continuous
+        self.possible_agents = list(scenario.agent_names)
+        self.agents: list[str] = []
+        self.vmax = top_speed(scenario.dt)
+        xmin, ymin, xmax, ymax = scenario.bounds
+        self.world_center = np.array([(xmin + xmax) / 2, (ymin + ymax) / 2])
+        self.world_half = np.array([(xmax - xmin) / 2, (ymax - ymin) / 2])
+        self._base_target = scenario.target_polygon()
+        self._rng = np.random.default_rng()
+        self._sensor = _sensor_offsets(scenario.coverage_radius)
+        self._renderer: Any = None
+        self._shape_key: Any = None
+        self.world: World | None = None
+        self.t = 0
+        self.history: list[dict[str, float]] = []
+        self._pending_dead: list[str] = []
+
+    # -- spaces (cached: PettingZoo requires the same object each call) ----
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent: str) -> spaces.Box:
+        return spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent: str) -> spaces.Space:
+        if self.continuous:
+            return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        return spaces.Discrete(len(ACTION_VECTORS))
+
+    # -- episode ------------------------------------------------------------
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Start an episode. ``options`` may hold ``positions`` ((N, 2)),
+        ``target_offset`` ((dx, dy)) and ``target_angle`` (degrees)."""
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        options = options or {}
+        s = self.scenario
+        self._place_target(options)
+        self.possible_agents = list(s.agent_names)
+        self.world = World(s.bounds, s.body_radius, s.dt)
+        spawn = options.get("positions")
+        if spawn is None:
+            spawn = s.spawn if isinstance(s.spawn, tuple) else self._random_spawn(s.count)
+        spawn = np.asarray(spawn, dtype=float)
+        if spawn.shape != (s.count, 2):
+            raise ValueError(f"options['positions'] must have shape ({s.count}, 2), got {spawn.shape}")
+        for p in spawn:
+            self.world.add_agent(tuple(p))
+        self.agents = list(self.possible_agents)
+        self.t = 0
+        self._pending_dead: list[str] = []
+        self._events = sorted(s.events, key=lambda e: e.step)
+        self.history = []
+        obs = self._evaluate(set())
+        infos = {a: self._infos[a] for a in self.agents}
+        return {a: obs[a] for a in self.agents}, infos
+
+    def _place_target(self, options: dict) -> None:
+        s = self.scenario
+        poly = self._base_target
+        angle = options.get("target_angle")
+        if angle is None and s.rotation == "random":
+            angle = float(self._rng.uniform(0.0, 360.0))
+        if angle:
+            poly = shapely.affinity.rotate(poly, angle, origin="centroid")
+        offset = options.get("target_offset")
+        if offset is None and s.placement == "random":
+            xmin, ymin, xmax, ymax = s.bounds
+            bx0, by0, bx1, by1 = poly.bounds
+            offset = (
+                self._rng.uniform(xmin - bx0, max(xmax - bx1, xmin - bx0)),
+                self._rng.uniform(ymin - by0, max(ymax - by1, ymin - by0)),
+            )
+        offset = (0.0, 0.0) if offset is None else (float(offset[0]), float(offset[1]))
+        # Coverage helpers work in the (rotated) target's own frame; positions are shifted by -offset.
+        key = (angle or 0.0, self.reward_path)
+        if key != self._shape_key:
+            self._local_target = poly
+            if self.reward_path == "exact":
+                self._coverage: Any = geometry.ExactCoverage(poly, s.coverage_radius)
+            else:
+                self._coverage = geometry.RasterCoverage(poly, s.coverage_radius)
+            self._shape_key = key
+        self.target_offset = np.array(offset)
+        self.target = shapely.affinity.translate(self._local_target, *offset)
+        shapely.prepare(self.target)
+        self.target_area = float(self.target.area)
+        self.target_centroid = np.array(self.target.centroid.coords[0])
+
+    def _random_spawn(self, n: int) -> np.ndarray:
+        s = self.scenario
+        xmin, ymin, xmax, ymax = s.bounds
+        r = s.body_radius
+        lo, hi = np.array([xmin + r, ymin + r]), np.array([xmax - r, ymax - r])
+        pts = np.zeros((0, 2))
+        for _ in range(100):  # rejection sampling for non-overlapping bodies
+            cand = self._rng.uniform(lo, hi, size=(n, 2))
+            pts = np.concatenate([pts, cand])
+            keep: list[int] = []
+            for i in range(len(pts)):
+                if all(np.hypot(*(pts[i] - pts[j])) >= 2.2 * r for j in keep):
+                    keep.append(i)
+                if len(keep) == n:
+                    break
+            pts = pts[keep]
+            if len(pts) == n:
+                break
+        if len(pts) < n:  # too crowded to separate: let the physics push them apart
+            pts = np.concatenate([pts, self._rng.uniform(lo, hi, size=(n - len(pts), 2))])
+        return pts
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        assert self.world is not None, "call reset() first"
+        for event in self._events:
+            if event.step == self.t:
+                for name in event.kill:
+                    self.kill(name)
+        dead_now, self._pending_dead = self._pending_dead, []
+        n_total = self.world.size
+        thrust = np.zeros((n_total, 2))
+        for name, act in actions.items():
+            idx = self._index(name)
+            if idx is None or not self.world.alive[idx]:
+                continue
+            thrust[idx] = self._thrust(act)
+        contacts = self.world.step(thrust)
+        self.t += 1
+        obs = self._evaluate(contacts)
+        truncated = self.t >= self.scenario.max_steps
+        live = list(self.agents)
+        out_obs = {a: obs[a] for a in live}
+        rewards = {a: self._rewards[a] for a in live}
+        terms = {a: False for a in live}
+        truncs = {a: truncated for a in live}
+        infos = {a: self._infos[a] for a in live}
+        for name in dead_now:
+            out_obs[name] = np.zeros(OBS_SIZE, dtype=np.float32)
+            rewards[name] = 0.0
+            terms[name] = True
+            truncs[name] = False
+            infos[name] = {"killed": True}
+        if truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return out_obs, rewards, terms, truncs, infos
+
+    def _thrust(self, act: Any) -> np.ndarray:
+        if self.continuous:
+            v = np.clip(np.asarray(act, dtype=float).reshape(2), -1.0, 1.0)
+            norm = float(np.hypot(*v))
+            return v / norm if norm > 1.0 else v
+        a = int(act)
+        if not 0 <= a < len(ACTION_VECTORS):
+            raise ValueError(f"action must be 0..{len(ACTION_VECTORS) - 1}, got {act!r}")
+        return ACTION_VECTORS[a]
+
+    def _index(self, name: str) -> int | None:
+        if not name.startswith("uav_"):
+            return None
+        try:
+            idx = int(name[4:])
+        except ValueError:
+            return None
+        return idx if self.world is not None and 0 <= idx < self.world.size else None
+
+    # -- the pure pipeline --------------------------------------------------
+    def _evaluate(self, contacts: set[tuple[int, int]]) -> dict[str, np.ndarray]:
+        """Graph, coverage, penalty, reward and observations for live agents."""
+        s = self.scenario
+        assert self.world is not None
+        live = np.flatnonzero(self.world.alive)
+        pos_all = self.world.positions()
+        vel_all = self.world.velocities()
+        pos, vel = pos_all[live], vel_all[live]
+        n = len(live)
+        graph = geometry.comm_graph(pos, s.comm_range)
+        local = pos - self.target_offset
+        areas = self._coverage.component_areas(local, graph.labels, graph.count)
+        own = self._coverage.own_areas(local)
+        pairs = geometry.collision_pairs(pos, s.body_radius)
+        if contacts:
+            where = {int(g): k for k, g in enumerate(live)}
+            extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
+            if extra:
+                pairs = np.unique(np.concatenate([pairs, np.array(extra, dtype=np.int64)]), axis=0)
+        penalty = geometry.collision_penalty(n, pairs, graph.labels, s.collision_discount)
+        group_area = areas[graph.labels] if n else np.zeros(0)
+        reward = geometry.coverage_reward(penalty, group_area, self.target_area)
+        sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
+        sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, -1)
+        disk = math.pi * s.coverage_radius**2
+        obs = build_observations(
+            pos, vel, graph.labels, sensor.astype(np.float32), own / disk, group_area / self.target_area,
+            self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range, self.vmax,
+        )
+        hits = np.zeros(n, dtype=np.int64)
+        if len(pairs):
+            np.add.at(hits, pairs[:, 0], 1)
+            np.add.at(hits, pairs[:, 1], 1)
+        sizes = np.bincount(graph.labels, minlength=graph.count) if n else np.zeros(0, dtype=np.int64)
+        big = geometry.largest_component(graph.labels, graph.count, areas)
+        self.graph, self.live_index, self.component_areas = graph, live, areas
+        self.collision_pairs = live[pairs] if len(pairs) else np.zeros((0, 2), dtype=np.int64)
+        total = self._coverage.total_area(local) if graph.count > 1 else (float(areas[0]) if n else 0.0)
+        self._metrics = {
+            "step": self.t,
+            "connected_coverage": float(areas[big]) / self.target_area if n else 0.0,
+            "total_coverage": total / self.target_area,
+            "components": graph.count,
+            "largest_component": int(sizes[big]) if n else 0,
+            "alive": n,
+            "collisions": len(pairs),
+            "mean_reward": float(reward.mean()) if n else 0.0,
+        }
+        self.history.append(dict(self._metrics))
+        names = [f"uav_{g}" for g in live]
+        self._rewards = {a: float(reward[k]) for k, a in enumerate(names)}
+        self._infos = {
+            a: {
+                "coverage": float(group_area[k]) / self.target_area,
+                "own_coverage": float(own[k]) / self.target_area,
+                "components": graph.count,
+                "component_size": int(sizes[graph.labels[k]]),
+                "collisions": int(hits[k]),
+            }
+            for k, a in enumerate(names)
+        }
+        return {a: obs[k] for k, a in enumerate(names)}
+
+    # -- interaction between steps -----------------------------------------
+    def kill(self, agent: str) -> None:
+        """Fail a UAV now: it leaves ``agents`` and is reported terminated at the next step."""
+        idx = self._index(agent)
+        if idx is None:
+            raise KeyError(f"unknown agent {agent!r}")
+        if agent not in self.agents:
+            return
+        assert self.world is not None
+        self.world.kill(idx)
+        self.agents.remove(agent)
+        self._pending_dead.append(agent)
+        self._evaluate_quiet()
+
+    def add_agent(self, pos: tuple[float, float]) -> str:
+        """Launch a new UAV at ``pos``; returns its name (``uav_<next index>``)."""
+        assert self.world is not None, "call reset() first"
+        idx = self.world.add_agent(pos)
+        name = f"uav_{idx}"
+        if name not in self.possible_agents:
+            self.possible_agents.append(name)
+        self.agents.append(name)
+        self._evaluate_quiet()
+        return name
+
+    def move_agent(self, agent: str, pos: tuple[float, float]) -> None:
+        """Teleport a live UAV (stopped) to ``pos``."""
+        idx = self._index(agent)
+        if idx is None or agent not in self.agents:
+            raise KeyError(f"no live agent {agent!r}")
+        assert self.world is not None
+        self.world.move_agent(idx, pos)
+        self._evaluate_quiet()
+
+    def observe_all(self) -> dict[str, np.ndarray]:
+        """Current observations of the live agents (after kills/moves)."""
+        return self._evaluate_quiet()
+
+    def _evaluate_quiet(self) -> dict[str, np.ndarray]:
+        obs = self._evaluate(set())
+        self.history.pop()
+        return obs
+
+    def metrics(self) -> dict[str, float]:
+        """Swarm-level figures after the last step (coverage as fractions)."""
+        return dict(self._metrics)
+
+    def state_arrays(self) -> dict[str, Any]:
+        """Everything a renderer needs, as plain arrays (no pymunk objects)."""
+        assert self.world is not None
+        return {
+            "positions": self.world.positions(),
+            "velocities": self.world.velocities(),
+            "alive": self.world.alive.copy(),
+            "live_index": self.live_index,
+            "labels": self.graph.labels,
+            "edges": self.live_index[self.graph.edges] if len(self.graph.edges) else np.zeros((0, 2), dtype=np.int64),
+            "target": self.target,
+            "coverage_radius": self.scenario.coverage_radius,
+            "comm_range": self.scenario.comm_range,
+            "body_radius": self.scenario.body_radius,
+            "bounds": self.scenario.bounds,
+            "metrics": self.metrics(),
+            "grabbed": self.world.grabbed,
+        }
+
+    # -- rendering ----------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            return None
+        from .render import Renderer  # pygame is only imported when drawing
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.scenario.bounds, size=(480, 480), window=self.render_mode == "human")
+        return self._renderer.render_env(self)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def idle_actions(env: CoverageEnv) -> dict[str, int]:
+    """Every live agent stays put."""
+    return {a: STAY for a in env.agents}

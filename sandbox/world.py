@@ -1,0 +1,205 @@
+"""The pymunk world: one dynamic disk per UAV, static walls, thrust actions.
+
+The world knows nothing about rewards or drawing. It keeps every UAV ever
+created in one index space (dead ones stay as wrecks, so indices and agent
+names never shift) and offers ``kill``, ``add_agent``, ``move_agent`` and a
+mouse ``grab``/``drag_to``/``release`` between steps.
+
+Physics constants (per UAV, plane units and seconds):
+
+* mass 1, thrust ``THRUST`` = 12 along the chosen axis;
+* linear damping: a coasting UAV keeps ``RETENTION`` = 35% of its velocity
+  per 0.1 s, so motion stops within a few steps of "stay";
+* top speed (terminal velocity under full thrust) ~= 1.27 unit/s, i.e.
+  0.127 unit per 0.1 s step: crossing the 2-unit world takes about 16 steps;
+  one step of thrust from rest, then "stay", moves a UAV about 0.126;
+* ``SUBSTEPS`` = 5 solver substeps per env step so bodies do not tunnel.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+
+#: The paper's five actions (Section 2.1), in this index order.
+ACTIONS = ("north", "west", "south", "east", "stay")
+STAY = 4
+#: Unit thrust direction of each discrete action.
+ACTION_VECTORS = np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, -1.0], [1.0, 0.0], [0.0, 0.0]])
+
+MASS = 1.0
+THRUST = 12.0
+RETENTION = 0.35  # velocity fraction kept per 0.1 s without thrust
+SUBSTEPS = 5
+UAV_TYPE = 1
+WALL_TYPE = 2
+
+
+def top_speed(dt: float = 0.1) -> float:
+    """Terminal speed under full thrust for the solver's substep size."""
+    h = dt / SUBSTEPS
+    q = RETENTION ** (h / 0.1)
+    return THRUST / MASS * h / (1.0 - q)
+
+
+class World:
+    """A pymunk space holding the UAVs of one scenario."""
+
+    def __init__(self, bounds: tuple[float, float, float, float], body_radius: float, dt: float = 0.1) -> None:
+        self.bounds = tuple(float(b) for b in bounds)
+        self.body_radius = float(body_radius)
+        self.dt = float(dt)
+        self.space = pymunk.Space()  # default BASELINE solver, one thread
+        self.space.damping = RETENTION ** (1.0 / 0.1)  # pymunk: fraction kept per second
+        self.space.collision_slop = min(0.1 * self.body_radius, 0.01)
+        self.space.iterations = 10
+        self.bodies: list[pymunk.Body] = []
+        self.shapes: list[pymunk.Circle] = []
+        self.alive = np.zeros(0, dtype=bool)
+        self._wrecks: dict[int, tuple[float, float]] = {}
+        self._shape_index: dict[pymunk.Shape, int] = {}
+        self._contacts: set[tuple[int, int]] = set()
+        self._mouse_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._mouse_joint: pymunk.PivotJoint | None = None
+        self.grabbed: int | None = None
+        self._add_walls()
+        self.space.on_collision(UAV_TYPE, UAV_TYPE, pre_solve=self._on_contact)
+
+    # -- construction ---------------------------------------------------
+    def _add_walls(self) -> None:
+        xmin, ymin, xmax, ymax = self.bounds
+        r = 0.05 * max(xmax - xmin, ymax - ymin)
+        corners = [(xmin - r, ymin - r), (xmax + r, ymin - r), (xmax + r, ymax + r), (xmin - r, ymax + r)]
+        static = self.space.static_body
+        for a, b in zip(corners, corners[1:] + corners[:1]):
+            wall = pymunk.Segment(static, a, b, r)
+            wall.collision_type = WALL_TYPE
+            wall.elasticity = 0.0
+            wall.friction = 0.0
+            self.space.add(wall)
+
+    def add_agent(self, pos: tuple[float, float]) -> int:
+        """Create a UAV at ``pos`` (clamped inside the walls); returns its index."""
+        body = pymunk.Body(MASS, pymunk.moment_for_circle(MASS, 0, self.body_radius))
+        body.position = self._clamp(pos)
+        shape = pymunk.Circle(body, self.body_radius)
+        shape.collision_type = UAV_TYPE
+        shape.elasticity = 0.0
+        shape.friction = 0.0
+        self.space.add(body, shape)
+        idx = len(self.bodies)
+        self.bodies.append(body)
+        self.shapes.append(shape)
+        self._shape_index[shape] = idx
+        self.alive = np.append(self.alive, True)
+        return idx
+
+    def kill(self, idx: int) -> None:
+        """Remove UAV ``idx`` from the physics; its last position stays as a wreck."""
+        if not self.alive[idx]:
+            return
+        if self.grabbed == idx:
+            self.release()
+        body = self.bodies[idx]
+        self._wrecks[idx] = (float(body.position.x), float(body.position.y))
+        self.space.remove(body, self.shapes[idx])
+        self.alive[idx] = False
+
+    def move_agent(self, idx: int, pos: tuple[float, float]) -> None:
+        """Teleport a live UAV and stop it."""
+        if not self.alive[idx]:
+            raise ValueError(f"uav_{idx} is dead")
+        body = self.bodies[idx]
+        body.position = self._clamp(pos)
+        body.velocity = (0.0, 0.0)
+        self.space.reindex_shapes_for_body(body)
+
+    def _clamp(self, pos: tuple[float, float]) -> tuple[float, float]:
+        xmin, ymin, xmax, ymax = self.bounds
+        r = self.body_radius
+        x = min(max(float(pos[0]), xmin + r), xmax - r)
+        y = min(max(float(pos[1]), ymin + r), ymax - r)
+        return (x, y)
+
+    # -- mouse dragging ---------------------------------------------------
+    def grab(self, idx: int, point: tuple[float, float]) -> None:
+        """Attach UAV ``idx`` to a kinematic mouse body with a PivotJoint."""
+        self.release()
+        if not self.alive[idx]:
+            return
+        body = self.bodies[idx]
+        self._mouse_body.position = tuple(point)
+        joint = pymunk.PivotJoint(self._mouse_body, body, (0, 0), (0, 0))
+        joint.max_force = 400.0 * MASS
+        joint.error_bias = (1.0 - 0.3) ** 60
+        self.space.add(joint)
+        self._mouse_joint = joint
+        self.grabbed = idx
+
+    def drag_to(self, point: tuple[float, float]) -> None:
+        """Move the mouse body; the grabbed UAV follows through the joint."""
+        self._mouse_body.position = self._clamp(point)
+
+    def release(self) -> None:
+        if self._mouse_joint is not None:
+            self.space.remove(self._mouse_joint)
+        self._mouse_joint = None
+        self.grabbed = None
+
+    # -- stepping -----------------------------------------------------------
+    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        a, b = arbiter.shapes
+        i, j = self._shape_index[a], self._shape_index[b]
+        self._contacts.add((i, j) if i < j else (j, i))
+
+    def step(self, thrust: np.ndarray) -> set[tuple[int, int]]:
+        """Advance one env step with ``thrust`` ((N_total, 2), in units of THRUST).
+
+        Returns the UAV pairs that touched during the step (pymunk contacts).
+        """
+        self._contacts = set()
+        forces = (np.asarray(thrust, dtype=float) * THRUST).tolist()
+        pushed = [
+            (self.bodies[i], tuple(forces[i]))
+            for i in np.flatnonzero(self.alive).tolist()
+            if i != self.grabbed and forces[i] != [0.0, 0.0]
+        ]
+        h = self.dt / SUBSTEPS
+        for _ in range(SUBSTEPS):
+            # pymunk zeroes forces after every step, so thrust is re-applied per substep
+            for body, f in pushed:
+                body.force = f
+            self.space.step(h)
+        return self._contacts
+
+    # -- state ----------------------------------------------------------------
+    @property
+    def size(self) -> int:
+        return len(self.bodies)
+
+    def positions(self) -> np.ndarray:
+        """(N_total, 2) positions; dead UAVs report their wreck position."""
+        out = np.empty((len(self.bodies), 2))
+        for i, b in enumerate(self.bodies):
+            if self.alive[i]:
+                out[i] = (b.position.x, b.position.y)
+            else:
+                out[i] = self._wrecks[i]
+        return out
+
+    def velocities(self) -> np.ndarray:
+        out = np.zeros((len(self.bodies), 2))
+        for i, b in enumerate(self.bodies):
+            if self.alive[i]:
+                out[i] = (b.velocity.x, b.velocity.y)
+        return out
+
+    def nearest(self, point: tuple[float, float], max_dist: float) -> int | None:
+        """Index of the live UAV closest to ``point`` within ``max_dist``."""
+        live = np.flatnonzero(self.alive)
+        if not len(live):
+            return None
+        d = np.hypot(*(self.positions()[live] - np.asarray(point, dtype=float)).T)
+        k = int(np.argmin(d))
+        return int(live[k]) if d[k] <= max_dist else None
+
