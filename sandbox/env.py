@@ -300,7 +300,13 @@ class CoverageEnv(ParallelEnv):
         return out_obs, rewards, terms, truncs, infos
 
     def _thrust(self, act: Any) -> np.ndarray:
-        if self.continuous:
+        """An action index (Discrete mode) or, in either mode, a thrust 2-vector.
+
+        The 2-vector is MPE's reading of a soft five-way action (east - west,
+        north - south), clipped to unit length; the learned and Lloyd
+        policies use it for fine positioning (the paper's actions are
+        continuous too, Section 4)."""
+        if self.continuous or np.ndim(act) > 0:
             v = np.clip(np.asarray(act, dtype=float).reshape(2), -1.0, 1.0)
             norm = float(np.hypot(*v))
             return v / norm if norm > 1.0 else v
