@@ -1,0 +1,372 @@
+"""``python main.py train``: MADDPG (Algorithm 3) on a mix of scenarios.
+
+Reads top to bottom: parse the settings, build the learner and the replay
+buffer, then loop over episodes: pick a scenario (a shipped file or a random
+free-form target), roll out the shared actor with Gumbel-softmax
+exploration, store joint transitions, update every ``update_every`` steps,
+log, and checkpoint atomically so ``--resume`` can continue after Ctrl-C.
+Training uses the fast (raster) reward path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sandbox.errors import UserError
+
+LOG_FIELDS = ("episode", "scenario", "agents", "mean_reward", "final_coverage", "total_coverage", "collisions", "components", "seconds")
+
+
+@dataclass
+class TrainConfig:
+    """Every knob of a run; the paper's settings (Section 3.2) are the defaults."""
+
+    scenarios: list[str] = field(default_factory=list)
+    episodes: int = 10000
+    seed: int = 0
+    hidden: tuple[int, ...] = (64, 64)
+    gamma: float = 0.95
+    lr: float = 0.01
+    batch_size: int = 1024
+    tau: float = 0.01
+    reward_scale: float = 0.01
+    buffer_size: int = 100_000
+    warmup: int = 10_000
+    update_every: int = 100
+    updates: int = 1
+    max_agents: int = 8
+    random_targets: float = 0.5
+    failure_prob: float = 0.2
+    checkpoint_every: int = 250
+    snapshots: tuple[int, ...] = (1000, 2000, 5000)
+    lr_final: float = 0.001
+
+
+# -- random free-form targets ----------------------------------------------------
+
+
+def random_target(rng: np.random.Generator) -> tuple[list[list[float]], list[list[list[float]]]]:
+    """A random star-shaped (often concave) polygon, sometimes with a hole.
+
+    Area between about 0.3 and 1.0 plane units^2, so 4-8 UAVs face both
+    targets they can fill and ones too large to fill.
+    """
+    import shapely
+
+    for _ in range(100):
+        k = int(rng.integers(4, 11))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, size=k))
+        if np.max(np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]]))) > 2.2:
+            continue
+        rad = rng.uniform(0.45, 1.0, size=k)
+        ring = np.stack([rad * np.cos(ang), rad * np.sin(ang)], axis=1)
+        poly = shapely.Polygon(ring)
+        if not poly.is_valid or poly.area < 1e-3:
+            continue
+        area = rng.uniform(0.3, 1.0)
+        ring *= math.sqrt(area / poly.area)
+        poly = shapely.Polygon(ring)
+        x0, y0, x1, y1 = poly.bounds
+        if x1 - x0 > 1.9 or y1 - y0 > 1.9:
+            continue
+        holes: list[list[list[float]]] = []
+        if rng.random() < 0.25:
+            c = np.array(poly.centroid.coords[0])
+            hr = rng.uniform(0.08, 0.18)
+            hole = c + hr * np.stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)], axis=1)
+            if poly.buffer(-0.02).contains(shapely.Polygon(hole)):
+                holes = [hole.round(4).tolist()]
+        return ring.round(4).tolist(), holes
+    return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
+
+
+def random_scenario(base: Any, rng: np.random.Generator, max_agents: int) -> Any:
+    ring, holes = random_target(rng)
+    return base.with_changes(
+        name="random free-form target",
+        target=tuple(tuple(p) for p in ring),
+        holes=tuple(tuple(tuple(p) for p in h) for h in holes),
+        count=int(rng.integers(4, max_agents + 1)),
+        comm_range=float(rng.choice([0.35, 0.5, 0.5, 1.0])),
+        placement="random",
+        rotation="random",
+        spawn="random",
+        events=(),
+    )
+
+
+# -- logging and checkpoint files -------------------------------------------------------
+
+
+def write_log(path: Path, rows: list[dict[str, Any]]) -> None:
+    from .maddpg import atomic_write_bytes
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=LOG_FIELDS)
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def read_log(path: Path) -> list[dict[str, Any]]:
+    if not path.exists():
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
+    """Learning curve: final connected coverage and mean reward per episode (smoothed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .maddpg import atomic_write_bytes
+
+    ep = np.array([int(r["episode"]) for r in rows])
+    cov = np.array([float(r["final_coverage"]) for r in rows]) * 100
+    rew = np.array([float(r["mean_reward"]) for r in rows])
+    win = max(1, min(200, len(rows) // 20))
+    smooth = lambda v: np.convolve(v, np.ones(win) / win, mode="valid")  # noqa: E731
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100)
+    ax.plot(ep, cov, color="#9ec5e8", lw=0.5, label="final connected coverage")
+    if len(rows) >= win:
+        ax.plot(ep[win - 1 :], smooth(cov), color="#1f5fa8", lw=2, label=f"mean over {win} episodes")
+    ax.set_xlabel("episode")
+    ax.set_ylabel("connected coverage of the target (%)")
+    ax2 = ax.twinx()
+    if len(rows) >= win:
+        ax2.plot(ep[win - 1 :], smooth(rew), color="#d9822b", lw=1.5, label="mean reward (Eq. 9)")
+    ax2.set_ylabel("mean reward per UAV-step")
+    ax.set_title(title)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+# -- the training loop ------------------------------------------------------------------------
+
+
+def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> dict[str, Any]:
+    """Run MADDPG; returns a summary. Files in ``out``: actor.pt, train_state.pt, log.csv, learning_curve.png."""
+    import torch
+    from tqdm import tqdm
+
+    from sandbox.commands import load
+    from sandbox.env import CoverageEnv
+
+    from .maddpg import MADDPG, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load, soft_to_thrust
+
+    if cfg.episodes < 1:
+        raise UserError(f"--episodes: must be at least 1, got {cfg.episodes}")
+    scenarios = [load(s) for s in cfg.scenarios]
+    for s in scenarios:
+        if s.count > cfg.max_agents:
+            raise UserError(f"{s.source}: agents.count: {s.count} UAVs, training supports at most {cfg.max_agents} (--max-agents)")
+    out.mkdir(parents=True, exist_ok=True)
+    state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
+
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(2)
+    rng = np.random.default_rng(cfg.seed)
+    algo = MADDPG(cfg.max_agents, cfg.hidden, cfg.lr, cfg.gamma, cfg.tau, cfg.reward_scale)
+    start_episode, rows, total_steps, elapsed0 = 0, [], 0, 0.0
+    if resume and state_path.exists():
+        st = safe_load(state_path, "training state")
+        if not isinstance(st, dict) or st.get("format") != "ddmdac-train-state":
+            raise UserError(f"{state_path}: format: not a DDMDAC training state")
+        saved = json.loads(st["config"])
+        for key in ("hidden", "max_agents"):
+            if list(np.atleast_1d(saved[key])) != list(np.atleast_1d(getattr(cfg, key))):
+                raise UserError(f"{state_path}: {key}: saved run used {saved[key]}, this run asks for {getattr(cfg, key)}")
+        algo.load_state(st["learner"])
+        rng.bit_generator.state = json.loads(st["numpy_rng"])
+        torch.set_rng_state(st["torch_rng"])
+        start_episode, total_steps, elapsed0 = int(st["episode"]), int(st["total_steps"]), float(st["elapsed"])
+        rows = read_log(log_path)[:start_episode]
+    elif resume:
+        print(f"{state_path} not found: starting a new run")
+
+    buffer = ReplayBuffer(cfg.buffer_size, cfg.max_agents)
+    envs: dict[str, CoverageEnv] = {}
+    base = scenarios[0] if scenarios else load(None)
+    m = cfg.max_agents
+
+    def save(episode: int, final: bool = False) -> None:
+        recent = rows[-200:]
+        figures = {
+            "episodes": episode,
+            "recent_final_coverage": float(np.mean([float(r["final_coverage"]) for r in recent])) if recent else 0.0,
+            "recent_mean_reward": float(np.mean([float(r["mean_reward"]) for r in recent])) if recent else 0.0,
+            "wall_seconds": elapsed0 + time.perf_counter() - t0,
+            "env_steps": total_steps,
+        }
+        meta = {"scenarios": [str(s.source) for s in scenarios], "random_targets": cfg.random_targets,
+                "config": json.dumps(asdict(cfg)), "figures": figures}
+        atomic_torch_save(actor_checkpoint(algo.actor, meta), actor_path)
+        atomic_torch_save({
+            "format": "ddmdac-train-state", "format_version": 1, "episode": episode, "total_steps": total_steps,
+            "elapsed": figures["wall_seconds"], "config": json.dumps(asdict(cfg)), "learner": algo.state(),
+            "numpy_rng": json.dumps(rng.bit_generator.state), "torch_rng": torch.get_rng_state(),
+        }, state_path)
+        write_log(log_path, rows)
+        if rows:
+            plot_curve(out / "learning_curve.png", rows, f"MADDPG on {len(scenarios)} scenario(s) + random targets")
+        if episode in cfg.snapshots:
+            atomic_torch_save(actor_checkpoint(algo.actor, meta), out / f"actor_ep{episode}.pt")
+
+    t0 = time.perf_counter()
+    bar = tqdm(range(start_episode, cfg.episodes), initial=start_episode, total=cfg.episodes,
+               disable=not progress, unit="ep", dynamic_ncols=True)
+    episode = start_episode
+    try:
+        for episode in bar:
+            # linear learning-rate decay from lr to lr_final over the run
+            frac = episode / max(1, cfg.episodes - 1)
+            for opt in (algo.actor_opt, algo.critic_opt):
+                for g in opt.param_groups:
+                    g["lr"] = cfg.lr + (cfg.lr_final - cfg.lr) * frac
+            if not scenarios or rng.random() < cfg.random_targets:
+                env = CoverageEnv(random_scenario(base, rng, m))
+                label = "random"
+            else:
+                k = int(rng.integers(len(scenarios)))
+                label = Path(scenarios[k].source).stem
+                if label not in envs:
+                    envs[label] = CoverageEnv(scenarios[k])
+                env = envs[label]
+            n = len(env.possible_agents)
+            obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
+            kill_step = int(rng.integers(20, 130)) if (rng.random() < cfg.failure_prob and n > 2) else -1
+            obs = np.zeros((m, obs_d[env.possible_agents[0]].shape[0]), dtype=np.float32)
+            alive = np.zeros(m, dtype=np.float32)
+            ep_start, rewards, collisions = time.perf_counter(), [], 0
+            for t in range(env.scenario.max_steps):
+                if t == kill_step:
+                    victims = rng.choice(n, size=int(rng.integers(1, max(2, n // 3) + 1)), replace=False)
+                    for v in victims:
+                        env.kill(f"uav_{v}")
+                    obs_d = env.observe_all()
+                obs[:] = 0.0
+                alive[:] = 0.0
+                for a, o in obs_d.items():
+                    if a in env.agents:
+                        i = int(a[4:])
+                        obs[i], alive[i] = o, 1.0
+                idx = np.flatnonzero(alive)
+                weights = np.zeros((m, 5), dtype=np.float32)
+                weights[idx] = algo.explore(obs[idx], rng)
+                thrust = soft_to_thrust(weights)
+                next_d, rew_d, term_d, _, _ = env.step({f"uav_{i}": thrust[i] for i in idx})
+                next_obs = np.zeros_like(obs)
+                rew = np.zeros(m, dtype=np.float32)
+                next_alive = np.zeros(m, dtype=np.float32)
+                for i in idx:
+                    a = f"uav_{i}"
+                    rew[i] = rew_d[a]
+                    if not term_d[a]:
+                        next_obs[i], next_alive[i] = next_d[a], 1.0
+                buffer.add(obs, weights, rew, next_obs, alive, next_alive, np.zeros(m, dtype=np.float32))
+                rewards.append(float(rew[idx].mean()) if len(idx) else 0.0)
+                collisions += env.metrics()["collisions"]
+                total_steps += 1
+                obs_d = next_d
+                if len(buffer) >= cfg.warmup and total_steps % cfg.update_every == 0:
+                    for _ in range(cfg.updates):
+                        algo.update(buffer.sample(cfg.batch_size, rng))
+            met = env.metrics()
+            rows.append({
+                "episode": episode + 1, "scenario": label, "agents": n,
+                "mean_reward": round(float(np.mean(rewards)), 4),
+                "final_coverage": round(met["connected_coverage"], 5),
+                "total_coverage": round(met["total_coverage"], 5),
+                "collisions": collisions, "components": met["components"],
+                "seconds": round(time.perf_counter() - ep_start, 3),
+            })
+            recent = rows[-100:]
+            bar.set_postfix(cov=f"{100 * np.mean([float(r['final_coverage']) for r in recent]):.1f}%",
+                            rew=f"{np.mean([float(r['mean_reward']) for r in recent]):.1f}", refresh=False)
+            if (episode + 1) % cfg.checkpoint_every == 0 or (episode + 1) in cfg.snapshots:
+                save(episode + 1)
+        episode = cfg.episodes
+    except KeyboardInterrupt:
+        bar.close()
+        save(len(rows))
+        print(f"interrupted: saved episode {len(rows)} to {out} (resume with --resume)")
+        raise
+    bar.close()
+    save(cfg.episodes, final=True)
+    wall = elapsed0 + time.perf_counter() - t0
+    summary = {"episodes": cfg.episodes, "wall_seconds": wall, "env_steps": total_steps, "out": str(out)}
+    print(f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min -> {actor_path}")
+    return summary
+
+
+# -- CLI -----------------------------------------------------------------------------------------
+
+
+def configure_train(p: argparse.ArgumentParser) -> None:
+    d = TrainConfig()
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files or shipped names to mix")
+    p.add_argument("--episodes", type=int, default=d.episodes)
+    p.add_argument("--out", type=Path, required=True, help="output directory (checkpoints, log.csv, curve)")
+    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--resume", action="store_true", help="continue from OUT/train_state.pt")
+    p.add_argument("--batch-size", type=int, default=d.batch_size)
+    p.add_argument("--lr", type=float, default=d.lr)
+    p.add_argument("--lr-final", type=float, default=d.lr_final)
+    p.add_argument("--gamma", type=float, default=d.gamma)
+    p.add_argument("--hidden", type=int, nargs="+", default=list(d.hidden))
+    p.add_argument("--tau", type=float, default=d.tau)
+    p.add_argument("--buffer-size", type=int, default=d.buffer_size)
+    p.add_argument("--warmup", type=int, default=d.warmup, help="transitions collected before updates start")
+    p.add_argument("--update-every", type=int, default=d.update_every, help="env steps between updates")
+    p.add_argument("--updates", type=int, default=d.updates, help="gradient steps per update")
+    p.add_argument("--reward-scale", type=float, default=d.reward_scale)
+    p.add_argument("--random-targets", type=float, default=d.random_targets,
+                   help="fraction of episodes on a random free-form target (default 0.5)")
+    p.add_argument("--failure-prob", type=float, default=d.failure_prob,
+                   help="fraction of episodes in which some UAVs are killed mid-run")
+    p.add_argument("--max-agents", type=int, default=d.max_agents)
+    p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every)
+    p.add_argument("--no-progress", action="store_true")
+
+
+def run_train(args: argparse.Namespace) -> int:
+    for name in ("episodes", "batch_size", "buffer_size", "update_every", "updates", "max_agents", "checkpoint_every"):
+        if getattr(args, name) < 1:
+            raise UserError(f"--{name.replace('_', '-')}: must be at least 1, got {getattr(args, name)}")
+    for name in ("random_targets", "failure_prob"):
+        if not 0.0 <= getattr(args, name) <= 1.0:
+            raise UserError(f"--{name.replace('_', '-')}: must be between 0 and 1, got {getattr(args, name)}")
+    if args.max_agents < 2:
+        raise UserError(f"--max-agents: must be at least 2, got {args.max_agents}")
+    cfg = TrainConfig(
+        scenarios=list(args.scenarios), episodes=args.episodes, seed=args.seed, hidden=tuple(args.hidden),
+        gamma=args.gamma, lr=args.lr, lr_final=args.lr_final, batch_size=args.batch_size, tau=args.tau,
+        reward_scale=args.reward_scale, buffer_size=args.buffer_size, warmup=args.warmup,
+        update_every=args.update_every, updates=args.updates, max_agents=args.max_agents,
+        random_targets=args.random_targets, failure_prob=args.failure_prob, checkpoint_every=args.checkpoint_every,
+    )
+    try:
+        train(cfg, args.out, resume=args.resume, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        return 130
+    return 0
