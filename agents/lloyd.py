@@ -230,10 +230,11 @@ class LloydPolicy:
         c = region.centroid
         if region.contains(c):
             return np.array(c.coords[0])
-        inner = region.buffer(-0.5 * radius)
-        into = inner if not inner.is_empty else region
-        q = nearest_points(into, c)[0]
-        return np.array(q.coords[0])
+        for depth in (radius, 0.5 * radius):  # as deep inside as the cell allows
+            inner = region.buffer(-depth)
+            if not inner.is_empty:
+                return np.array(nearest_points(inner, c)[0].coords[0])
+        return np.array(nearest_points(region, c)[0].coords[0])
 
     # -- actions -----------------------------------------------------------
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
