@@ -61,14 +61,7 @@ def nearest_reachable(pos: np.ndarray, labels: np.ndarray, k: int, search_radius
     if n < 2:
         return out
     if n <= geometry.DENSE_LIMIT:
-        diff = pos[:, None, :] - pos[None, :, :]
-        d2 = np.einsum("ijk,ijk->ij", diff, diff)
-        d2[labels[:, None] != labels[None, :]] = np.inf
-        np.fill_diagonal(d2, np.inf)
-        order = np.argsort(d2, axis=1, kind="stable")[:, :k]
-        ok = np.isfinite(np.take_along_axis(d2, order, axis=1))
-        out[:, : order.shape[1]] = np.where(ok, order, -1)
-        return out
+        return _nearest_dense(geometry.dense_sq_distances(pos), labels, k)
     pts = shapely.points(pos)
     i, j = shapely.STRtree(pts).query(pts, predicate="dwithin", distance=search_radius)
     keep = (i != j) & (labels[i] == labels[j])
@@ -81,6 +74,29 @@ def nearest_reachable(pos: np.ndarray, labels: np.ndarray, k: int, search_radius
     sel = rank < k
     out[i[sel], rank[sel]] = j[sel]
     return out
+
+
+def _nearest_dense(d2: np.ndarray, labels: np.ndarray, k: int) -> np.ndarray:
+    """:func:`nearest_reachable` from squared distances (modified in place)."""
+    n = len(d2)
+    out = np.full((n, k), -1, dtype=np.int64)
+    if n < 2:
+        return out
+    if labels.any():  # more than one component
+        d2[labels[:, None] != labels[None, :]] = np.inf
+    np.fill_diagonal(d2, np.inf)
+    order = np.argsort(d2, axis=1, kind="stable")[:, :k]
+    ok = np.isfinite(np.take_along_axis(d2, order, axis=1))
+    out[:, : order.shape[1]] = np.where(ok, order, -1)
+    return out
+
+
+_OBS_AT = {}
+_at = 0
+for _key, _width in OBS_LAYOUT:
+    _OBS_AT[_key] = slice(_at, _at + _width)
+    _at += _width
+del _at, _key, _width
 
 
 def build_observations(
@@ -103,28 +119,55 @@ def build_observations(
     (Assumption 1), what its own coverage disk sees of the target, and the
     states of the agents it can reach through the comm graph (Section 2.4).
     """
-    n = len(pos)
-    obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
-    if n == 0:
-        return obs
+    if len(pos) == 0:
+        return np.zeros((0, OBS_SIZE), dtype=np.float32)
     near = nearest_reachable(pos, labels, NEIGHBOURS, 2.0 * comm_range)
+    return _fill_observations(
+        pos, vel, labels, sensor, own_cov, group_cov, centroid, world_center, world_half, radius, comm_range, vmax, near
+    )
+
+
+def _fill_observations(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    labels: np.ndarray,
+    sensor: np.ndarray,
+    own_cov: np.ndarray,
+    group_cov: np.ndarray,
+    centroid: np.ndarray,
+    world_center: np.ndarray,
+    world_half: np.ndarray,
+    radius: float,
+    comm_range: float,
+    vmax: float,
+    near: np.ndarray,
+) -> np.ndarray:
+    """:func:`build_observations` given the neighbour table ``near``.
+
+    Each block is computed in float64 and cast to float32 once, as a whole
+    concatenated row would be.
+    """
+    n = len(pos)
+    obs = np.empty((n, OBS_SIZE), dtype=np.float32)
     present = near >= 0
     idx = np.where(present, near, 0)
-    rel_p = (pos[idx] - pos[:, None, :]) * present[..., None]
-    rel_v = (vel[idx] - vel[:, None, :]) / vmax * present[..., None]
-    sizes = np.bincount(labels)[labels]
-    cols = [
-        (pos - world_center) / world_half,
-        vel / vmax,
-        centroid[None, :] - pos,
-        sensor,
-        own_cov[:, None],
-        group_cov[:, None],
-        ((sizes - 1) / NEIGHBOURS)[:, None],
-        np.broadcast_to([radius, comm_range], (n, 2)),
-        np.concatenate([rel_p, rel_v, present[..., None]], axis=2).reshape(n, -1),
-    ]
-    obs[:] = np.concatenate(cols, axis=1)
+    pm = present[..., None]
+    nb = np.empty((n, NEIGHBOURS, 5))
+    nb[:, :, 0:2] = (pos[idx] - pos[:, None, :]) * pm
+    nb[:, :, 2:4] = (vel[idx] - vel[:, None, :]) / vmax * pm
+    nb[:, :, 4] = present
+    at = _OBS_AT
+    obs[:, at["self_pos"]] = (pos - world_center) / world_half
+    obs[:, at["self_vel"]] = vel / vmax
+    obs[:, at["target_centroid"]] = centroid[None, :] - pos
+    obs[:, at["target_sensor"]] = sensor
+    obs[:, at["own_coverage"].start] = own_cov
+    obs[:, at["group_coverage"].start] = group_cov
+    obs[:, at["group_size"].start] = (np.bincount(labels)[labels] - 1) / NEIGHBOURS
+    rng = at["ranges"].start
+    obs[:, rng] = radius
+    obs[:, rng + 1] = comm_range
+    obs[:, at["neighbours"]] = nb.reshape(n, -1)
     return obs
 
 
@@ -192,6 +235,7 @@ class CoverageEnv(ParallelEnv):
         self._place_target(options)
         self.possible_agents = list(s.agent_names)
         self.world = World(s.bounds, s.body_radius, s.dt)
+        self._index_cache: dict[str, int] = {}
         spawn = options.get("positions")
         if spawn is None:
             spawn = s.spawn if isinstance(s.spawn, tuple) else self._random_spawn(s.count)
@@ -251,8 +295,11 @@ class CoverageEnv(ParallelEnv):
             cand = self._rng.uniform(lo, hi, size=(n, 2))
             pts = np.concatenate([pts, cand])
             keep: list[int] = []
+            kept = np.empty((n, 2))
             for i in range(len(pts)):
-                if all(np.hypot(*(pts[i] - pts[j])) >= 2.2 * r for j in keep):
+                m = len(keep)
+                if m == 0 or bool(np.all(np.hypot(*(pts[i] - kept[:m]).T) >= 2.2 * r)):
+                    kept[m] = pts[i]
                     keep.append(i)
                 if len(keep) == n:
                     break
@@ -272,11 +319,29 @@ class CoverageEnv(ParallelEnv):
         dead_now, self._pending_dead = self._pending_dead, []
         n_total = self.world.size
         thrust = np.zeros((n_total, 2))
+        alive = self.world.alive
+        cache = self._index_cache
+        rows: list[int] = []
+        acts: list[int] = []
         for name, act in actions.items():
-            idx = self._index(name)
-            if idx is None or not self.world.alive[idx]:
+            idx = cache.get(name)
+            if idx is None:
+                idx = self._index(name)
+                if idx is None:
+                    continue
+                cache[name] = idx
+            if not alive[idx]:
                 continue
-            thrust[idx] = self._thrust(act)
+            if type(act) is int and not self.continuous and 0 <= act < len(ACTION_VECTORS):
+                rows.append(idx)  # plain action index: _thrust would return ACTION_VECTORS[act]
+                acts.append(act)
+            else:
+                if rows:  # keep assignment order for mixed action kinds
+                    thrust[rows] = ACTION_VECTORS[acts]
+                    rows, acts = [], []
+                thrust[idx] = self._thrust(act)
+        if rows:
+            thrust[rows] = ACTION_VECTORS[acts]
         contacts = self.world.step(thrust)
         self.t += 1
         obs = self._evaluate(contacts)
@@ -330,15 +395,23 @@ class CoverageEnv(ParallelEnv):
         s = self.scenario
         assert self.world is not None
         live = np.flatnonzero(self.world.alive)
-        pos_all = self.world.positions()
-        vel_all = self.world.velocities()
+        pos_all, vel_all = self.world.state()
         pos, vel = pos_all[live], vel_all[live]
         n = len(live)
-        graph = geometry.comm_graph(pos, s.comm_range)
         local = pos - self.target_offset
-        areas = self._coverage.component_areas(local, graph.labels, graph.count)
-        own = self._coverage.own_areas(local)
-        pairs = geometry.collision_pairs(pos, s.body_radius)
+        if 2 <= n <= geometry.DENSE_LIMIT:
+            # one distance matrix for the comm graph, the collision test and the neighbour table
+            d2 = geometry.dense_sq_distances(pos)
+            edges = geometry.dense_pairs(d2, s.comm_range)
+            labels, count = geometry.components(n, edges)
+            graph = geometry.Graph(edges, labels, count)
+            pairs = geometry.dense_collision_pairs(pos, d2, s.body_radius)
+            near = _nearest_dense(d2, labels, NEIGHBOURS)
+        else:
+            graph = geometry.comm_graph(pos, s.comm_range)
+            pairs = geometry.collision_pairs(pos, s.body_radius)
+            near = nearest_reachable(pos, graph.labels, NEIGHBOURS, 2.0 * s.comm_range)
+        areas, own, total = self._coverage.areas(local, graph.labels, graph.count, total=graph.count > 1)
         if contacts:
             where = {int(g): k for k, g in enumerate(live)}
             extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
@@ -350,19 +423,24 @@ class CoverageEnv(ParallelEnv):
         sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
         sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, -1)
         disk = math.pi * s.coverage_radius**2
-        obs = build_observations(
-            pos, vel, graph.labels, sensor.astype(np.float32), own / disk, group_area / self.target_area,
-            self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range, self.vmax,
-        )
-        hits = np.zeros(n, dtype=np.int64)
+        if n:
+            obs = _fill_observations(
+                pos, vel, graph.labels, sensor, own / disk, group_area / self.target_area,
+                self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range,
+                self.vmax, near,
+            )
+        else:
+            obs = np.zeros((0, OBS_SIZE), dtype=np.float32)
         if len(pairs):
-            np.add.at(hits, pairs[:, 0], 1)
-            np.add.at(hits, pairs[:, 1], 1)
+            hits = np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)
+        else:
+            hits = np.zeros(n, dtype=np.int64)
         sizes = np.bincount(graph.labels, minlength=graph.count) if n else np.zeros(0, dtype=np.int64)
         big = geometry.largest_component(graph.labels, graph.count, areas)
         self.graph, self.live_index, self.component_areas = graph, live, areas
         self.collision_pairs = live[pairs] if len(pairs) else np.zeros((0, 2), dtype=np.int64)
-        total = self._coverage.total_area(local) if graph.count > 1 else (float(areas[0]) if n else 0.0)
+        if graph.count <= 1:
+            total = float(areas[0]) if n else 0.0
         self._metrics = {
             "step": self.t,
             "connected_coverage": float(areas[big]) / self.target_area if n else 0.0,
@@ -374,17 +452,21 @@ class CoverageEnv(ParallelEnv):
             "mean_reward": float(reward.mean()) if n else 0.0,
         }
         self.history.append(dict(self._metrics))
-        names = [f"uav_{g}" for g in live]
-        self._rewards = {a: float(reward[k]) for k, a in enumerate(names)}
+        names = [f"uav_{g}" for g in live.tolist()]
+        self._rewards = dict(zip(names, reward.tolist()))
+        t_area = self.target_area
+        count = graph.count
         self._infos = {
             a: {
-                "coverage": float(group_area[k]) / self.target_area,
-                "own_coverage": float(own[k]) / self.target_area,
-                "components": graph.count,
-                "component_size": int(sizes[graph.labels[k]]),
-                "collisions": int(hits[k]),
+                "coverage": g / t_area,
+                "own_coverage": o / t_area,
+                "components": count,
+                "component_size": z,
+                "collisions": c,
             }
-            for k, a in enumerate(names)
+            for a, g, o, z, c in zip(
+                names, group_area.tolist(), own.tolist(), sizes[graph.labels].tolist(), hits.tolist()
+            )
         }
         return {a: obs[k] for k, a in enumerate(names)}
 

@@ -19,6 +19,9 @@ import shapely
 #: Below this many agents the O(N^2) distance matrix is cheaper than a tree.
 DENSE_LIMIT = 128
 
+#: Up to this many agents :func:`components` runs plain Python union-find.
+SMALL_GRAPH = 64
+
 #: quad_segs for shapely circles: a 64-gon, area error 0.16% (< 0.2%).
 EXACT_QUAD_SEGS = 16
 
@@ -61,6 +64,8 @@ def components(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
     smaller root, then pointer jumping) instead of one DFS per agent.
     Labels are renumbered 0..K-1 in order of each component's lowest index.
     """
+    if n <= SMALL_GRAPH:
+        return _components_small(n, edges)
     parent = np.arange(n)
     if len(edges):
         a, b = edges[:, 0], edges[:, 1]
@@ -81,11 +86,60 @@ def components(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
     return labels.astype(np.int64), int(labels.max()) + 1 if n else 0
 
 
+def _components_small(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
+    """:func:`components` for a few agents: plain union-find, same labels."""
+    parent = list(range(n))
+    for a, b in edges.tolist():
+        while parent[a] != a:
+            a = parent[a]
+        while parent[b] != b:
+            b = parent[b]
+        if a != b:
+            if a < b:
+                parent[b] = a
+            else:
+                parent[a] = b
+    labels = [0] * n
+    count = 0
+    for i in range(n):  # a root is its component's lowest index, so roots come in label order
+        r = i
+        while parent[r] != r:
+            r = parent[r]
+        if r == i:
+            labels[i] = count
+            count += 1
+        else:
+            labels[i] = labels[r]
+    return np.array(labels, dtype=np.int64), count
+
+
 def comm_graph(pos: np.ndarray, comm_range: float) -> Graph:
     """Eq. 2 links plus the reachable sets (Algorithm 1) as labels."""
     edges = comm_edges(pos, comm_range)
     labels, count = components(len(pos), edges)
     return Graph(edges, labels, count)
+
+
+def dense_sq_distances(pos: np.ndarray) -> np.ndarray:
+    """(N, N) squared distances, computed as the dense paths here compute them."""
+    diff = pos[:, None, :] - pos[None, :, :]
+    return np.einsum("ijk,ijk->ij", diff, diff)
+
+
+def dense_pairs(d2: np.ndarray, within: float) -> np.ndarray:
+    """Pairs (i, j), i < j, with ``d2[i, j] <= within ** 2`` (the dense :func:`comm_edges`)."""
+    i, j = np.nonzero(np.triu(d2 <= within * within, 1))
+    return np.stack([i, j], axis=1).astype(np.int64)
+
+
+def dense_collision_pairs(pos: np.ndarray, d2: np.ndarray, body_radius: float) -> np.ndarray:
+    """:func:`collision_pairs` for one shared radius, from precomputed ``d2`` (N <= DENSE_LIMIT)."""
+    r = float(body_radius)
+    cand = dense_pairs(d2, 2 * r)
+    if not len(cand):
+        return cand
+    d = np.linalg.norm(pos[cand[:, 0]] - pos[cand[:, 1]], axis=1)
+    return cand[r + r > d]
 
 
 def collision_pairs(pos: np.ndarray, body_radius: float | np.ndarray) -> np.ndarray:
@@ -181,6 +235,32 @@ class ExactCoverage:
     def total_area(self, pos: np.ndarray) -> float:
         return float(self.covered(pos).area)
 
+    def areas(
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """Component areas, own areas and (if ``total``) the total covered area in one pass.
+
+        Same values as :meth:`component_areas`, :meth:`own_areas` and
+        :meth:`total_area`, but the disks and the target test are built once.
+        """
+        pos = np.asarray(pos, dtype=float)
+        comp = np.zeros(count)
+        own = np.zeros(len(pos))
+        if not len(pos):
+            return comp, own, 0.0
+        disks = self.disks(pos)
+        touching = shapely.intersects(self.target, disks)
+        if not touching.any():
+            return comp, own, 0.0
+        own[touching] = shapely.area(shapely.intersection(self.target, disks[touching]))
+        for k in np.unique(labels[touching]):
+            members = disks[touching & (labels == k)]
+            comp[k] = shapely.intersection(self.target, shapely.union_all(members)).area
+        tot = 0.0
+        if total:
+            tot = float(shapely.intersection(self.target, shapely.union_all(disks[touching])).area)
+        return comp, own, tot
+
 
 class RasterCoverage:
     """Fast Eqs. 3-6: the target as a raster of weighted sample cells.
@@ -218,6 +298,15 @@ class RasterCoverage:
         self.weights = weights  # (ny, nx)
         self._scratch = np.zeros(weights.shape, dtype=bool)
         self._r_cells = int(math.ceil(self.radius / h)) + 1
+        # Padded copies for the vectorized windows of areas(): every window of
+        # a disk that touches the raster lies inside them.
+        pad = 2 * self._r_cells
+        self._pad = pad
+        self._w_pad = np.pad(weights, pad)
+        self._xs_pad = minx + (np.arange(-pad, nx + pad) + 0.5) * h
+        self._ys_pad = miny + (np.arange(-pad, ny + pad) + 0.5) * h
+        self._scratch_pad = np.zeros(self._w_pad.shape, dtype=bool)
+        self._span = np.arange(2 * self._r_cells + 1)
 
     def _window(self, p: np.ndarray) -> tuple[slice, slice, np.ndarray] | None:
         """Cells of the raster touched by the disk at ``p`` and its mask."""
@@ -270,6 +359,75 @@ class RasterCoverage:
     def total_area(self, pos: np.ndarray) -> float:
         pos = np.asarray(pos, dtype=float)
         return float(self.component_areas(pos, np.zeros(len(pos), dtype=np.int64), 1)[0]) if len(pos) else 0.0
+
+    def areas(
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """Component areas, own areas and (if ``total``) the total covered area in one pass.
+
+        Bit-for-bit the values of :meth:`component_areas`, :meth:`own_areas`
+        and :meth:`total_area` (the same cells are summed in the same order),
+        with the disk windows built once, vectorized, on a zero-padded raster.
+        """
+        pos = np.asarray(pos, dtype=float)
+        n = len(pos)
+        comp = np.zeros(count)
+        own = np.zeros(n)
+        if not n:
+            return comp, own, 0.0
+        h, rc, pad = self.h, self._r_cells, self._pad
+        ny, nx = self.weights.shape
+        cx = np.floor((pos[:, 0] - self.origin[0]) / h).astype(np.int64)
+        cy = np.floor((pos[:, 1] - self.origin[1]) / h).astype(np.int64)
+        ok = (cx - rc < nx) & (cx + rc + 1 > 0) & (cy - rc < ny) & (cy + rc + 1 > 0)
+        idx = np.flatnonzero(ok)
+        if not len(idx):
+            return comp, own, 0.0
+        sx = cx[idx] - rc + pad  # window start in padded coordinates
+        sy = cy[idx] - rc + pad
+        gx = sx[:, None] + self._span
+        gy = sy[:, None] + self._span
+        dx = self._xs_pad[gx] - pos[idx, 0:1]
+        dy = self._ys_pad[gy] - pos[idx, 1:2]
+        r = self.radius
+        mask = (dy * dy)[:, :, None] + (dx * dx)[:, None, :] <= r * r
+        mask &= ((gy >= pad) & (gy < pad + ny))[:, :, None]
+        mask &= ((gx >= pad) & (gx < pad + nx))[:, None, :]
+        win = np.lib.stride_tricks.sliding_window_view(self._w_pad, (len(self._span), len(self._span)))
+        vals = win[sy, sx][mask]  # per agent, its covered cells in row-major order
+        ends = np.cumsum(mask.sum(axis=(1, 2))).tolist()
+        start = 0
+        for k, end in zip(idx.tolist(), ends):
+            own[k] = vals[start:end].sum()
+            start = end
+        lab = labels[idx]
+        sizes = np.bincount(lab, minlength=count)
+        comp[lab] = own[idx]  # one-member components: their member's own area
+        for k in np.flatnonzero(sizes > 1).tolist():
+            comp[k] = self._union(np.flatnonzero(lab == k), sx, sy, mask)
+        tot = 0.0
+        if total:
+            tot = float(own[idx[0]]) if len(idx) == 1 else self._union(np.arange(len(idx)), sx, sy, mask)
+        return comp, own, tot
+
+    def _union(self, members: np.ndarray, sx: np.ndarray, sy: np.ndarray, mask: np.ndarray) -> float:
+        """Weight of the union of some windows of :meth:`areas` (same cells, same order as component_areas)."""
+        pad = self._pad
+        ny, nx = self.weights.shape
+        s = len(self._span)
+        scratch = self._scratch_pad
+        for m in members.tolist():
+            y, x = int(sy[m]), int(sx[m])
+            scratch[y : y + s, x : x + s] |= mask[m]
+        msx, msy = sx[members], sy[members]
+        x0, x1 = max(int(msx.min()), pad), min(int(msx.max()) + s, pad + nx)
+        y0, y1 = max(int(msy.min()), pad), min(int(msy.max()) + s, pad + ny)
+        region = scratch[y0:y1, x0:x1]
+        value = float(self._w_pad[y0:y1, x0:x1][region].sum())
+        for m in members.tolist():
+            y, x = int(sy[m]), int(sx[m])
+            scratch[y : y + s, x : x + s] = False
+        return value
 
 
 def largest_component(labels: np.ndarray, count: int, areas: np.ndarray | None = None) -> int:

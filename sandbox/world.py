@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 import pymunk
+import pymunk.batch as pmbatch
 
 #: The paper's five actions (Section 2.1), in this index order.
 ACTIONS = ("north", "west", "south", "east", "stay")
@@ -33,6 +34,10 @@ RETENTION = 0.35  # velocity fraction kept per 0.1 s without thrust
 SUBSTEPS = 5
 UAV_TYPE = 1
 WALL_TYPE = 2
+
+_FORCE = pmbatch.BodyFields.FORCE
+_STATE = pmbatch.BodyFields.POSITION | pmbatch.BodyFields.VELOCITY
+_IDS = pmbatch.BodyFields.BODY_ID
 
 
 def top_speed(dt: float = 0.1) -> float:
@@ -62,6 +67,11 @@ class World:
         self._mouse_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._mouse_joint: pymunk.PivotJoint | None = None
         self.grabbed: int | None = None
+        # pymunk.batch reads and writes every body in the space's own order,
+        # which changes when bodies come and go; _native maps it to our indices.
+        self._native: np.ndarray | None = None
+        self._state_buf = pmbatch.Buffer()
+        self._force_buf = pmbatch.Buffer()
         self._add_walls()
         self.space.on_collision(UAV_TYPE, UAV_TYPE, pre_solve=self._on_contact)
 
@@ -92,6 +102,7 @@ class World:
         self.shapes.append(shape)
         self._shape_index[shape] = idx
         self.alive = np.append(self.alive, True)
+        self._native = None
         return idx
 
     def kill(self, idx: int) -> None:
@@ -104,6 +115,7 @@ class World:
         self._wrecks[idx] = (float(body.position.x), float(body.position.y))
         self.space.remove(body, self.shapes[idx])
         self.alive[idx] = False
+        self._native = None
 
     def move_agent(self, idx: int, pos: tuple[float, float]) -> None:
         """Teleport a live UAV and stop it."""
@@ -152,24 +164,39 @@ class World:
         i, j = self._shape_index[a], self._shape_index[b]
         self._contacts.add((i, j) if i < j else (j, i))
 
+    def _native_order(self) -> np.ndarray:
+        """For each record of pymunk's batch order, our UAV index (-1: not a UAV)."""
+        if self._native is None:
+            buf = pmbatch.Buffer()
+            pmbatch.get_space_bodies(self.space, _IDS, buf)
+            ids = np.frombuffer(memoryview(buf.int_buf()).cast("B"), dtype=np.uintp)
+            where = {b.id: i for i, b in enumerate(self.bodies)}
+            self._native = np.array([where.get(int(k), -1) for k in ids], dtype=np.int64)
+        return self._native
+
     def step(self, thrust: np.ndarray) -> set[tuple[int, int]]:
         """Advance one env step with ``thrust`` ((N_total, 2), in units of THRUST).
 
         Returns the UAV pairs that touched during the step (pymunk contacts).
         """
         self._contacts = set()
-        forces = (np.asarray(thrust, dtype=float) * THRUST).tolist()
-        pushed = [
-            (self.bodies[i], tuple(forces[i]))
-            for i in np.flatnonzero(self.alive).tolist()
-            if i != self.grabbed and forces[i] != [0.0, 0.0]
-        ]
+        forces = np.asarray(thrust, dtype=float) * THRUST
+        forces[~self.alive] = 0.0
+        if self.grabbed is not None:
+            forces[self.grabbed] = 0.0
+        native = self._native_order()
+        pushed = bool(forces.any())
+        if pushed:
+            # one record per body in pymunk's order; the static body and other non-UAVs get 0
+            records = np.where((native >= 0)[:, None], forces[native], 0.0)
+            self._force_buf.set_float_buf(np.ascontiguousarray(records).ravel())
         h = self.dt / SUBSTEPS
+        space = self.space
         for _ in range(SUBSTEPS):
             # pymunk zeroes forces after every step, so thrust is re-applied per substep
-            for body, f in pushed:
-                body.force = f
-            self.space.step(h)
+            if pushed:
+                pmbatch.set_space_bodies(space, _FORCE, self._force_buf)
+            space.step(h)
         return self._contacts
 
     # -- state ----------------------------------------------------------------
@@ -177,22 +204,34 @@ class World:
     def size(self) -> int:
         return len(self.bodies)
 
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities, each (N_total, 2), read in one batch.
+
+        Dead UAVs report their wreck position and zero velocity.
+        """
+        n = len(self.bodies)
+        pos = np.empty((n, 2))
+        vel = np.zeros((n, 2))
+        if self._wrecks:
+            for i, xy in self._wrecks.items():
+                pos[i] = xy
+        native = self._native_order()
+        buf = self._state_buf
+        buf.clear()
+        pmbatch.get_space_bodies(self.space, _STATE, buf)
+        rec = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4)
+        uav = native >= 0
+        idx = native[uav]
+        pos[idx] = rec[uav, 0:2]
+        vel[idx] = rec[uav, 2:4]
+        return pos, vel
+
     def positions(self) -> np.ndarray:
         """(N_total, 2) positions; dead UAVs report their wreck position."""
-        out = np.empty((len(self.bodies), 2))
-        for i, b in enumerate(self.bodies):
-            if self.alive[i]:
-                out[i] = (b.position.x, b.position.y)
-            else:
-                out[i] = self._wrecks[i]
-        return out
+        return self.state()[0]
 
     def velocities(self) -> np.ndarray:
-        out = np.zeros((len(self.bodies), 2))
-        for i, b in enumerate(self.bodies):
-            if self.alive[i]:
-                out[i] = (b.velocity.x, b.velocity.y)
-        return out
+        return self.state()[1]
 
     def nearest(self, point: tuple[float, float], max_dist: float) -> int | None:
         """Index of the live UAV closest to ``point`` within ``max_dist``."""

@@ -1,0 +1,152 @@
+"""``bench``: env steps/s on both reward paths, large swarms, and mpe2 for scale.
+
+Speed is measured here and nowhere in the tests. Every figure comes from the
+same loop: random ``Discrete(5)`` actions for every live agent, drawn from a
+seeded generator, ``env.step`` until the episode ends, then ``reset``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+import os
+import platform
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from .commands import load
+from .scenario import Scenario
+
+#: Scenario of the 8-agent figures (the paper's exp. 1 with 8 UAVs).
+BENCH_SCENARIO = "paper-exp1-n8"
+#: Scenario whose swarm density the large-N figures keep.
+DENSITY_SCENARIO = "default"
+
+
+def scaled_scenario(base: Scenario, n: int) -> Scenario:
+    """``base`` with ``n`` agents and its world and target scaled by ``sqrt(n / count)``.
+
+    Radii and ranges stay put, so agents per unit area (and target area per
+    agent) stay those of ``base``: only the swarm size changes.
+    """
+    k = math.sqrt(n / base.count)
+    return base.with_changes(
+        name=f"{base.name} scaled to {n} UAVs",
+        count=n,
+        bounds=tuple(b * k for b in base.bounds),
+        target=tuple((x * k, y * k) for x, y in base.target),
+        holes=tuple(tuple((x * k, y * k) for x, y in h) for h in base.holes),
+        spawn="random",
+        events=(),
+    )
+
+
+def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> float:
+    """Seconds per ``env.step`` for ``steps`` random-action steps (PettingZoo parallel API)."""
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+
+    def one() -> None:
+        if not env.agents:
+            env.reset()
+        agents = env.agents
+        env.step(dict(zip(agents, rng.integers(5, size=len(agents)).tolist())))
+
+    for _ in range(warmup):
+        one()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        one()
+    return (time.perf_counter() - t0) / steps
+
+
+def coverage_env(scenario: Scenario, path: str) -> Any:
+    from .env import CoverageEnv
+
+    return CoverageEnv(scenario, reward_path=path)
+
+
+def mpe2_env(n: int) -> Any | None:
+    """``mpe2.simple_spread_v3.parallel_env(N=n)``, or None when mpe2 is not installed."""
+    try:
+        from mpe2 import simple_spread_v3
+    except Exception:  # ImportError, or a broken optional install
+        return None
+    return simple_spread_v3.parallel_env(N=n, max_cycles=150)
+
+
+def configure_bench(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="short run (a few seconds), rougher figures")
+    p.add_argument("--steps", type=int, default=None, help="env steps per 8-agent figure (default 4000, quick 400)")
+    p.add_argument("--seed", type=int, default=0)
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    steps = args.steps or (400 if args.quick else 4000)
+    if steps < 1:
+        from .errors import UserError
+
+        raise UserError(f"--steps: must be at least 1, got {steps}")
+    print(
+        f"bench: Python {platform.python_version()}, {os.cpu_count()} CPUs, "
+        f"{'quick' if args.quick else 'full'} run, random Discrete(5) actions, seed {args.seed}"
+    )
+    s8 = load(BENCH_SCENARIO)
+    rows: list[tuple[str, float]] = []
+
+    def report(label: str, make: Callable[[], Any], n_steps: int) -> float:
+        sec = time_loop(make(), n_steps, seed=args.seed)
+        print(f"  {label:<44s} {1.0 / sec:9.0f} steps/s  {1e3 * sec:8.3f} ms/step")
+        rows.append((label, sec))
+        return sec
+
+    print(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
+    fast = report("ddmdac fast path (raster, training)", lambda: coverage_env(s8, "fast"), steps)
+    exact = report("ddmdac exact path (shapely, eval/gif/play)", lambda: coverage_env(s8, "exact"), steps)
+    mpe = mpe2_env(s8.count)
+    mpe_sec = None
+    if mpe is not None:
+        mpe_sec = report(f"mpe2 simple_spread_v3 parallel_env N={s8.count}", lambda: mpe, steps)
+    else:
+        print("  mpe2 not installed: no comparison (pip install mpe2 into .venv to get one)")
+
+    base = load(DENSITY_SCENARIO)
+    density = base.count / ((base.bounds[2] - base.bounds[0]) * (base.bounds[3] - base.bounds[1]))
+    print(
+        f"large swarms: '{DENSITY_SCENARIO}' scaled (world and target x sqrt(N/{base.count})) so the density "
+        f"stays {density:g} UAVs per unit^2; r, comm range, body radius unchanged:"
+    )
+    for n, n_steps in ((100, 60 if args.quick else 300), (1000, 10 if args.quick else 40)):
+        sn = scaled_scenario(base, n)
+        w = sn.bounds[2] - sn.bounds[0]
+        report(f"N={n} fast path (world {w:.2f} x {w:.2f})", lambda: coverage_env(sn, "fast"), n_steps)
+        if n == 100:
+            report(f"N={n} exact path", lambda: coverage_env(sn, "exact"), max(10, n_steps // 3))
+
+    if mpe_sec is not None:
+        print(
+            f"ratios vs mpe2: fast {mpe_sec / fast:.1f}x (target >= 10x), "
+            f"exact {mpe_sec / exact:.1f}x (target >= 3x)"
+        )
+    n1000 = [sec for label, sec in rows if label.startswith("N=1000")]
+    if n1000:
+        print(f"N=1000 step time {1e3 * n1000[0]:.2f} ms (target < 20 ms)")
+
+    try:
+        export = importlib.import_module("sandbox.export")
+        frames = getattr(export, "frame_benchmarks")
+    except (ImportError, AttributeError):
+        print("frame benchmarks: skipped (sandbox.export.frame_benchmarks() not available)")
+    else:
+        print("frame benchmarks (sandbox.export):")
+        try:
+            results = frames()
+        except Exception as exc:  # someone else's code: report it, keep the figures above
+            print(f"  failed: {type(exc).__name__}: {exc}")
+        else:
+            for label, value, unit in results:
+                print(f"  {label:<44s} {value:9.1f} {unit}")
+    return 0
