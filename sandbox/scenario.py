@@ -21,6 +21,16 @@ from .errors import UserError
 Point = tuple[float, float]
 Ring = tuple[Point, ...]
 
+#: Largest |coordinate| of world.bounds: beyond it pymunk and the distance
+#: computations lose precision or overflow.
+MAX_COORD = 1e6
+#: Smallest radius / range, relative to the world's shorter side.
+MIN_RELATIVE_SIZE = 1e-6
+#: Most cells the fast reward path's raster of the target may need.
+MAX_RASTER_CELLS = 25_000_000
+#: Cells per coverage radius of that raster (geometry.RasterCoverage's default).
+RASTER_CELLS_PER_RADIUS = 24
+
 
 class ScenarioError(UserError, ValueError):
     """A scenario file is unreadable or invalid; ``str()`` is one line."""
@@ -203,8 +213,10 @@ def validate(s: Scenario) -> None:
     xmin, ymin, xmax, ymax = s.bounds
     if not (xmin < xmax and ymin < ymax):
         raise ScenarioError(src, "world.bounds", f"need xmin < xmax and ymin < ymax, got {list(s.bounds)}")
-    if not s.dt > 0:
-        raise ScenarioError(src, "world.dt", f"must be > 0, got {s.dt}")
+    if max(abs(b) for b in s.bounds) > MAX_COORD:
+        raise ScenarioError(src, "world.bounds", f"coordinates must lie within +-{MAX_COORD:g}, got {list(s.bounds)}")
+    if not 0 < s.dt <= 1.0:
+        raise ScenarioError(src, "world.dt", f"must be in (0, 1] seconds, got {s.dt}")
     if s.count < 1:
         raise ScenarioError(src, "agents.count", f"must be at least 1, got {s.count}")
     if s.count > 5000:
@@ -216,6 +228,13 @@ def validate(s: Scenario) -> None:
     ):
         if not value > 0:
             raise ScenarioError(src, key, f"must be > 0, got {value}")
+        if value < MIN_RELATIVE_SIZE * min(xmax - xmin, ymax - ymin):
+            raise ScenarioError(src, key, f"{value:g} is too small for a world of this size")
+    diagonal = math.hypot(xmax - xmin, ymax - ymin)
+    if s.coverage_radius > diagonal:
+        raise ScenarioError(
+            src, "agents.coverage_radius", f"{s.coverage_radius:g} is larger than the world's diagonal {diagonal:g}"
+        )
     if 2 * s.body_radius >= min(xmax - xmin, ymax - ymin):
         raise ScenarioError(src, "agents.body_radius", "a UAV body does not fit inside the bounds")
     if not 0 < s.collision_discount <= 1:
@@ -236,6 +255,15 @@ def validate(s: Scenario) -> None:
     if full.area <= 1e-9:
         raise ScenarioError(src, "target.holes", "holes leave the target with zero area")
     minx, miny, maxx, maxy = poly.bounds
+    h = s.coverage_radius / RASTER_CELLS_PER_RADIUS
+    cells = math.ceil((maxx - minx) / h) * math.ceil((maxy - miny) / h)
+    if cells > MAX_RASTER_CELLS:
+        raise ScenarioError(
+            src,
+            "agents.coverage_radius",
+            f"too small for this target: the fast reward path would need {cells:.3g} raster cells "
+            f"(at most {MAX_RASTER_CELLS:.3g})",
+        )
     if s.placement == "random" and s.rotation == "random":
         span = 2 * max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
         if span > min(xmax - xmin, ymax - ymin) + 1e-9:
@@ -267,6 +295,9 @@ def validate(s: Scenario) -> None:
 def _check_polygon(ring: Ring, key: str, src: str) -> shapely.Polygon:
     if len(ring) < 3:
         raise ScenarioError(src, key, f"needs at least 3 points, got {len(ring)}")
+    for i, (x, y) in enumerate(ring):
+        if max(abs(x), abs(y)) > MAX_COORD:
+            raise ScenarioError(src, f"{key}[{i}]", f"coordinates must lie within +-{MAX_COORD:g}, got ({x}, {y})")
     poly = shapely.Polygon(ring)
     if not poly.is_valid:
         raise ScenarioError(src, key, f"invalid polygon: {explain_validity(poly)}")
