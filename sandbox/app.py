@@ -137,7 +137,7 @@ class App:
                 dt = self.clock.tick(self.fps_cap) / 1000.0
                 self.fps = self.clock.get_fps()
             else:
-                dt = 1.0 / self.fps_cap
+                dt = 1.0 / (self.fps_cap or 60)
                 self.clock.tick()
                 self.fps = self.clock.get_fps()
             self._update(dt)
@@ -387,6 +387,15 @@ def configure_play(p: argparse.ArgumentParser) -> None:
 
 def _display_problem() -> str | None:
     """Why no real window can be opened, or None if one can."""
+    import sys
+
+    if (
+        sys.platform.startswith("linux")
+        and not os.environ.get("SDL_VIDEODRIVER")
+        and not os.environ.get("DISPLAY")
+        and not os.environ.get("WAYLAND_DISPLAY")
+    ):
+        return "neither DISPLAY nor WAYLAND_DISPLAY is set"  # no need to let SDL probe (and complain)
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 

@@ -188,13 +188,15 @@ def run_gif(args: argparse.Namespace) -> int:
 
 
 # -- benchmarks ------------------------------------------------------------------------------
-def frame_benchmarks(frames: int = 240) -> list[tuple[str, float, str]]:
+def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
     """(label, value, unit) rows for ``main.py bench``.
 
-    Frame rates are measured off-screen with the app's own loop, one env
-    step (policy, physics, coverage, graph) and one full redraw per frame,
-    i.e. the app running at its most expensive; the export time covers 150
-    frames at 480x480 from a fresh Sandbox to the GIF on disk.
+    Frame rates are measured off-screen (800x800) with the app's own loop:
+    policy, physics, coverage, graph and a full redraw. "1 step/frame" runs
+    one env step every frame (the app at its most expensive); "real time"
+    is the app at 1x speed (10 steps/s, interpolated redraws in between),
+    i.e. what a user sees with the frame cap lifted. The export time covers
+    150 frames at 480x480 from a fresh Sandbox to the GIF on disk.
     """
     from .render import headless
 
@@ -205,19 +207,29 @@ def frame_benchmarks(frames: int = 240) -> list[tuple[str, float, str]]:
     rows: list[tuple[str, float, str]] = []
     policy = default_policy()
     base = resolve(None)
-    for n in (8, 100):
+
+    def fps(n: int, pol: str, per_frame: int | None) -> float:
         scenario = base if n == base.count else base.with_changes(count=n, spawn="random", name=f"{n} UAVs")
-        app = App(scenario, policy=policy, seed=0, size=(800, 800), window=False, realtime=False, steps_per_frame=1)
-        app.run(frames=10)  # warm-up
-        t0 = time.perf_counter()
-        app.run(frames=frames)
-        fps = frames / (time.perf_counter() - t0)
+        app = App(scenario, policy=pol, seed=0, size=(800, 800), window=False, realtime=per_frame is None,
+                  fps=0, steps_per_frame=per_frame)
+        app.run(frames=5)  # warm-up: caches, first policy call
+        frames, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            frames += app.run(frames=5)
+        rate = frames / (time.perf_counter() - t0)
         app.close()
-        rows.append((f"interactive frame rate, N={n}, {policy}, 800x800, 1 step/frame", fps, "fps"))
+        return rate
+
+    for n in (8, 100):
+        rows.append((f"N={n} {policy}, 1 step/frame", fps(n, policy, 1), "fps"))
+    for n in (8, 100):
+        rows.append((f"N={n} {policy}, real time 1x", fps(n, policy, None), "fps"))
+    if policy != "random":
+        rows.append(("N=100 random, 1 step/frame", fps(100, "random", 1), "fps"))
     t0 = time.perf_counter()
     sb = Sandbox(base, policy=policy, seed=0)
     frames_out = record(sb, 149, size=(480, 480), progress=False)
     with tempfile.TemporaryDirectory() as tmp:
         write_frames(Path(tmp) / "bench.gif", frames_out, DEFAULT_FPS)
-    rows.append((f"export 150 frames 480x480 to GIF, N={base.count}, {policy}", time.perf_counter() - t0, "s"))
+    rows.append((f"export 150 frames 480x480 GIF, N=8 {policy}", time.perf_counter() - t0, "s"))
     return rows

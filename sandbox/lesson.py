@@ -262,8 +262,8 @@ class Sandbox:
         ax.set_ylim(0, 100)
         ax.set_xlim(0, max(steps[-1], 1))
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=8)
-        ax.set_title(title or f"{self.scenario.name} | {self.policy_name} | seed {self.seed}", fontsize=9)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8, frameon=False)
+        ax.set_title(title or f"{self.scenario.name} | {self.policy_name} | seed {self.seed}", fontsize=9, pad=22)
         fig.tight_layout()
         atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
         return path
@@ -276,6 +276,9 @@ def atomic_write(path: Path, write: Any) -> None:
     os.close(fd)
     try:
         write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
     except BaseException:
         try:
