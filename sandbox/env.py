@@ -421,7 +421,7 @@ class CoverageEnv(ParallelEnv):
         group_area = areas[graph.labels] if n else np.zeros(0)
         reward = geometry.coverage_reward(penalty, group_area, self.target_area)
         sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
-        sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, -1)
+        sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, len(self._sensor))
         disk = math.pi * s.coverage_radius**2
         if n:
             obs = _fill_observations(
