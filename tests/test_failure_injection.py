@@ -95,3 +95,16 @@ def test_learned_swarm_reconnects_after_losing_three():
     assert hit["alive"] == 5
     assert after["components"] == 1
     assert after["connected_coverage"] > hit["connected_coverage"]
+
+
+def test_killing_every_uav_leaves_a_drawable_state_and_one_can_be_added_back():
+    sb = Sandbox.from_scenario("default", policy="random", seed=0)
+    sb.run(2)
+    sb.kill(list(sb.env.agents))
+    sb.run(2)
+    m = sb.metrics()
+    assert m["alive"] == 0 and m["components"] == 0 and m["connected_coverage"] == 0.0
+    assert sb.frame((160, 160)).shape == (160, 160, 3)
+    sb.add((0.0, 0.0))
+    sb.run(1)
+    assert sb.metrics()["alive"] == 1 and sb.metrics()["total_coverage"] > 0
