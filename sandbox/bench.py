@@ -44,8 +44,12 @@ def scaled_scenario(base: Scenario, n: int) -> Scenario:
     )
 
 
-def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> float:
-    """Seconds per ``env.step`` for ``steps`` random-action steps (PettingZoo parallel API)."""
+def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> tuple[float, float]:
+    """Wall-clock and CPU seconds per ``env.step`` for ``steps`` random-action steps.
+
+    CPU time (this process only) is printed too because the figure that
+    matters on a shared machine is the work done, not the time waited.
+    """
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
 
@@ -57,10 +61,10 @@ def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> float:
 
     for _ in range(warmup):
         one()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         one()
-    return (time.perf_counter() - t0) / steps
+    return (time.perf_counter() - t0) / steps, (time.process_time() - c0) / steps
 
 
 def coverage_env(scenario: Scenario, path: str) -> Any:
@@ -95,13 +99,16 @@ def run_bench(args: argparse.Namespace) -> int:
         f"{'quick' if args.quick else 'full'} run, random Discrete(5) actions, seed {args.seed}"
     )
     s8 = load(BENCH_SCENARIO)
-    rows: list[tuple[str, float]] = []
+    rows: list[tuple[str, tuple[float, float]]] = []
 
-    def report(label: str, make: Callable[[], Any], n_steps: int) -> float:
-        sec = time_loop(make(), n_steps, seed=args.seed)
-        print(f"  {label:<44s} {1.0 / sec:9.0f} steps/s  {1e3 * sec:8.3f} ms/step")
-        rows.append((label, sec))
-        return sec
+    def report(label: str, make: Callable[[], Any], n_steps: int) -> tuple[float, float]:
+        wall, cpu = time_loop(make(), n_steps, seed=args.seed)
+        print(
+            f"  {label:<44s} {1.0 / wall:7.0f} steps/s {1e3 * wall:8.3f} ms/step"
+            f"   (CPU time: {1.0 / cpu:7.0f} steps/s {1e3 * cpu:8.3f} ms/step)"
+        )
+        rows.append((label, (wall, cpu)))
+        return wall, cpu
 
     print(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
     fast = report("ddmdac fast path (raster, training)", lambda: coverage_env(s8, "fast"), steps)
@@ -127,13 +134,14 @@ def run_bench(args: argparse.Namespace) -> int:
             report(f"N={n} exact path", lambda: coverage_env(sn, "exact"), max(10, n_steps // 3))
 
     if mpe_sec is not None:
-        print(
-            f"ratios vs mpe2: fast {mpe_sec / fast:.1f}x (target >= 10x), "
-            f"exact {mpe_sec / exact:.1f}x (target >= 3x)"
-        )
+        for kind, k in (("wall", 0), ("CPU", 1)):
+            print(
+                f"ratios vs mpe2 ({kind} time): fast {mpe_sec[k] / fast[k]:.1f}x (target >= 10x), "
+                f"exact {mpe_sec[k] / exact[k]:.1f}x (target >= 3x)"
+            )
     n1000 = [sec for label, sec in rows if label.startswith("N=1000")]
     if n1000:
-        print(f"N=1000 step time {1e3 * n1000[0]:.2f} ms (target < 20 ms)")
+        print(f"N=1000 step time {1e3 * n1000[0][0]:.2f} ms wall, {1e3 * n1000[0][1]:.2f} ms CPU (target < 20 ms)")
 
     try:
         export = importlib.import_module("sandbox.export")
