@@ -25,13 +25,15 @@ from .world import ACTION_VECTORS, STAY, World, top_speed
 
 #: Neighbour slots in an observation (nearest reachable agents first).
 NEIGHBOURS = 8
-#: Target sensor: the UAV's centre plus 8 directions at r/2 and at r.
+#: Target sensor: the UAV's centre plus 8 directions at r/2, r and 2r.
 SENSOR_DIRS = 8
+SENSOR_RINGS = (0.5, 1.0, 2.0)
 OBS_LAYOUT: tuple[tuple[str, int], ...] = (
     ("self_pos", 2),  # position, world centre = 0, half-extent = 1
     ("self_vel", 2),  # velocity / top speed
     ("target_centroid", 2),  # centroid of the target minus own position
-    ("target_sensor", 1 + 2 * SENSOR_DIRS),  # 1 where a sample point of the own disk lies in the target
+    ("target_box", 4),  # target's bounding box (xmin, ymin, xmax, ymax) minus own position
+    ("target_sensor", 1 + len(SENSOR_RINGS) * SENSOR_DIRS),  # 1 where a sample point around the UAV lies in the target
     ("own_coverage", 1),  # mu(T & own disk) / disk area
     ("group_coverage", 1),  # mu(z_i) / mu(T): the coverage of the reachable set
     ("group_size", 1),  # (reachable agents - 1) / NEIGHBOURS
@@ -39,7 +41,7 @@ OBS_LAYOUT: tuple[tuple[str, int], ...] = (
     ("neighbours", 5 * NEIGHBOURS),  # dx, dy, dvx, dvy, present, nearest first
 )
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v1:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 
 REWARD_PATHS = ("fast", "exact")
 
@@ -47,7 +49,7 @@ REWARD_PATHS = ("fast", "exact")
 def _sensor_offsets(radius: float) -> np.ndarray:
     ang = np.arange(SENSOR_DIRS) * 2 * math.pi / SENSOR_DIRS
     ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
-    return np.concatenate([np.zeros((1, 2)), 0.5 * radius * ring, radius * ring])
+    return np.concatenate([np.zeros((1, 2))] + [k * radius * ring for k in SENSOR_RINGS])
 
 
 def nearest_reachable(pos: np.ndarray, labels: np.ndarray, k: int, search_radius: float) -> np.ndarray:
@@ -112,6 +114,7 @@ def build_observations(
     radius: float,
     comm_range: float,
     vmax: float,
+    box: np.ndarray | None = None,
 ) -> np.ndarray:
     """One ``OBS_SIZE`` float32 vector per live agent (rows follow ``pos``).
 
@@ -123,7 +126,8 @@ def build_observations(
         return np.zeros((0, OBS_SIZE), dtype=np.float32)
     near = nearest_reachable(pos, labels, NEIGHBOURS, 2.0 * comm_range)
     return _fill_observations(
-        pos, vel, labels, sensor, own_cov, group_cov, centroid, world_center, world_half, radius, comm_range, vmax, near
+        pos, vel, labels, sensor, own_cov, group_cov, centroid, world_center, world_half, radius, comm_range, vmax, near,
+        box,
     )
 
 
@@ -141,6 +145,7 @@ def _fill_observations(
     comm_range: float,
     vmax: float,
     near: np.ndarray,
+    box: np.ndarray | None = None,
 ) -> np.ndarray:
     """:func:`build_observations` given the neighbour table ``near``.
 
@@ -160,6 +165,9 @@ def _fill_observations(
     obs[:, at["self_pos"]] = (pos - world_center) / world_half
     obs[:, at["self_vel"]] = vel / vmax
     obs[:, at["target_centroid"]] = centroid[None, :] - pos
+    if box is None:
+        box = np.concatenate([centroid, centroid])
+    obs[:, at["target_box"]] = np.asarray(box)[None, :] - np.concatenate([pos, pos], axis=1)
     obs[:, at["target_sensor"]] = sensor
     obs[:, at["own_coverage"].start] = own_cov
     obs[:, at["group_coverage"].start] = group_cov
@@ -284,6 +292,7 @@ class CoverageEnv(ParallelEnv):
         shapely.prepare(self.target)
         self.target_area = float(self.target.area)
         self.target_centroid = np.array(self.target.centroid.coords[0])
+        self.target_box = np.array(self.target.bounds)
 
     def _random_spawn(self, n: int) -> np.ndarray:
         s = self.scenario
@@ -427,7 +436,7 @@ class CoverageEnv(ParallelEnv):
             obs = _fill_observations(
                 pos, vel, graph.labels, sensor, own / disk, group_area / self.target_area,
                 self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range,
-                self.vmax, near,
+                self.vmax, near, self.target_box,
             )
         else:
             obs = np.zeros((0, OBS_SIZE), dtype=np.float32)
