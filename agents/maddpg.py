@@ -4,9 +4,8 @@
   over the paper's five actions. One actor is shared by all UAVs (they are
   identical, Section 3.2), so it drives any swarm size.
 * :class:`Critic`: centralized ``Q_i(x, a_1..a_N)`` of Eq. 10, shared too:
-  its input is UAV i's observation and action followed by every other
-  agent's observation, action and an alive flag (fixed ``max_agents`` slots;
-  dead or absent agents are zero with flag 0).
+  UAV i's observation and action plus a pooled encoding of every other
+  live UAV's observation and action (dead agents are masked out).
 * Actions are Gumbel-softmax samples as in the original MADDPG for the
   particle environments; the env reads a soft five-way action as a thrust
   vector (east - west, north - south), see :func:`soft_to_thrust`.
@@ -70,30 +69,32 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """Q_i(x, a) of Eq. 10 with UAV i's slot first; one output per row."""
+    """Q_i(x, a_1..a_N) of Eq. 10, shared by all UAVs; one output per row.
+
+    Centralized: row i sees UAV i's observation and the action to evaluate,
+    plus every other live UAV's observation and action. The others enter
+    through a per-agent encoder whose outputs are averaged (a DeepSets
+    pooling), so the cost is linear in the swarm size, the critic is blind
+    to slot order, and dead or absent agents (alive = 0) simply drop out.
+    """
 
     def __init__(self, max_agents: int, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64)) -> None:
         super().__init__()
         self.max_agents, self.obs_size = max_agents, obs_size
         slot = obs_size + ACTION_COUNT
-        self.net = mlp(slot + (max_agents - 1) * (slot + 1), tuple(hidden), 1)
-        others = [[j for j in range(max_agents) if j != i] for i in range(max_agents)]
-        self.register_buffer("others", torch.tensor(others, dtype=torch.long).reshape(max_agents, max_agents - 1))
-
-    def inputs(self, obs: torch.Tensor, act: torch.Tensor, alive: torch.Tensor, own_act: torch.Tensor) -> torch.Tensor:
-        """Rows for every (sample, agent): own obs + ``own_act``, then the others.
-
-        obs (B, M, O), act (B, M, A) the joint action, alive (B, M) 0/1,
-        own_act (B, M, A) the action to evaluate for each row's own agent.
-        """
-        b, m, _ = obs.shape
-        slots = torch.cat([obs, act, alive.unsqueeze(-1)], dim=-1) * alive.unsqueeze(-1)
-        other = slots[:, self.others]  # (B, M, M-1, O+A+1)
-        own = torch.cat([obs, own_act], dim=-1)
-        return torch.cat([own, other.reshape(b, m, -1)], dim=-1)
+        width = hidden[0]
+        self.encode = nn.Sequential(nn.Linear(slot, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU())
+        self.net = mlp(slot + width + 1, tuple(hidden), 1)
 
     def forward(self, obs: torch.Tensor, act: torch.Tensor, alive: torch.Tensor, own_act: torch.Tensor) -> torch.Tensor:
-        return self.net(self.inputs(obs, act, alive, own_act)).squeeze(-1)
+        """obs (B, M, O), act (B, M, A) the joint action, alive (B, M) 0/1,
+        own_act (B, M, A) the action evaluated for each row's own UAV -> (B, M)."""
+        mask = alive.unsqueeze(-1)
+        feats = self.encode(torch.cat([obs, act], dim=-1)) * mask
+        n_others = (alive.sum(1, keepdim=True) - alive).clamp(min=0.0)  # (B, M)
+        pooled = (feats.sum(1, keepdim=True) - feats) / n_others.clamp(min=1.0).unsqueeze(-1)
+        own = torch.cat([obs, own_act, pooled, (n_others / self.max_agents).unsqueeze(-1)], dim=-1)
+        return self.net(own).squeeze(-1)
 
 
 class Batch(NamedTuple):
@@ -155,8 +156,9 @@ class MADDPG:
         tau: float = 0.01,
         reward_scale: float = 0.01,
         grad_clip: float = 0.5,
+        bc_alpha: float = 0.0,
     ) -> None:
-        self.max_agents, self.gamma, self.tau = max_agents, gamma, tau
+        self.max_agents, self.gamma, self.tau, self.bc_alpha = max_agents, gamma, tau, bc_alpha
         self.reward_scale, self.grad_clip = reward_scale, grad_clip
         self.actor, self.critic = Actor(hidden=hidden), Critic(max_agents, hidden=hidden)
         self.actor_t, self.critic_t = Actor(hidden=hidden), Critic(max_agents, hidden=hidden)
@@ -187,8 +189,12 @@ class MADDPG:
         e = np.exp(z)
         return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
 
-    def update(self, b: Batch) -> dict[str, float]:
-        """One critic step (Eq. 10), one actor step (Eq. 11), soft target updates."""
+    def update(self, b: Batch, demo: Batch | None = None, actor: bool = True) -> dict[str, float]:
+        """One critic step (Eq. 10), one actor step (Eq. 11), soft target updates.
+
+        With a ``demo`` batch the actor loss becomes TD3+BC's
+        ``-bc_alpha * Q / mean|Q| + CE(actor, demo action)``.
+        """
         alive, n_alive = b.alive, b.alive.sum().clamp(min=1.0)
         with torch.no_grad():
             next_act = F.softmax(self.actor_t(b.next_obs), dim=-1) * b.next_alive.unsqueeze(-1)
@@ -200,22 +206,47 @@ class MADDPG:
         critic_loss.backward()
         nn.utils.clip_grad_norm_(self.critic.parameters(), self.grad_clip)
         self.critic_opt.step()
+        out = {"critic_loss": critic_loss.item(), "q": float((q.detach() * alive).sum() / n_alive)}
 
-        logits = self.actor(b.obs)
-        own = F.gumbel_softmax(logits, tau=1.0)
-        q_pi = self.critic(b.obs, b.act, alive, own)
-        actor_loss = -(q_pi * alive).sum() / n_alive + 1e-3 * ((logits**2).mean(-1) * alive).sum() / n_alive
-        self.actor_opt.zero_grad()
-        actor_loss.backward()
-        nn.utils.clip_grad_norm_(self.actor.parameters(), self.grad_clip)
-        self.actor_opt.step()
-        self._np_actor = None
+        if actor:
+            logits = self.actor(b.obs)
+            own = F.gumbel_softmax(logits, tau=1.0)
+            q_pi = (self.critic(b.obs, b.act, alive, own) * alive).sum() / n_alive
+            reg = 1e-3 * ((logits**2).mean(-1) * alive).sum() / n_alive
+            if demo is not None:
+                scale = self.bc_alpha / (q.detach().abs() * alive).sum().div(n_alive).clamp(min=1e-3)
+                actor_loss = -scale * q_pi + self.bc_loss(demo) + reg
+            else:
+                actor_loss = -q_pi + reg
+            self.actor_opt.zero_grad()
+            actor_loss.backward()
+            nn.utils.clip_grad_norm_(self.actor.parameters(), self.grad_clip)
+            self.actor_opt.step()
+            self._np_actor = None
+            out["actor_loss"] = actor_loss.item()
 
         with torch.no_grad():
             for net, tgt in ((self.actor, self.actor_t), (self.critic, self.critic_t)):
                 for p, pt in zip(net.parameters(), tgt.parameters()):
                     pt.mul_(1.0 - self.tau).add_(p, alpha=self.tau)
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q": float((q.detach() * alive).sum() / n_alive)}
+        return out
+
+    def bc_loss(self, demo: Batch) -> torch.Tensor:
+        """Cross-entropy between the actor's softmax and the demonstrated weights."""
+        logp = F.log_softmax(self.actor(demo.obs), dim=-1)
+        n = demo.alive.sum().clamp(min=1.0)
+        return -((demo.act * logp).sum(-1) * demo.alive).sum() / n
+
+    def behaviour_clone(self, demo: Batch) -> float:
+        """One supervised actor step towards the demonstrations (warm start)."""
+        loss = self.bc_loss(demo)
+        self.actor_opt.zero_grad()
+        loss.backward()
+        self.actor_opt.step()
+        self._np_actor = None
+        with torch.no_grad():
+            self.actor_t.load_state_dict(self.actor.state_dict())
+        return loss.item()
 
     def state(self) -> dict[str, Any]:
         """Everything needed to resume training (tensors and plain values only)."""

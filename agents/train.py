@@ -42,7 +42,7 @@ class TrainConfig:
     reward_scale: float = 0.01
     buffer_size: int = 100_000
     warmup: int = 10_000
-    update_every: int = 100
+    update_every: int = 50
     updates: int = 1
     max_agents: int = 8
     random_targets: float = 0.5
@@ -50,6 +50,10 @@ class TrainConfig:
     checkpoint_every: int = 250
     snapshots: tuple[int, ...] = (1000, 2000, 5000)
     lr_final: float = 0.001
+    demo_episodes: int = 0
+    teacher: str = "lloyd"
+    bc_steps: int = 0
+    bc_alpha: float = 0.0
 
 
 # -- random free-form targets ----------------------------------------------------
@@ -76,8 +80,8 @@ def random_target(rng: np.random.Generator) -> tuple[list[list[float]], list[lis
         area = rng.uniform(0.3, 1.0)
         ring *= math.sqrt(area / poly.area)
         poly = shapely.Polygon(ring)
-        x0, y0, x1, y1 = poly.bounds
-        if x1 - x0 > 1.9 or y1 - y0 > 1.9:
+        c = np.array(poly.centroid.coords[0])
+        if 2 * np.max(np.hypot(*(ring - c).T)) > 1.9:  # must fit the 2x2 world at any rotation
             continue
         holes: list[list[list[float]]] = []
         if rng.random() < 0.25:
@@ -102,6 +106,7 @@ def random_scenario(base: Any, rng: np.random.Generator, max_agents: int) -> Any
         rotation="random",
         spawn="random",
         events=(),
+        source="<random target>",
     )
 
 
@@ -164,6 +169,84 @@ def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
 # -- the training loop ------------------------------------------------------------------------
 
 
+def thrust_to_weights(thrust: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`agents.maddpg.soft_to_thrust` for |x| + |y| <= 1:
+    five-way weights (north, west, south, east, stay) summing to 1."""
+    t = np.asarray(thrust, dtype=np.float32).reshape(-1, 2)
+    w = np.zeros((len(t), 5), dtype=np.float32)
+    w[:, 0], w[:, 2] = np.maximum(t[:, 1], 0), np.maximum(-t[:, 1], 0)
+    w[:, 3], w[:, 1] = np.maximum(t[:, 0], 0), np.maximum(-t[:, 0], 0)
+    total = w[:, :4].sum(1)
+    over = total > 1
+    w[over, :4] /= total[over, None]
+    w[:, 4] = 1.0 - w[:, :4].sum(1)
+    return w
+
+
+def teacher_weights(actions: dict[str, Any], names: list[str]) -> np.ndarray:
+    """A policy's actions (indices or thrust vectors) as five-way weights."""
+    rows = []
+    for a in names:
+        act = actions[a]
+        if np.ndim(act) == 0:
+            rows.append(np.eye(5, dtype=np.float32)[int(act)])
+        else:
+            rows.append(thrust_to_weights(act)[0])
+    return np.stack(rows) if rows else np.zeros((0, 5), dtype=np.float32)
+
+
+def run_episode(env: Any, choose: Any, rng: np.random.Generator, m: int, failure_prob: float,
+                store: Any = None, on_step: Any = None) -> dict[str, Any]:
+    """Roll out one episode; ``choose(obs_rows, env, obs_dict) -> (M_live, 5) weights``.
+
+    Each joint transition goes to ``store(obs, weights, rew, next_obs, alive,
+    next_alive, done)`` with agents in fixed slots ``uav_i -> i``. With
+    probability ``failure_prob`` some UAVs are killed at a random step
+    (failure injection during training).
+    """
+    from .maddpg import soft_to_thrust
+
+    n = len(env.possible_agents)
+    obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
+    kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
+    size = next(iter(obs_d.values())).shape[0]
+    rewards, collisions = [], 0
+    zeros = np.zeros(m, dtype=np.float32)
+    for t in range(env.scenario.max_steps):
+        if t == kill_step:
+            for v in rng.choice(n, size=int(rng.integers(1, max(2, n // 3) + 1)), replace=False):
+                env.kill(f"uav_{v}")
+            obs_d = env.observe_all()
+        names = [a for a in env.agents if a in obs_d]
+        idx = np.array([int(a[4:]) for a in names], dtype=np.int64)
+        obs = np.zeros((m, size), dtype=np.float32)
+        alive = np.zeros(m, dtype=np.float32)
+        if len(idx):
+            obs[idx] = np.stack([obs_d[a] for a in names])
+            alive[idx] = 1.0
+        weights = np.zeros((m, 5), dtype=np.float32)
+        weights[idx] = choose(obs[idx], env, obs_d)
+        thrust = soft_to_thrust(weights)
+        next_d, rew_d, term_d, _, _ = env.step({f"uav_{i}": thrust[i] for i in idx})
+        next_obs = np.zeros_like(obs)
+        rew = np.zeros(m, dtype=np.float32)
+        next_alive = np.zeros(m, dtype=np.float32)
+        for i, a in zip(idx.tolist(), names):
+            rew[i] = rew_d[a]
+            if not term_d[a]:
+                next_obs[i], next_alive[i] = next_d[a], 1.0
+        if store is not None:
+            store(obs, weights, rew, next_obs, alive, next_alive, zeros)
+        rewards.append(float(rew[idx].mean()) if len(idx) else 0.0)
+        collisions += env.metrics()["collisions"]
+        obs_d = next_d
+        if on_step is not None:
+            on_step()
+    met = env.metrics()
+    return {"mean_reward": float(np.mean(rewards)), "final_coverage": met["connected_coverage"],
+            "total_coverage": met["total_coverage"], "collisions": collisions, "components": met["components"]}
+
+
 def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> dict[str, Any]:
     """Run MADDPG; returns a summary. Files in ``out``: actor.pt, train_state.pt, log.csv, learning_curve.png."""
     import torch
@@ -172,7 +255,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     from sandbox.commands import load
     from sandbox.env import CoverageEnv
 
-    from .maddpg import MADDPG, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load, soft_to_thrust
+    from .maddpg import MADDPG, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load
 
     if cfg.episodes < 1:
         raise UserError(f"--episodes: must be at least 1, got {cfg.episodes}")
@@ -184,9 +267,9 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
 
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(2)
+    torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MADDPG(cfg.max_agents, cfg.hidden, cfg.lr, cfg.gamma, cfg.tau, cfg.reward_scale)
+    algo = MADDPG(cfg.max_agents, cfg.hidden, cfg.lr, cfg.gamma, cfg.tau, cfg.reward_scale, bc_alpha=cfg.bc_alpha)
     start_episode, rows, total_steps, elapsed0 = 0, [], 0, 0.0
     if resume and state_path.exists():
         st = safe_load(state_path, "training state")
@@ -205,11 +288,21 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         print(f"{state_path} not found: starting a new run")
 
     buffer = ReplayBuffer(cfg.buffer_size, cfg.max_agents)
+    demos = ReplayBuffer(max(1, cfg.demo_episodes * 150), cfg.max_agents) if cfg.demo_episodes else None
     envs: dict[str, CoverageEnv] = {}
     base = scenarios[0] if scenarios else load(None)
     m = cfg.max_agents
 
-    def save(episode: int, final: bool = False) -> None:
+    def pick_env() -> tuple[CoverageEnv, str]:
+        if not scenarios or rng.random() < cfg.random_targets:
+            return CoverageEnv(random_scenario(base, rng, m)), "random"
+        k = int(rng.integers(len(scenarios)))
+        label = Path(scenarios[k].source).stem
+        if label not in envs:
+            envs[label] = CoverageEnv(scenarios[k])
+        return envs[label], label
+
+    def save(episode: int) -> None:
         recent = rows[-200:]
         figures = {
             "episodes": episode,
@@ -233,86 +326,68 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             atomic_torch_save(actor_checkpoint(algo.actor, meta), out / f"actor_ep{episode}.pt")
 
     t0 = time.perf_counter()
+    # Demonstrations (optional, off by default): a teacher policy's episodes seed the replay
+    # buffer and a demo buffer; the actor is warm-started by behaviour cloning and the critic
+    # by policy evaluation, then MADDPG runs with a BC term on demo samples (DDPGfD / TD3+BC).
+    if demos is not None and start_episode == 0:
+        from .policies import make_policy
+
+        def add_both(*tr: np.ndarray) -> None:
+            buffer.add(*tr)
+            demos.add(*tr)
+
+        for _ in tqdm(range(cfg.demo_episodes), disable=not progress, desc="demos", unit="ep"):
+            env, _ = pick_env()
+            teacher = make_policy(cfg.teacher, env)
+            teacher.reset(env)
+            run_episode(env, lambda o, e, d: teacher_weights(teacher.act(e, d), [a for a in e.agents if a in d]),
+                        rng, m, cfg.failure_prob, store=add_both)
+        for _ in tqdm(range(cfg.bc_steps), disable=not progress, desc="warm start", unit="step"):
+            algo.behaviour_clone(demos.sample(cfg.batch_size, rng))
+        for _ in range(cfg.bc_steps):
+            algo.update(buffer.sample(cfg.batch_size, rng), actor=False)
     bar = tqdm(range(start_episode, cfg.episodes), initial=start_episode, total=cfg.episodes,
                disable=not progress, unit="ep", dynamic_ncols=True)
-    episode = start_episode
+    steps_box = [total_steps]
+
+    def after_step() -> None:
+        steps_box[0] += 1
+        if len(buffer) >= cfg.warmup and steps_box[0] % cfg.update_every == 0:
+            for _ in range(cfg.updates):
+                demo_batch = demos.sample(cfg.batch_size, rng) if demos is not None and cfg.bc_alpha > 0 else None
+                algo.update(buffer.sample(cfg.batch_size, rng), demo=demo_batch)
+
     try:
         for episode in bar:
-            # linear learning-rate decay from lr to lr_final over the run
-            frac = episode / max(1, cfg.episodes - 1)
+            frac = episode / max(1, cfg.episodes - 1)  # linear learning-rate decay lr -> lr_final
             for opt in (algo.actor_opt, algo.critic_opt):
                 for g in opt.param_groups:
                     g["lr"] = cfg.lr + (cfg.lr_final - cfg.lr) * frac
-            if not scenarios or rng.random() < cfg.random_targets:
-                env = CoverageEnv(random_scenario(base, rng, m))
-                label = "random"
-            else:
-                k = int(rng.integers(len(scenarios)))
-                label = Path(scenarios[k].source).stem
-                if label not in envs:
-                    envs[label] = CoverageEnv(scenarios[k])
-                env = envs[label]
-            n = len(env.possible_agents)
-            obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
-            kill_step = int(rng.integers(20, 130)) if (rng.random() < cfg.failure_prob and n > 2) else -1
-            obs = np.zeros((m, obs_d[env.possible_agents[0]].shape[0]), dtype=np.float32)
-            alive = np.zeros(m, dtype=np.float32)
-            ep_start, rewards, collisions = time.perf_counter(), [], 0
-            for t in range(env.scenario.max_steps):
-                if t == kill_step:
-                    victims = rng.choice(n, size=int(rng.integers(1, max(2, n // 3) + 1)), replace=False)
-                    for v in victims:
-                        env.kill(f"uav_{v}")
-                    obs_d = env.observe_all()
-                obs[:] = 0.0
-                alive[:] = 0.0
-                for a, o in obs_d.items():
-                    if a in env.agents:
-                        i = int(a[4:])
-                        obs[i], alive[i] = o, 1.0
-                idx = np.flatnonzero(alive)
-                weights = np.zeros((m, 5), dtype=np.float32)
-                weights[idx] = algo.explore(obs[idx], rng)
-                thrust = soft_to_thrust(weights)
-                next_d, rew_d, term_d, _, _ = env.step({f"uav_{i}": thrust[i] for i in idx})
-                next_obs = np.zeros_like(obs)
-                rew = np.zeros(m, dtype=np.float32)
-                next_alive = np.zeros(m, dtype=np.float32)
-                for i in idx:
-                    a = f"uav_{i}"
-                    rew[i] = rew_d[a]
-                    if not term_d[a]:
-                        next_obs[i], next_alive[i] = next_d[a], 1.0
-                buffer.add(obs, weights, rew, next_obs, alive, next_alive, np.zeros(m, dtype=np.float32))
-                rewards.append(float(rew[idx].mean()) if len(idx) else 0.0)
-                collisions += env.metrics()["collisions"]
-                total_steps += 1
-                obs_d = next_d
-                if len(buffer) >= cfg.warmup and total_steps % cfg.update_every == 0:
-                    for _ in range(cfg.updates):
-                        algo.update(buffer.sample(cfg.batch_size, rng))
-            met = env.metrics()
+            env, label = pick_env()
+            ep_start = time.perf_counter()
+            res = run_episode(env, lambda o, e, d: algo.explore(o, rng), rng, m, cfg.failure_prob,
+                              store=buffer.add, on_step=after_step)
+            total_steps = steps_box[0]
             rows.append({
-                "episode": episode + 1, "scenario": label, "agents": n,
-                "mean_reward": round(float(np.mean(rewards)), 4),
-                "final_coverage": round(met["connected_coverage"], 5),
-                "total_coverage": round(met["total_coverage"], 5),
-                "collisions": collisions, "components": met["components"],
-                "seconds": round(time.perf_counter() - ep_start, 3),
+                "episode": episode + 1, "scenario": label, "agents": len(env.possible_agents),
+                "mean_reward": round(res["mean_reward"], 4), "final_coverage": round(res["final_coverage"], 5),
+                "total_coverage": round(res["total_coverage"], 5), "collisions": res["collisions"],
+                "components": res["components"], "seconds": round(time.perf_counter() - ep_start, 3),
             })
             recent = rows[-100:]
             bar.set_postfix(cov=f"{100 * np.mean([float(r['final_coverage']) for r in recent]):.1f}%",
                             rew=f"{np.mean([float(r['mean_reward']) for r in recent]):.1f}", refresh=False)
             if (episode + 1) % cfg.checkpoint_every == 0 or (episode + 1) in cfg.snapshots:
                 save(episode + 1)
-        episode = cfg.episodes
     except KeyboardInterrupt:
         bar.close()
+        total_steps = steps_box[0]
         save(len(rows))
         print(f"interrupted: saved episode {len(rows)} to {out} (resume with --resume)")
         raise
     bar.close()
-    save(cfg.episodes, final=True)
+    total_steps = steps_box[0]
+    save(cfg.episodes)
     wall = elapsed0 + time.perf_counter() - t0
     summary = {"episodes": cfg.episodes, "wall_seconds": wall, "env_steps": total_steps, "out": str(out)}
     print(f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min -> {actor_path}")
@@ -346,6 +421,12 @@ def configure_train(p: argparse.ArgumentParser) -> None:
                    help="fraction of episodes in which some UAVs are killed mid-run")
     p.add_argument("--max-agents", type=int, default=d.max_agents)
     p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every)
+    p.add_argument("--demo-episodes", type=int, default=d.demo_episodes,
+                   help="teacher episodes that seed the replay buffer (0: plain MADDPG)")
+    p.add_argument("--teacher", default=d.teacher, help="policy that plays the demonstrations (default lloyd)")
+    p.add_argument("--bc-steps", type=int, default=d.bc_steps, help="behaviour-cloning warm-start steps")
+    p.add_argument("--bc-alpha", type=float, default=d.bc_alpha,
+                   help="weight of Q against the BC term in the actor loss (0: no BC term)")
     p.add_argument("--no-progress", action="store_true")
 
 
@@ -364,6 +445,7 @@ def run_train(args: argparse.Namespace) -> int:
         reward_scale=args.reward_scale, buffer_size=args.buffer_size, warmup=args.warmup,
         update_every=args.update_every, updates=args.updates, max_agents=args.max_agents,
         random_targets=args.random_targets, failure_prob=args.failure_prob, checkpoint_every=args.checkpoint_every,
+        demo_episodes=args.demo_episodes, teacher=args.teacher, bc_steps=args.bc_steps, bc_alpha=args.bc_alpha,
     )
     try:
         train(cfg, args.out, resume=args.resume, progress=not args.no_progress)
