@@ -131,7 +131,14 @@ class LloydPolicy:
         collision_margin: float = 0.02,
         iterations: int = 10,
         tolerance: float = 0.002,
+        fine: bool = False,
     ) -> None:
+        self.fine = fine
+        if fine:  # also half and quarter thrust along each axis, applied as thrust vectors
+            self.name = "lloyd-fine"
+            self.candidates = np.concatenate([ACTION_VECTORS, 0.5 * ACTION_VECTORS[:4], 0.25 * ACTION_VECTORS[:4]])
+        else:
+            self.candidates = ACTION_VECTORS
         self.iterations = iterations
         self.tolerance = tolerance
         self.margin = margin
@@ -258,10 +265,10 @@ class LloydPolicy:
         safe = rc - margin
         gap = 2.0 * float(st["body_radius"]) + self.collision_margin
 
-        u = ACTION_VECTORS  # (5, 2)
-        nxt = pos[:, None, :] + A * vel[:, None, :] + B * u[None, :, :]  # (n, 5, 2) next positions
-        rest = pos[:, None, :] + coast * vel[:, None, :] + pulse * u[None, :, :]  # (n, 5, 2) rest points
-        err = np.hypot(*(rest - goals[:, None, :]).transpose(2, 0, 1))  # (n, 5)
+        u = self.candidates  # (K, 2); index STAY is the zero vector
+        nxt = pos[:, None, :] + A * vel[:, None, :] + B * u[None, :, :]  # (n, K, 2) next positions
+        rest = pos[:, None, :] + coast * vel[:, None, :] + pulse * u[None, :, :]  # (n, K, 2) rest points
+        err = np.hypot(*(rest - goals[:, None, :]).transpose(2, 0, 1))  # (n, K)
         err[:, STAY] -= self.hysteresis * pulse  # a move must beat staying by a margin
 
         order, parent = spanning_forest(pos, rc, labels)
@@ -270,13 +277,13 @@ class LloydPolicy:
         pred_r = rest[:, STAY].copy()
         for i in order.tolist():
             cn, cr = nxt[i], rest[i]
-            viol = np.zeros(5)
+            viol = np.zeros(len(u))
             j = parent[i]
             if j >= 0:
                 dn = np.hypot(*(cn - pred_n[j]).T)
                 dr = np.hypot(*(cr - pred_r[j]).T)
                 viol = np.maximum(0.0, np.maximum(dn, dr) - safe)
-            hit = np.zeros(5)
+            hit = np.zeros(len(u))
             if n > 1:
                 others = np.arange(n) != i
                 dn_all = np.hypot(*(cn[:, None, :] - pred_n[None, others, :]).transpose(2, 0, 1)).min(axis=1)
@@ -289,7 +296,7 @@ class LloydPolicy:
 
         names = [f"uav_{g}" for g in live.tolist()]
         alive_names = set(env.agents)
-        if env.continuous:
+        if env.continuous or self.fine:
             return {a: u[chosen[k]].astype(np.float32) for k, a in enumerate(names) if a in alive_names}
         return {a: int(chosen[k]) for k, a in enumerate(names) if a in alive_names}
 

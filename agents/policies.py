@@ -13,7 +13,7 @@ import numpy as np
 from sandbox.env import CoverageEnv
 from sandbox.world import STAY
 
-POLICIES = ("learned", "lloyd", "random", "idle")
+POLICIES = ("learned", "lloyd", "lloyd-fine", "random", "idle")
 
 
 class Policy(Protocol):
@@ -68,6 +68,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .lloyd import LloydPolicy
 
         return LloydPolicy()
+    if name == "lloyd-fine":
+        from .lloyd import LloydPolicy
+
+        return LloydPolicy(fine=True)
     if name == "learned":
         from .maddpg import LearnedPolicy
 

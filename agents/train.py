@@ -346,6 +346,9 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             algo.behaviour_clone(demos.sample(cfg.batch_size, rng))
         for _ in range(cfg.bc_steps):
             algo.update(buffer.sample(cfg.batch_size, rng), actor=False)
+        atomic_torch_save(actor_checkpoint(algo.actor, {"warm_start": True, "teacher": cfg.teacher,
+                                                        "demo_episodes": cfg.demo_episodes}),
+                          out / "actor_warmstart.pt")
     bar = tqdm(range(start_episode, cfg.episodes), initial=start_episode, total=cfg.episodes,
                disable=not progress, unit="ep", dynamic_ncols=True)
     steps_box = [total_steps]
