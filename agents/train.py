@@ -42,7 +42,7 @@ class TrainConfig:
     reward_scale: float = 0.01
     buffer_size: int = 100_000
     warmup: int = 10_000
-    update_every: int = 50
+    update_every: int = 100
     updates: int = 1
     max_agents: int = 8
     random_targets: float = 0.5
