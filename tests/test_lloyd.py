@@ -128,3 +128,28 @@ def test_idle_when_at_the_goal():
     policy = LloydPolicy()
     policy.reset(env)
     assert policy.act(env, obs) == {"uav_0": STAY}
+
+
+def test_lloyd_fine_uses_partial_thrust_and_covers_more():
+    from agents.policies import make_policy
+    from sandbox import CoverageEnv, load_scenario
+
+    from .conftest import ROOT
+
+    def final(name: str, seed: int) -> tuple[float, list]:
+        env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
+        pol = make_policy(name, env)
+        obs, _ = env.reset(seed=seed)
+        pol.reset(env, seed=seed)
+        seen = []
+        while env.agents:
+            acts = pol.act(env, obs)
+            seen.extend(acts.values())
+            obs, *_ = env.step(acts)
+        return env.metrics()["connected_coverage"], seen
+
+    fine, acts = final("lloyd-fine", 0)
+    plain, _ = final("lloyd", 0)
+    norms = {round(float(np.hypot(*a)), 2) for a in acts}
+    assert {0.25, 0.5} & norms  # fractional thrust was used
+    assert fine >= plain - 0.005

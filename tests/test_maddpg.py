@@ -190,3 +190,39 @@ def test_bundled_actor_beats_random_on_default():
         return np.mean(covs)
 
     assert run("learned") > run("random") + 0.15
+
+
+def test_thrust_to_weights_inverts_soft_to_thrust():
+    from agents.train import thrust_to_weights
+
+    t = np.array([[0.5, 0.0], [-0.25, 0.0], [0.0, 1.0], [0.0, 0.0], [0.3, -0.4]])
+    w = thrust_to_weights(t)
+    np.testing.assert_allclose(w.sum(1), 1.0)
+    assert (w >= 0).all()
+    np.testing.assert_allclose(soft_to_thrust(w), t, atol=1e-6)
+
+
+def test_demonstrations_warm_start_the_actor(tmp_path):
+    cfg = TrainConfig(scenarios=[str(DEFAULT)], episodes=1, batch_size=64, warmup=10_000, buffer_size=2000,
+                      random_targets=0.0, failure_prob=0.0, snapshots=(), demo_episodes=1, teacher="lloyd",
+                      bc_steps=300, bc_alpha=2.5, lr=0.01)
+    train(cfg, tmp_path, progress=False)
+    actor, meta = load_actor(tmp_path / "actor_warmstart.pt")
+    assert meta["teacher"] == "lloyd"
+    # the warm-started actor agrees with the teacher on most of the demonstrated states
+    from agents.policies import make_policy
+    from agents.train import teacher_weights
+
+    env = CoverageEnv(load_scenario(DEFAULT))
+    teacher = make_policy("lloyd", env)
+    obs, _ = env.reset(seed=123)
+    teacher.reset(env)
+    agree = total = 0
+    for _ in range(40):
+        names = list(env.agents)
+        want = teacher_weights(teacher.act(env, obs), names).argmax(1)
+        got = LearnedPolicy(actor).weights(np.stack([obs[a] for a in names])).argmax(1)
+        agree += int((want == got).sum())
+        total += len(names)
+        obs, *_ = env.step(teacher.act(env, obs))
+    assert agree / total > 0.5
