@@ -146,37 +146,95 @@ def _fill_observations(
     vmax: float,
     near: np.ndarray,
     box: np.ndarray | None = None,
+    group_sizes: np.ndarray | None = None,
+    pv: np.ndarray | None = None,
 ) -> np.ndarray:
     """:func:`build_observations` given the neighbour table ``near``.
 
-    Each block is computed in float64 and cast to float32 once, as a whole
-    concatenated row would be.
+    Every value is computed in float64 and the whole table is cast to
+    float32 once (the same values as casting block by block).
     """
     n = len(pos)
-    obs = np.empty((n, OBS_SIZE), dtype=np.float32)
+    out = np.empty((n, OBS_SIZE))
     present = near >= 0
     idx = np.where(present, near, 0)
     pm = present[..., None]
-    nb = np.empty((n, NEIGHBOURS, 5))
-    nb[:, :, 0:2] = (pos[idx] - pos[:, None, :]) * pm
-    nb[:, :, 2:4] = (vel[idx] - vel[:, None, :]) / vmax * pm
+    nb = out[:, _NB_START:].reshape(n, NEIGHBOURS, 5)
+    if pv is None:
+        pv = np.concatenate([pos, vel], axis=1)
+    diff = pv[idx] - pv[:, None, :]  # dx, dy, dvx, dvy
+    diff[:, :, 2:4] /= vmax
+    np.multiply(diff, pm, out=nb[:, :, 0:4])
     nb[:, :, 4] = present
     at = _OBS_AT
-    obs[:, at["self_pos"]] = (pos - world_center) / world_half
-    obs[:, at["self_vel"]] = vel / vmax
-    obs[:, at["target_centroid"]] = centroid[None, :] - pos
+    # self_pos = (pos - world_center) / world_half and self_vel = (vel - 0) / vmax in one go
+    np.divide(pv - np.array([world_center[0], world_center[1], 0.0, 0.0]),
+              np.array([world_half[0], world_half[1], vmax, vmax]), out=out[:, 0:4])
+    np.subtract(centroid, pos, out=out[:, at["target_centroid"]])
     if box is None:
         box = np.concatenate([centroid, centroid])
-    obs[:, at["target_box"]] = np.asarray(box)[None, :] - np.concatenate([pos, pos], axis=1)
-    obs[:, at["target_sensor"]] = sensor
-    obs[:, at["own_coverage"].start] = own_cov
-    obs[:, at["group_coverage"].start] = group_cov
-    obs[:, at["group_size"].start] = (np.bincount(labels)[labels] - 1) / NEIGHBOURS
+    box = np.asarray(box)
+    tb = at["target_box"].start
+    np.subtract(box[0:2], pos, out=out[:, tb : tb + 2])
+    np.subtract(box[2:4], pos, out=out[:, tb + 2 : tb + 4])
+    out[:, at["target_sensor"]] = sensor
+    out[:, at["own_coverage"].start] = own_cov
+    out[:, at["group_coverage"].start] = group_cov
+    if group_sizes is None:
+        group_sizes = np.bincount(labels)[labels]
+    out[:, at["group_size"].start] = (np.asarray(group_sizes) - 1) / NEIGHBOURS
     rng = at["ranges"].start
-    obs[:, rng] = radius
-    obs[:, rng + 1] = comm_range
-    obs[:, at["neighbours"]] = nb.reshape(n, -1)
-    return obs
+    out[:, rng] = radius
+    out[:, rng + 1] = comm_range
+    return out.astype(np.float32)
+
+
+_NB_START = _OBS_AT["neighbours"].start
+assert _OBS_AT["neighbours"].stop == OBS_SIZE and _OBS_AT["self_vel"] == slice(2, 4) and _OBS_AT["self_pos"] == slice(0, 2)
+
+#: Up to this many live agents, _evaluate does the pairwise bookkeeping (comm graph,
+#: collisions, neighbour table) in plain Python on one distance matrix.
+SMALL_SWARM = 24
+
+
+def _small_tables(
+    d2: np.ndarray, comm_range: float, body_radius: float, k: int
+) -> tuple[list, list[int], int, list, list[list[int]]]:
+    """Comm edges, labels, count, collision pairs and neighbour lists for a few agents.
+
+    The same values as :func:`geometry.dense_pairs`, :func:`geometry.components`,
+    :func:`geometry.dense_collision_pairs` and :func:`_nearest_dense` on ``d2``
+    (same tests on the same floats, same orders), as plain lists.
+    """
+    D = d2.tolist()
+    n = len(D)
+    cr2 = comm_range * comm_range
+    r = float(body_radius)
+    cb = 2 * r
+    cb2 = cb * cb
+    rr = r + r
+    edges = []
+    pairs = []
+    for i in range(n):
+        row = D[i]
+        for j in range(i + 1, n):
+            d = row[j]
+            if d <= cr2:
+                edges.append((i, j))
+            if d <= cb2 and rr > math.sqrt(d):
+                pairs.append((i, j))
+    labels, count = geometry.components_list(n, edges)
+    pad = [-1] * k
+    if count == 1:
+        near = [([j for _, j in sorted([(row[j], j) for j in range(n) if j != i])] + pad)[:k] for i, row in enumerate(D)]
+    else:
+        members: list[list[int]] = [[] for _ in range(count)]
+        for i, c in enumerate(labels):
+            members[c].append(i)
+        near = [
+            ([j for _, j in sorted([(D[i][j], j) for j in members[labels[i]] if j != i])] + pad)[:k] for i in range(n)
+        ]
+    return edges, labels, count, pairs, near
 
 
 class CoverageEnv(ParallelEnv):
@@ -220,6 +278,9 @@ class CoverageEnv(ParallelEnv):
         self.t = 0
         self.history: list[dict[str, float]] = []
         self._pending_dead: list[str] = []
+        self._disk_area = math.pi * scenario.coverage_radius**2
+        self._name_cache: list[str] = []
+        self._names_live: list[str] = []
 
     # -- spaces (cached: PettingZoo requires the same object each call) ----
     @functools.lru_cache(maxsize=None)
@@ -356,11 +417,16 @@ class CoverageEnv(ParallelEnv):
         obs = self._evaluate(contacts)
         truncated = self.t >= self.scenario.max_steps
         live = list(self.agents)
-        out_obs = {a: obs[a] for a in live}
-        rewards = {a: self._rewards[a] for a in live}
-        terms = {a: False for a in live}
-        truncs = {a: truncated for a in live}
-        infos = {a: self._infos[a] for a in live}
+        if live == self._names_live:  # the usual case: the same keys in the same order
+            out_obs = obs
+            rewards = dict(self._rewards)
+            infos = dict(self._infos)
+        else:
+            out_obs = {a: obs[a] for a in live}
+            rewards = {a: self._rewards[a] for a in live}
+            infos = {a: self._infos[a] for a in live}
+        terms = dict.fromkeys(live, False)
+        truncs = dict.fromkeys(live, truncated)
         for name in dead_now:
             out_obs[name] = np.zeros(OBS_SIZE, dtype=np.float32)
             rewards[name] = 0.0
@@ -403,81 +469,124 @@ class CoverageEnv(ParallelEnv):
         """Graph, coverage, penalty, reward and observations for live agents."""
         s = self.scenario
         assert self.world is not None
-        live = np.flatnonzero(self.world.alive)
-        pos_all, vel_all = self.world.state()
-        pos, vel = pos_all[live], vel_all[live]
+        live, pv = self.world.live_records()
+        pos, vel = pv[:, 0:2], pv[:, 2:4]
         n = len(live)
         local = pos - self.target_offset
-        if 2 <= n <= geometry.DENSE_LIMIT:
-            # one distance matrix for the comm graph, the collision test and the neighbour table
+        live_list = live.tolist()
+        group_sizes = None
+        if 2 <= n <= SMALL_SWARM:
+            # plain Python on one distance matrix: comm graph, collisions, neighbour table
             d2 = geometry.dense_sq_distances(pos)
-            edges = geometry.dense_pairs(d2, s.comm_range)
-            labels, count = geometry.components(n, edges)
+            edge_list, label_list, count, pair_list, near_list = _small_tables(d2, s.comm_range, s.body_radius, NEIGHBOURS)
+            if contacts:
+                where = {g: k for k, g in enumerate(live_list)}
+                extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
+                if extra:
+                    pair_list = sorted(set(pair_list).union(extra))
+            labels = np.array(label_list, dtype=np.int64)
+            edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
             graph = geometry.Graph(edges, labels, count)
-            pairs = geometry.dense_collision_pairs(pos, d2, s.body_radius)
-            near = _nearest_dense(d2, labels, NEIGHBOURS)
+            pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2)
+            near = np.array(near_list, dtype=np.int64)
+            size_list = [0] * count
+            for c in label_list:
+                size_list[c] += 1
+            same = [0] * n
+            hit_list = [0] * n
+            for i, j in pair_list:
+                hit_list[i] += 1
+                hit_list[j] += 1
+                if label_list[i] == label_list[j]:
+                    same[i] += 1
+                    same[j] += 1
+            penalty = np.power(float(s.collision_discount), np.array(same, dtype=np.int64))
+            group_sizes = [size_list[c] for c in label_list]
         else:
-            graph = geometry.comm_graph(pos, s.comm_range)
-            pairs = geometry.collision_pairs(pos, s.body_radius)
-            near = nearest_reachable(pos, graph.labels, NEIGHBOURS, 2.0 * s.comm_range)
-        areas, own, total = self._coverage.areas(local, graph.labels, graph.count, total=graph.count > 1)
-        if contacts:
-            where = {int(g): k for k, g in enumerate(live)}
-            extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
-            if extra:
-                pairs = np.unique(np.concatenate([pairs, np.array(extra, dtype=np.int64)]), axis=0)
-        penalty = geometry.collision_penalty(n, pairs, graph.labels, s.collision_discount)
-        group_area = areas[graph.labels] if n else np.zeros(0)
-        reward = geometry.coverage_reward(penalty, group_area, self.target_area)
+            if 2 <= n <= geometry.DENSE_LIMIT:
+                # one distance matrix for the comm graph, the collision test and the neighbour table
+                d2 = geometry.dense_sq_distances(pos)
+                edges = geometry.dense_pairs(d2, s.comm_range)
+                labels, count = geometry.components(n, edges)
+                graph = geometry.Graph(edges, labels, count)
+                pairs = geometry.dense_collision_pairs(pos, d2, s.body_radius)
+                near = _nearest_dense(d2, labels, NEIGHBOURS)
+            else:
+                graph = geometry.comm_graph(pos, s.comm_range)
+                pairs = geometry.collision_pairs(pos, s.body_radius)
+                near = nearest_reachable(pos, graph.labels, NEIGHBOURS, 2.0 * s.comm_range)
+            labels, count = graph.labels, graph.count
+            if contacts:
+                where = {int(g): k for k, g in enumerate(live)}
+                extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
+                if extra:
+                    pairs = np.unique(np.concatenate([pairs, np.array(extra, dtype=np.int64)]), axis=0)
+            penalty = geometry.collision_penalty(n, pairs, labels, s.collision_discount)
+            if len(pairs):
+                hit_list = (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).tolist()
+            else:
+                hit_list = [0] * n
+            size_list = np.bincount(labels, minlength=count).tolist() if n else []
+        areas, own, total = self._coverage.areas(local, labels, count, total=count > 1)
+        group_area = areas[labels] if n else np.zeros(0)
+        t_area = self.target_area
+        reward = geometry.coverage_reward(penalty, group_area, t_area)
         sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
         sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, len(self._sensor))
-        disk = math.pi * s.coverage_radius**2
         if n:
             obs = _fill_observations(
-                pos, vel, graph.labels, sensor, own / disk, group_area / self.target_area,
+                pos, vel, labels, sensor, own / self._disk_area, group_area / t_area,
                 self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range,
-                self.vmax, near, self.target_box,
+                self.vmax, near, self.target_box, group_sizes, pv,
             )
         else:
             obs = np.zeros((0, OBS_SIZE), dtype=np.float32)
-        if len(pairs):
-            hits = np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)
-        else:
-            hits = np.zeros(n, dtype=np.int64)
-        sizes = np.bincount(graph.labels, minlength=graph.count) if n else np.zeros(0, dtype=np.int64)
-        big = geometry.largest_component(graph.labels, graph.count, areas)
+        area_list = areas.tolist()
+        if count == 0:
+            big = -1
+        elif count == 1:
+            big = 0
+        else:  # geometry.largest_component: most agents, ties by covered area, then lower id
+            m1 = max(area_list) + 1.0
+            keys = [sz + a / m1 * 0.5 for sz, a in zip(size_list, area_list)]
+            big = keys.index(max(keys))
         self.graph, self.live_index, self.component_areas = graph, live, areas
         self.collision_pairs = live[pairs] if len(pairs) else np.zeros((0, 2), dtype=np.int64)
-        if graph.count <= 1:
-            total = float(areas[0]) if n else 0.0
+        if count <= 1:
+            total = area_list[0] if n else 0.0
         self._metrics = {
             "step": self.t,
-            "connected_coverage": float(areas[big]) / self.target_area if n else 0.0,
-            "total_coverage": total / self.target_area,
-            "components": graph.count,
-            "largest_component": int(sizes[big]) if n else 0,
+            "connected_coverage": area_list[big] / t_area if n else 0.0,
+            "total_coverage": total / t_area,
+            "components": count,
+            "largest_component": size_list[big] if n else 0,
             "alive": n,
             "collisions": len(pairs),
-            "mean_reward": float(reward.mean()) if n else 0.0,
+            "mean_reward": float(reward.sum()) / n if n else 0.0,  # what reward.mean() computes
         }
         self.history.append(dict(self._metrics))
-        names = [f"uav_{g}" for g in live.tolist()]
+        names = self._names(live_list)
+        self._names_live = names
         self._rewards = dict(zip(names, reward.tolist()))
-        t_area = self.target_area
-        count = graph.count
         self._infos = {
             a: {
                 "coverage": g / t_area,
                 "own_coverage": o / t_area,
                 "components": count,
-                "component_size": z,
-                "collisions": c,
+                "component_size": size_list[c],
+                "collisions": h,
             }
-            for a, g, o, z, c in zip(
-                names, group_area.tolist(), own.tolist(), sizes[graph.labels].tolist(), hits.tolist()
-            )
+            for a, g, o, c, h in zip(names, group_area.tolist(), own.tolist(), labels.tolist(), hit_list)
         }
-        return {a: obs[k] for k, a in enumerate(names)}
+        return dict(zip(names, obs))
+
+    def _names(self, live_list: list[int]) -> list[str]:
+        cache = self._name_cache
+        try:
+            return [cache[g] for g in live_list]
+        except IndexError:
+            cache.extend(f"uav_{g}" for g in range(len(cache), max(live_list) + 1))
+            return [cache[g] for g in live_list]
 
     # -- interaction between steps -----------------------------------------
     def kill(self, agent: str) -> None:

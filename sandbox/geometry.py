@@ -88,8 +88,14 @@ def components(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
 
 def _components_small(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
     """:func:`components` for a few agents: plain union-find, same labels."""
+    labels, count = components_list(n, edges.tolist())
+    return np.array(labels, dtype=np.int64), count
+
+
+def components_list(n: int, edges: list) -> tuple[list[int], int]:
+    """:func:`components` on plain Python lists: edges as (i, j) pairs, labels as a list."""
     parent = list(range(n))
-    for a, b in edges.tolist():
+    for a, b in edges:
         while parent[a] != a:
             a = parent[a]
         while parent[b] != b:
@@ -110,7 +116,7 @@ def _components_small(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
             count += 1
         else:
             labels[i] = labels[r]
-    return np.array(labels, dtype=np.int64), count
+    return labels, count
 
 
 def comm_graph(pos: np.ndarray, comm_range: float) -> Graph:
@@ -307,6 +313,15 @@ class RasterCoverage:
         self._ys_pad = miny + (np.arange(-pad, ny + pad) + 0.5) * h
         self._scratch_pad = np.zeros(self._w_pad.shape, dtype=bool)
         self._span = np.arange(2 * self._r_cells + 1)
+        # Row prefix sums of the padded raster for the run path of areas(): _prefix[y * stride + x]
+        # is the weight of padded cells 0..x-1 of padded row y, so a run [a, b) of row y weighs
+        # _prefix[y*stride+b] - _prefix[y*stride+a]; the zero padding makes runs off the raster weigh 0.
+        py_, px_ = self._w_pad.shape
+        prefix = np.zeros((py_, px_ + 1))
+        np.cumsum(self._w_pad, axis=1, out=prefix[:, 1:])
+        self._prefix = prefix.ravel()
+        self._row_stride = px_ + 1
+        self._u0 = pad - 0.5 - minx / h  # padded column of x is about x / h + _u0 (cell centres at integers)
 
     def _window(self, p: np.ndarray) -> tuple[slice, slice, np.ndarray] | None:
         """Cells of the raster touched by the disk at ``p`` and its mask."""
@@ -360,16 +375,123 @@ class RasterCoverage:
         pos = np.asarray(pos, dtype=float)
         return float(self.component_areas(pos, np.zeros(len(pos), dtype=np.int64), 1)[0]) if len(pos) else 0.0
 
+    #: Up to this many disks areas() sums row intervals of the prefix table; above it, masks (bit-for-bit
+    #: the cells and order of component_areas). Both agree within about 1e-14 relative.
+    INTERVAL_LIMIT = 128
+    #: Widening (in cells) of the estimated chord of :meth:`_runs`: far above sqrt's error
+    #: there (below 1e-6 cells even where the chord is shortest), far below one cell.
+    _SLACK = 1e-3
+
     def areas(
         self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """Component areas, own areas and (if ``total``) the total covered area in one pass.
 
-        Bit-for-bit the values of :meth:`component_areas`, :meth:`own_areas`
-        and :meth:`total_area` (the same cells are summed in the same order),
-        with the disk windows built once, vectorized, on a zero-padded raster.
+        The same covered cells as :meth:`component_areas`, :meth:`own_areas`
+        and :meth:`total_area`. Up to :attr:`INTERVAL_LIMIT` disks the cells
+        are summed as row intervals from prefix sums (a disk covers one
+        contiguous run of cells per row; a union is the union of the runs),
+        which changes only the summation order: the sums agree with those
+        methods within about 1e-14 relative. Above it the windows are built
+        once, vectorized, on a zero-padded raster and summed in the same
+        order as those methods (bit-for-bit).
         """
         pos = np.asarray(pos, dtype=float)
+        if len(pos) <= self.INTERVAL_LIMIT:
+            return self._areas_intervals(pos, labels, count, total)
+        return self._areas_masks(pos, labels, count, total)
+
+    def _runs(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Row runs of the cells each disk covers: (disks that touch the raster, start, end).
+
+        ``start``/``end`` are (m, S) flat indices into :attr:`_prefix`, one run per row of the
+        disk's window (empty runs have start == end). Exactly the cells of the masks of
+        :meth:`_areas_masks`: the run ends are estimated from the circle (the estimate is off by
+        far less than a cell) and then settled with the same test, ``dy*dy + dx*dx <= r*r``, on
+        the same cell-centre coordinates. Window rows and columns off the raster lie in its
+        zero padding.
+        """
+        h, rc, pad = self.h, self._r_cells, self._pad
+        ny, nx = self.weights.shape
+        c = np.floor((pos - self.origin) / h).astype(np.int64) + rc
+        ok = (c >= 0) & (c < (nx + 2 * rc, ny + 2 * rc))
+        ok = ok[:, 0] & ok[:, 1]
+        idx = np.flatnonzero(ok)
+        if len(idx) < len(pos):
+            if not len(idx):
+                return None
+            pos, c = pos[idx], c[idx]
+        px, py = pos[:, 0:1], pos[:, 1:2]
+        gy = (c[:, 1:2] + (pad - 2 * rc)) + self._span  # window rows, padded
+        dy = self._ys_pad[gy] - py
+        dy2 = dy * dy
+        rr = self.radius * self.radius
+        half = np.sqrt(np.maximum(rr - dy2, 0.0)) / h
+        u = px / h + self._u0
+        # The chord's ends from sqrt are off by far less than _SLACK cells, so with the
+        # estimate widened by _SLACK the first covered column is lo or lo + 1 and the last
+        # hi or hi - 1: one exact test at each end settles them.
+        ends = np.empty((2,) + half.shape)
+        np.subtract(half, u, out=ends[0])
+        np.add(u, half, out=ends[1])
+        ends += self._SLACK
+        ends = np.floor(ends, out=ends).astype(np.int64)
+        ends[0] *= -1  # lo = ceil(u - half - slack) = -floor(half + slack - u); hi = floor(u + half + slack)
+        d = self._xs_pad[ends] - px
+        outside = dy2 + d * d > rr
+        lo = ends[0] + outside[0]
+        hi = ends[1] + 1 - outside[1]  # one past the last covered column
+        base = gy * self._row_stride
+        start = base + lo
+        return idx, start, np.maximum(base + hi, start)
+
+    def _areas_intervals(
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        n = len(pos)
+        comp = np.zeros(count)
+        own = np.zeros(n)
+        if not n:
+            return comp, own, 0.0
+        runs = self._runs(pos)
+        if runs is None:
+            return comp, own, 0.0
+        idx, a, b = runs
+        q = self._prefix
+        mine = (q[b] - q[a]).sum(axis=1)
+        own[idx] = mine
+        m = len(idx)
+        lab = labels[idx]
+        comp[lab] = mine  # one-member components: their member's own area
+        if m == 1:
+            return comp, own, float(mine[0]) if total else 0.0
+        # unions: every run tagged with its group (component, or `count` for the total), so runs of
+        # different groups and rows never overlap; sorted by start, a run adds what lies past the
+        # furthest end before it
+        stride = len(q)
+        shift = (lab * stride)[:, None]
+        if total:
+            gs = np.concatenate([(a + shift).ravel(), (a + count * stride).ravel()])
+            ge = np.concatenate([(b + shift).ravel(), (b + count * stride).ravel()])
+        else:
+            gs, ge = (a + shift).ravel(), (b + shift).ravel()
+        order = np.argsort(gs)
+        gs, ge = gs[order], ge[order]
+        reach = np.maximum.accumulate(ge)
+        s0 = gs.copy()
+        np.maximum(gs[1:], reach[:-1], out=s0[1:])
+        e0 = np.maximum(ge, s0)
+        group = gs // stride
+        off = group * stride
+        sums = np.bincount(group, weights=q[e0 - off] - q[s0 - off], minlength=count + 1)
+        multi = np.bincount(lab, minlength=count) > 1
+        comp[multi] = sums[:count][multi]
+        return comp, own, float(sums[count]) if total else 0.0
+
+    def _areas_masks(
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """:meth:`areas` by masks: bit-for-bit :meth:`component_areas`, :meth:`own_areas`, :meth:`total_area`."""
         n = len(pos)
         comp = np.zeros(count)
         own = np.zeros(n)

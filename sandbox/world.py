@@ -70,8 +70,10 @@ class World:
         # pymunk.batch reads and writes every body in the space's own order,
         # which changes when bodies come and go; _native maps it to our indices.
         self._native: np.ndarray | None = None
+        self._live: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._state_buf = pmbatch.Buffer()
         self._force_buf = pmbatch.Buffer()
+        self._force_step = _ForceStepper(self.space, self._force_buf)
         self._add_walls()
         self.space.on_collision(UAV_TYPE, UAV_TYPE, pre_solve=self._on_contact)
 
@@ -103,6 +105,7 @@ class World:
         self._shape_index[shape] = idx
         self.alive = np.append(self.alive, True)
         self._native = None
+        self._live = None
         return idx
 
     def kill(self, idx: int) -> None:
@@ -116,6 +119,7 @@ class World:
         self.space.remove(body, self.shapes[idx])
         self.alive[idx] = False
         self._native = None
+        self._live = None
 
     def move_agent(self, idx: int, pos: tuple[float, float]) -> None:
         """Teleport a live UAV and stop it."""
@@ -167,12 +171,28 @@ class World:
     def _native_order(self) -> np.ndarray:
         """For each record of pymunk's batch order, our UAV index (-1: not a UAV)."""
         if self._native is None:
+            self._live = None
             buf = pmbatch.Buffer()
             pmbatch.get_space_bodies(self.space, _IDS, buf)
             ids = np.frombuffer(memoryview(buf.int_buf()).cast("B"), dtype=np.uintp)
             where = {b.id: i for i, b in enumerate(self.bodies)}
             self._native = np.array([where.get(int(k), -1) for k in ids], dtype=np.int64)
         return self._native
+
+    def _live_order(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Index tables, rebuilt when bodies come or go: (live UAV indices ascending, their
+        records in pymunk's batch order, dead indices, records that are UAVs, those UAVs'
+        indices, the force records (also the force buffer's storage))."""
+        if self._live is None:
+            native = self._native_order()
+            uav = native >= 0
+            rec_of = np.full(len(self.bodies), -1, dtype=np.int64)
+            rec_of[native[uav]] = np.flatnonzero(uav)
+            live = np.flatnonzero(self.alive)
+            records = np.zeros((len(native), 2))  # the static body and other non-UAVs keep 0
+            self._force_buf.set_float_buf(records.ravel())
+            self._live = (live, rec_of[live], np.flatnonzero(~self.alive), np.flatnonzero(uav), native[uav], records)
+        return self._live
 
     def step(self, thrust: np.ndarray) -> set[tuple[int, int]]:
         """Advance one env step with ``thrust`` ((N_total, 2), in units of THRUST).
@@ -181,22 +201,16 @@ class World:
         """
         self._contacts = set()
         forces = np.asarray(thrust, dtype=float) * THRUST
-        forces[~self.alive] = 0.0
+        _, _, dead, uav_rec, uav_idx, records = self._live_order()
+        if len(dead):
+            forces[dead] = 0.0
         if self.grabbed is not None:
             forces[self.grabbed] = 0.0
-        native = self._native_order()
-        pushed = bool(forces.any())
+        pushed = bool(np.count_nonzero(forces))
         if pushed:
-            # one record per body in pymunk's order; the static body and other non-UAVs get 0
-            records = np.where((native >= 0)[:, None], forces[native], 0.0)
-            self._force_buf.set_float_buf(np.ascontiguousarray(records).ravel())
-        h = self.dt / SUBSTEPS
-        space = self.space
-        for _ in range(SUBSTEPS):
-            # pymunk zeroes forces after every step, so thrust is re-applied per substep
-            if pushed:
-                pmbatch.set_space_bodies(space, _FORCE, self._force_buf)
-            space.step(h)
+            # one record per body in pymunk's order, written into the buffer's own storage
+            records[uav_rec] = forces[uav_idx]
+        self._force_step(self.dt / SUBSTEPS, SUBSTEPS, pushed)
         return self._contacts
 
     # -- state ----------------------------------------------------------------
@@ -226,6 +240,22 @@ class World:
         vel[idx] = rec[uav, 2:4]
         return pos, vel
 
+    def live_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(indices of the live UAVs ascending, their positions, their velocities), read in one batch.
+
+        The same values as ``state()`` restricted to the live rows, without the wrecks.
+        """
+        live, rec = self.live_records()
+        return live, rec[:, 0:2], rec[:, 2:4]
+
+    def live_records(self) -> tuple[np.ndarray, np.ndarray]:
+        """(indices of the live UAVs ascending, their (x, y, vx, vy) rows): ``live_state`` as one array."""
+        live, rec_rows = self._live_order()[:2]
+        buf = self._state_buf
+        buf.clear()
+        pmbatch.get_space_bodies(self.space, _STATE, buf)
+        return live, np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4)[rec_rows]
+
     def positions(self) -> np.ndarray:
         """(N_total, 2) positions; dead UAVs report their wreck position."""
         return self.state()[0]
@@ -242,3 +272,72 @@ class World:
         k = int(np.argmin(d))
         return int(live[k]) if d[k] <= max_dist else None
 
+
+
+class _ForceStepper:
+    """``SUBSTEPS`` x (re-apply the batched forces, ``space.step``), with less Python per substep.
+
+    Does what ``pymunk.batch.set_space_bodies(space, FORCE, buf)`` and
+    ``space.step(h)`` do (same C calls, same order), but builds the batch
+    descriptor once and, while nothing waits in pymunk's deferred
+    add/remove/post-step queues, calls ``cpSpaceStep`` directly. Falls back to
+    the public calls whenever anything is queued or pymunk's internals differ.
+    """
+
+    def __init__(self, space: pymunk.Space, buf: pmbatch.Buffer) -> None:
+        self.space = space
+        self.buf = buf
+        try:
+            from pymunk._chipmunk import ffi, lib
+
+            data = ffi.new("pmBatchedData *")
+            data.fields = _FORCE.value
+            data.floatArray = buf._float_arr
+            data.intArray = buf._int_arr
+            self._fast = (lib, data, ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched"))
+            for attr in ("_space", "_locked", "_bodies_to_check", "_add_later", "_remove_later",
+                         "_post_step_callbacks", "_removed_shapes", "threaded"):
+                getattr(space, attr)
+        except Exception:  # another pymunk: the public calls only
+            self._fast = None
+
+    def __call__(self, h: float, substeps: int, pushed: bool) -> None:
+        space = self.space
+        fast = self._fast
+        for _ in range(substeps):
+            if fast is None or space.threaded or space._bodies_to_check or space._add_later or \
+                    space._remove_later or space._post_step_callbacks:
+                if pushed:
+                    pmbatch.set_space_bodies(space, _FORCE, self.buf)
+                space.step(h)
+                continue
+            lib, data, setter = fast
+            if pushed:  # set_space_bodies, with the descriptor built once
+                arr = self.buf._float_arr
+                num = arr.num
+                arr.num = 0
+                lib.cpSpaceEachBody(space._space, setter, data)
+                arr.num = num
+            try:  # Space.step with empty queues
+                space._locked = True
+                lib.cpSpaceStep(space._space, h)
+                space._removed_shapes.clear()
+            finally:
+                space._locked = False
+            if space._add_later or space._remove_later or space._post_step_callbacks:
+                self._flush(space)
+
+    @staticmethod
+    def _flush(space: pymunk.Space) -> None:
+        """The tail of ``Space.step``: what callbacks queued during the step."""
+        space.add(*space._add_later)
+        space._add_later.clear()
+        removed = set()
+        while space._remove_later:
+            to_remove, _ = space._remove_later.popitem()
+            if to_remove not in removed:
+                removed.add(to_remove)
+                space._remove(to_remove)
+        for key in space._post_step_callbacks:
+            space._post_step_callbacks[key](space)
+        space._post_step_callbacks.clear()
