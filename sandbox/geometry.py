@@ -246,26 +246,78 @@ class ExactCoverage:
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """Component areas, own areas and (if ``total``) the total covered area in one pass.
 
-        Same values as :meth:`component_areas`, :meth:`own_areas` and
-        :meth:`total_area`, but the disks and the target test are built once.
+        The values of :meth:`component_areas`, :meth:`own_areas` and
+        :meth:`total_area` (within about 1e-15 relative: only the order of
+        some sums changes), with far fewer shapely calls:
+
+        * the disks are one translated template polygon (the vertices
+          ``shapely.buffer`` gives);
+        * a disk wholly inside the target is its own intersection with it;
+        * disks more than 2r apart cannot overlap, so a union splits into
+          clusters of possibly overlapping disks: a one-disk cluster is that
+          disk's own area, and only larger clusters need ``union_all`` (and an
+          intersection with the target only when one of their disks crosses
+          the target's boundary).
         """
         pos = np.asarray(pos, dtype=float)
         comp = np.zeros(count)
         own = np.zeros(len(pos))
         if not len(pos):
             return comp, own, 0.0
-        disks = self.disks(pos)
-        touching = shapely.intersects(self.target, disks)
-        if not touching.any():
+        disks = self._template_disks(pos)
+        ti = np.flatnonzero(shapely.intersects(self.target, disks))
+        if not len(ti):
             return comp, own, 0.0
-        own[touching] = shapely.area(shapely.intersection(self.target, disks[touching]))
-        for k in np.unique(labels[touching]):
-            members = disks[touching & (labels == k)]
-            comp[k] = shapely.intersection(self.target, shapely.union_all(members)).area
+        td = disks[ti]
+        inside = shapely.contains_properly(self.target, td)
+        mine = shapely.area(td)
+        if not inside.all():
+            cross = np.flatnonzero(~inside)
+            mine[cross] = shapely.area(shapely.intersection(self.target, td[cross]))
+        own[ti] = mine
+        m = len(ti)
+        lab = labels[ti].tolist()
+        mine_l = mine.tolist()
+        inside_l = inside.tolist()
+        near = comm_edges(pos[ti], 2.0 * self.radius * (1.0 + 1e-9)).tolist() if m > 1 else []
+        same = [(i, j) for i, j in near if lab[i] == lab[j]]
+
+        def cluster_sums(edges: list, key: list[int], slots: int) -> list[float]:
+            """Sum over the overlap clusters (connected by ``edges``) of mu(T & union), per ``key``."""
+            cl, ncl = components_list(m, edges)
+            members: list[list[int]] = [[] for _ in range(ncl)]
+            for i, c in enumerate(cl):
+                members[c].append(i)
+            out = [0.0] * slots
+            for mem in members:
+                if len(mem) == 1:
+                    value = mine_l[mem[0]]
+                else:
+                    union = shapely.union_all(td[mem])
+                    if not all(inside_l[i] for i in mem):
+                        union = shapely.intersection(self.target, union)
+                    value = float(shapely.area(union))
+                out[key[mem[0]]] += value
+            return out
+
+        for k, v in enumerate(cluster_sums(same, lab, count)):
+            if v:
+                comp[k] = v
         tot = 0.0
         if total:
-            tot = float(shapely.intersection(self.target, shapely.union_all(disks[touching])).area)
+            if len(same) == len(near):  # no overlap across components: the same clusters
+                tot = float(sum(comp[sorted(set(lab))].tolist()))
+            else:
+                tot = cluster_sums(near, [0] * m, 1)[0]
         return comp, own, tot
+
+    def _template_disks(self, pos: np.ndarray) -> np.ndarray:
+        """:meth:`disks` as translated copies of one buffered disk (the same vertices)."""
+        template = getattr(self, "_template", None)
+        if template is None:
+            template = shapely.get_coordinates(self.disks(np.zeros((1, 2))))
+            self._template = template
+        return shapely.polygons(template[None, :, :] + pos[:, None, :])
 
 
 class RasterCoverage:

@@ -271,3 +271,34 @@ def test_largest_component_prefers_more_agents_then_more_area():
     assert geometry.largest_component(labels, 3) == 0
     assert geometry.largest_component(labels, 3, np.array([0.1, 0.3, 0.9])) == 1
     assert geometry.largest_component(np.zeros(0, dtype=np.int64), 0) == -1
+
+
+@pytest.mark.parametrize("kind", PATHS)
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_one_pass_areas_match_the_per_method_values(path, kind):
+    """``areas()`` (row runs / overlap clusters) against component_areas, own_areas, total_area.
+
+    Only the summation order differs, so the values agree to rounding; a wrong
+    raster cell would be off by about 1e-4 of a disk.
+    """
+    s = load_scenario(path)
+    target = s.target_polygon()
+    cov = make_coverage(kind, target, s.coverage_radius)
+    rng = np.random.default_rng(zlib.crc32(path.stem.encode()) + 7)
+    minx, miny, maxx, maxy = target.bounds
+    r = s.coverage_radius
+    for k in range(40 if kind == "fast" else 12):
+        n = int(rng.integers(1, 2 * s.count + 1))
+        pos = rng.uniform([minx - 2 * r, miny - 2 * r], [maxx + 2 * r, maxy + 2 * r], size=(n, 2))
+        if k % 4 == 0:  # clustered: lots of overlap
+            pos = pos[:1] + rng.normal(scale=r, size=(n, 2))
+        if k % 4 == 1:  # on the cell grid's centres and edges
+            h = getattr(cov, "h", r / 24)
+            pos = np.round(pos / (h / 2)) * (h / 2)
+        g = geometry.comm_graph(pos, s.comm_range * rng.uniform(0.2, 1.5))
+        comp, own, tot = cov.areas(pos, g.labels, g.count)
+        want = (cov.component_areas(pos, g.labels, g.count), cov.own_areas(pos), cov.total_area(pos))
+        np.testing.assert_allclose(comp, want[0], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(own, want[1], rtol=1e-12, atol=1e-15)
+        assert tot == pytest.approx(want[2], rel=1e-12, abs=1e-15)
+        assert cov.areas(pos, g.labels, g.count, total=False)[2] == 0.0
