@@ -167,29 +167,28 @@ def _fill_observations(
     np.multiply(diff, pm, out=nb[:, :, 0:4])
     nb[:, :, 4] = present
     at = _OBS_AT
+    if box is None:
+        box = np.concatenate([centroid, centroid])
     # self_pos = (pos - world_center) / world_half and self_vel = (vel - 0) / vmax in one go
     np.divide(pv - np.array([world_center[0], world_center[1], 0.0, 0.0]),
               np.array([world_half[0], world_half[1], vmax, vmax]), out=out[:, 0:4])
-    np.subtract(centroid, pos, out=out[:, at["target_centroid"]])
-    if box is None:
-        box = np.concatenate([centroid, centroid])
-    box = np.asarray(box)
-    tb = at["target_box"].start
-    np.subtract(box[0:2], pos, out=out[:, tb : tb + 2])
-    np.subtract(box[2:4], pos, out=out[:, tb + 2 : tb + 4])
+    # target_centroid = centroid - pos, target_box = box - (pos, pos) in one go
+    np.subtract(np.concatenate([np.asarray(centroid, dtype=float), np.asarray(box, dtype=float)]),
+                pv[:, _XY3], out=out[:, 4:10])
     out[:, at["target_sensor"]] = sensor
     out[:, at["own_coverage"].start] = own_cov
     out[:, at["group_coverage"].start] = group_cov
     if group_sizes is None:
-        group_sizes = np.bincount(labels)[labels]
-    out[:, at["group_size"].start] = (np.asarray(group_sizes) - 1) / NEIGHBOURS
-    rng = at["ranges"].start
-    out[:, rng] = radius
-    out[:, rng + 1] = comm_range
+        group_sizes = np.bincount(labels)[labels].tolist()
+    out[:, at["group_size"].start] = [(z - 1) / NEIGHBOURS for z in group_sizes]  # as (sizes - 1) / K in numpy
+    out[:, at["ranges"]] = (radius, comm_range)
     return out.astype(np.float32)
 
 
 _NB_START = _OBS_AT["neighbours"].start
+_N_ACTIONS = len(ACTION_VECTORS)
+_XY3 = np.array([0, 1, 0, 1, 0, 1])  # pos columns under target_centroid and target_box
+assert _OBS_AT["target_centroid"] == slice(4, 6) and _OBS_AT["target_box"] == slice(6, 10)
 assert _OBS_AT["neighbours"].stop == OBS_SIZE and _OBS_AT["self_vel"] == slice(2, 4) and _OBS_AT["self_pos"] == slice(0, 2)
 
 #: Up to this many live agents, _evaluate does the pairwise bookkeeping (comm graph,
@@ -279,6 +278,8 @@ class CoverageEnv(ParallelEnv):
         self.history: list[dict[str, float]] = []
         self._pending_dead: list[str] = []
         self._disk_area = math.pi * scenario.coverage_radius**2
+        # different components are more than comm_range apart: past the coverage diameter, their disks never meet
+        self._separated = scenario.comm_range > 2.0 * scenario.coverage_radius * (1.0 + 1e-9)
         self._name_cache: list[str] = []
         self._names_live: list[str] = []
 
@@ -389,10 +390,20 @@ class CoverageEnv(ParallelEnv):
         dead_now, self._pending_dead = self._pending_dead, []
         n_total = self.world.size
         thrust = np.zeros((n_total, 2))
+        names = list(actions)
+        acts = list(actions.values())
+        if (
+            not self.continuous
+            and names == self._names_live
+            and all(type(a) is int and 0 <= a < _N_ACTIONS for a in acts)
+        ):  # the usual case: one action index per live agent, in order (what the loop below does)
+            if acts:
+                thrust[self.live_index] = ACTION_VECTORS[acts]
+            actions = {}
         alive = self.world.alive
         cache = self._index_cache
         rows: list[int] = []
-        acts: list[int] = []
+        acts = []
         for name, act in actions.items():
             idx = cache.get(name)
             if idx is None:
@@ -527,7 +538,7 @@ class CoverageEnv(ParallelEnv):
             else:
                 hit_list = [0] * n
             size_list = np.bincount(labels, minlength=count).tolist() if n else []
-        areas, own, total = self._coverage.areas(local, labels, count, total=count > 1)
+        areas, own, total = self._coverage.areas(local, labels, count, total=count > 1, separated=self._separated)
         group_area = areas[labels] if n else np.zeros(0)
         t_area = self.target_area
         reward = geometry.coverage_reward(penalty, group_area, t_area)

@@ -242,9 +242,12 @@ class ExactCoverage:
         return float(self.covered(pos).area)
 
     def areas(
-        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True, *, separated: bool = False
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """Component areas, own areas and (if ``total``) the total covered area in one pass.
+
+        (``separated`` is accepted for :class:`RasterCoverage`'s signature; the
+        overlap clusters below find the same thing by themselves.)
 
         The values of :meth:`component_areas`, :meth:`own_areas` and
         :meth:`total_area` (within about 1e-15 relative: only the order of
@@ -435,9 +438,14 @@ class RasterCoverage:
     _SLACK = 1e-3
 
     def areas(
-        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool = True, *, separated: bool = False
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """Component areas, own areas and (if ``total``) the total covered area in one pass.
+
+        ``separated=True`` promises that disks of different components are
+        more than ``2 * radius`` apart (as when the comm range exceeds the
+        coverage diameter): then no cell is covered by two components and the
+        total is the sum of the component areas.
 
         The same covered cells as :meth:`component_areas`, :meth:`own_areas`
         and :meth:`total_area`. Up to :attr:`INTERVAL_LIMIT` disks the cells
@@ -450,7 +458,7 @@ class RasterCoverage:
         """
         pos = np.asarray(pos, dtype=float)
         if len(pos) <= self.INTERVAL_LIMIT:
-            return self._areas_intervals(pos, labels, count, total)
+            return self._areas_intervals(pos, labels, count, total, separated)
         return self._areas_masks(pos, labels, count, total)
 
     def _runs(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -498,7 +506,7 @@ class RasterCoverage:
         return idx, start, np.maximum(base + hi, start)
 
     def _areas_intervals(
-        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool
+        self, pos: np.ndarray, labels: np.ndarray, count: int, total: bool, separated: bool = False
     ) -> tuple[np.ndarray, np.ndarray, float]:
         n = len(pos)
         comp = np.zeros(count)
@@ -522,6 +530,16 @@ class RasterCoverage:
         # furthest end before it
         stride = len(q)
         shift = (lab * stride)[:, None]
+        multi = np.bincount(lab, minlength=count) > 1
+        if separated:  # the total is the sum of the components: only the multi-disk ones need unions
+            if not multi.any():
+                return comp, own, float(comp.sum()) if total else 0.0
+            keep = multi[lab]
+            if not keep.all():
+                a, b, shift = a[keep], b[keep], shift[keep]
+            total_only, total = total, False
+        else:
+            total_only = False
         if total:
             gs = np.concatenate([(a + shift).ravel(), (a + count * stride).ravel()])
             ge = np.concatenate([(b + shift).ravel(), (b + count * stride).ravel()])
@@ -536,8 +554,9 @@ class RasterCoverage:
         group = gs // stride
         off = group * stride
         sums = np.bincount(group, weights=q[e0 - off] - q[s0 - off], minlength=count + 1)
-        multi = np.bincount(lab, minlength=count) > 1
         comp[multi] = sums[:count][multi]
+        if total_only:  # separated components: no cell counted twice
+            return comp, own, float(comp.sum())
         return comp, own, float(sums[count]) if total else 0.0
 
     def _areas_masks(

@@ -295,10 +295,12 @@ def test_one_pass_areas_match_the_per_method_values(path, kind):
         if k % 4 == 1:  # on the cell grid's centres and edges
             h = getattr(cov, "h", r / 24)
             pos = np.round(pos / (h / 2)) * (h / 2)
-        g = geometry.comm_graph(pos, s.comm_range * rng.uniform(0.2, 1.5))
-        comp, own, tot = cov.areas(pos, g.labels, g.count)
+        comm = s.comm_range * rng.uniform(0.2, 1.5)
+        g = geometry.comm_graph(pos, comm)
         want = (cov.component_areas(pos, g.labels, g.count), cov.own_areas(pos), cov.total_area(pos))
-        np.testing.assert_allclose(comp, want[0], rtol=1e-12, atol=1e-15)
-        np.testing.assert_allclose(own, want[1], rtol=1e-12, atol=1e-15)
-        assert tot == pytest.approx(want[2], rel=1e-12, abs=1e-15)
-        assert cov.areas(pos, g.labels, g.count, total=False)[2] == 0.0
+        for separated in {False, comm > 2 * r * (1 + 1e-9)}:  # the env's promise when it holds
+            comp, own, tot = cov.areas(pos, g.labels, g.count, separated=separated)
+            np.testing.assert_allclose(comp, want[0], rtol=1e-12, atol=1e-15)
+            np.testing.assert_allclose(own, want[1], rtol=1e-12, atol=1e-15)
+            assert tot == pytest.approx(want[2], rel=1e-12, abs=1e-15)
+            assert cov.areas(pos, g.labels, g.count, total=False, separated=separated)[2] == 0.0
