@@ -54,6 +54,9 @@ class TrainConfig:
     teacher: str = "lloyd"
     bc_steps: int = 0
     bc_alpha: float = 0.0
+    bc_lr: float = 0.003
+    dagger_rounds: int = 0
+    dagger_episodes: int = 30
 
 
 # -- random free-form targets ----------------------------------------------------
@@ -255,7 +258,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     from sandbox.commands import load
     from sandbox.env import CoverageEnv
 
-    from .maddpg import MADDPG, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load
+    from .maddpg import MADDPG, LearnedPolicy, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load
 
     if cfg.episodes < 1:
         raise UserError(f"--episodes: must be at least 1, got {cfg.episodes}")
@@ -288,7 +291,8 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         print(f"{state_path} not found: starting a new run")
 
     buffer = ReplayBuffer(cfg.buffer_size, cfg.max_agents)
-    demos = ReplayBuffer(max(1, cfg.demo_episodes * 150), cfg.max_agents) if cfg.demo_episodes else None
+    demo_capacity = (cfg.demo_episodes + cfg.dagger_rounds * cfg.dagger_episodes) * 150
+    demos = ReplayBuffer(max(1, demo_capacity), cfg.max_agents) if cfg.demo_episodes else None
     envs: dict[str, CoverageEnv] = {}
     base = scenarios[0] if scenarios else load(None)
     m = cfg.max_agents
@@ -342,8 +346,32 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             teacher.reset(env)
             run_episode(env, lambda o, e, d: teacher_weights(teacher.act(e, d), [a for a in e.agents if a in d]),
                         rng, m, cfg.failure_prob, store=add_both)
+        for g in algo.actor_opt.param_groups:
+            g["lr"] = cfg.bc_lr
         for _ in tqdm(range(cfg.bc_steps), disable=not progress, desc="warm start", unit="step"):
             algo.behaviour_clone(demos.sample(cfg.batch_size, rng))
+        # DAgger rounds: the student flies, the teacher labels the states it visits
+        for _ in tqdm(range(cfg.dagger_rounds), disable=not progress, desc="dagger", unit="round"):
+            for _ in range(cfg.dagger_episodes):
+                env, _ = pick_env()
+                teacher = make_policy(cfg.teacher, env)
+                teacher.reset(env)
+                student = LearnedPolicy(algo.actor)
+                label = np.zeros((m, 5), dtype=np.float32)
+
+                def choose(o: np.ndarray, e: Any, d: dict) -> np.ndarray:
+                    names = [a for a in e.agents if a in d]
+                    label[:] = 0.0
+                    label[[int(a[4:]) for a in names]] = teacher_weights(teacher.act(e, d), names)
+                    return student.weights(o)
+
+                def store(obs: np.ndarray, w: np.ndarray, *rest: np.ndarray) -> None:
+                    buffer.add(obs, w, *rest)
+                    demos.add(obs, label, *rest)
+
+                run_episode(env, choose, rng, m, cfg.failure_prob, store=store)
+            for _ in range(cfg.bc_steps // 2):
+                algo.behaviour_clone(demos.sample(cfg.batch_size, rng))
         for _ in range(cfg.bc_steps):
             algo.update(buffer.sample(cfg.batch_size, rng), actor=False)
         atomic_torch_save(actor_checkpoint(algo.actor, {"warm_start": True, "teacher": cfg.teacher,
@@ -430,6 +458,10 @@ def configure_train(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bc-steps", type=int, default=d.bc_steps, help="behaviour-cloning warm-start steps")
     p.add_argument("--bc-alpha", type=float, default=d.bc_alpha,
                    help="weight of Q against the BC term in the actor loss (0: no BC term)")
+    p.add_argument("--bc-lr", type=float, default=d.bc_lr, help="learning rate of the warm start")
+    p.add_argument("--dagger-rounds", type=int, default=d.dagger_rounds,
+                   help="rounds in which the teacher labels the warm-started actor's own states")
+    p.add_argument("--dagger-episodes", type=int, default=d.dagger_episodes, help="episodes per DAgger round")
     p.add_argument("--no-progress", action="store_true")
 
 
@@ -449,6 +481,7 @@ def run_train(args: argparse.Namespace) -> int:
         update_every=args.update_every, updates=args.updates, max_agents=args.max_agents,
         random_targets=args.random_targets, failure_prob=args.failure_prob, checkpoint_every=args.checkpoint_every,
         demo_episodes=args.demo_episodes, teacher=args.teacher, bc_steps=args.bc_steps, bc_alpha=args.bc_alpha,
+        bc_lr=args.bc_lr, dagger_rounds=args.dagger_rounds, dagger_episodes=args.dagger_episodes,
     )
     try:
         train(cfg, args.out, resume=args.resume, progress=not args.no_progress)

@@ -205,7 +205,7 @@ def test_thrust_to_weights_inverts_soft_to_thrust():
 def test_demonstrations_warm_start_the_actor(tmp_path):
     cfg = TrainConfig(scenarios=[str(DEFAULT)], episodes=1, batch_size=64, warmup=10_000, buffer_size=2000,
                       random_targets=0.0, failure_prob=0.0, snapshots=(), demo_episodes=1, teacher="lloyd",
-                      bc_steps=300, bc_alpha=2.5, lr=0.01)
+                      bc_steps=300, bc_alpha=2.5, lr=0.01, dagger_rounds=1, dagger_episodes=1)
     train(cfg, tmp_path, progress=False)
     actor, meta = load_actor(tmp_path / "actor_warmstart.pt")
     assert meta["teacher"] == "lloyd"
