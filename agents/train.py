@@ -273,7 +273,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
     algo = MADDPG(cfg.max_agents, cfg.hidden, cfg.lr, cfg.gamma, cfg.tau, cfg.reward_scale, bc_alpha=cfg.bc_alpha)
-    start_episode, rows, total_steps, elapsed0 = 0, [], 0, 0.0
+    start_episode, rows, total_steps, elapsed0, cpu0 = 0, [], 0, 0.0, 0.0
     if resume and state_path.exists():
         st = safe_load(state_path, "training state")
         if not isinstance(st, dict) or st.get("format") != "ddmdac-train-state":
@@ -286,6 +286,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         rng.bit_generator.state = json.loads(st["numpy_rng"])
         torch.set_rng_state(st["torch_rng"])
         start_episode, total_steps, elapsed0 = int(st["episode"]), int(st["total_steps"]), float(st["elapsed"])
+        cpu0 = float(st.get("cpu", 0.0))
         rows = read_log(log_path)[:start_episode]
     elif resume:
         print(f"{state_path} not found: starting a new run")
@@ -313,6 +314,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             "recent_final_coverage": float(np.mean([float(r["final_coverage"]) for r in recent])) if recent else 0.0,
             "recent_mean_reward": float(np.mean([float(r["mean_reward"]) for r in recent])) if recent else 0.0,
             "wall_seconds": elapsed0 + time.perf_counter() - t0,
+            "cpu_seconds": cpu0 + time.process_time() - c0,
             "env_steps": total_steps,
         }
         meta = {"scenarios": [str(s.source) for s in scenarios], "random_targets": cfg.random_targets,
@@ -320,7 +322,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         atomic_torch_save(actor_checkpoint(algo.actor, meta), actor_path)
         atomic_torch_save({
             "format": "ddmdac-train-state", "format_version": 1, "episode": episode, "total_steps": total_steps,
-            "elapsed": figures["wall_seconds"], "config": json.dumps(asdict(cfg)), "learner": algo.state(),
+            "elapsed": figures["wall_seconds"], "cpu": figures["cpu_seconds"], "config": json.dumps(asdict(cfg)), "learner": algo.state(),
             "numpy_rng": json.dumps(rng.bit_generator.state), "torch_rng": torch.get_rng_state(),
         }, state_path)
         write_log(log_path, rows)
@@ -329,7 +331,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         if episode in cfg.snapshots:
             atomic_torch_save(actor_checkpoint(algo.actor, meta), out / f"actor_ep{episode}.pt")
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     # Demonstrations (optional, off by default): a teacher policy's episodes seed the replay
     # buffer and a demo buffer; the actor is warm-started by behaviour cloning and the critic
     # by policy evaluation, then MADDPG runs with a BC term on demo samples (DDPGfD / TD3+BC).
@@ -420,8 +422,10 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     total_steps = steps_box[0]
     save(cfg.episodes)
     wall = elapsed0 + time.perf_counter() - t0
-    summary = {"episodes": cfg.episodes, "wall_seconds": wall, "env_steps": total_steps, "out": str(out)}
-    print(f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min -> {actor_path}")
+    cpu = cpu0 + time.process_time() - c0
+    summary = {"episodes": cfg.episodes, "wall_seconds": wall, "cpu_seconds": cpu, "env_steps": total_steps, "out": str(out)}
+    print(f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min wall, "
+          f"{cpu / 60:.1f} min CPU -> {actor_path}")
     return summary
 
 
