@@ -196,14 +196,27 @@ assert _OBS_AT["neighbours"].stop == OBS_SIZE and _OBS_AT["self_vel"] == slice(2
 SMALL_SWARM = 24
 
 
+_RANKS = np.arange(NEIGHBOURS)
+_INF_DIAGONALS: dict[int, np.ndarray] = {}
+
+
+def _inf_diagonal(n: int) -> np.ndarray:
+    """(n, n): +inf on the diagonal, 0 elsewhere (adding it leaves the other entries as they are)."""
+    m = _INF_DIAGONALS.get(n)
+    if m is None:
+        m = _INF_DIAGONALS[n] = np.diag(np.full(n, np.inf))
+    return m
+
+
 def _small_tables(
     d2: np.ndarray, comm_range: float, body_radius: float, k: int
-) -> tuple[list, list[int], int, list, list[list[int]]]:
+) -> tuple[list, list[int], int, list, np.ndarray]:
     """Comm edges, labels, count, collision pairs and neighbour lists for a few agents.
 
     The same values as :func:`geometry.dense_pairs`, :func:`geometry.components`,
     :func:`geometry.dense_collision_pairs` and :func:`_nearest_dense` on ``d2``
-    (same tests on the same floats, same orders), as plain lists.
+    (same tests on the same floats, same orders), as plain lists (the neighbour
+    table as an (n, k) array).
     """
     D = d2.tolist()
     n = len(D)
@@ -223,16 +236,23 @@ def _small_tables(
             if d <= cb2 and rr > math.sqrt(d):
                 pairs.append((i, j))
     labels, count = geometry.components_list(n, edges)
-    pad = [-1] * k
+    # the neighbour table as _nearest_dense builds it: a stable argsort of each row with
+    # the agent itself and other components at +inf, cut at the component's size
+    d2m = d2 + _inf_diagonal(n)
+    if count > 1:
+        lab = np.array(labels)
+        d2m[lab[:, None] != lab[None, :]] = np.inf
+    order = np.argsort(d2m, axis=1, kind="stable")
+    near = np.full((n, k), -1, dtype=np.int64)
+    w = min(n, k)
+    near[:, :w] = order[:, :w]
     if count == 1:
-        near = [([j for _, j in sorted([(row[j], j) for j in range(n) if j != i])] + pad)[:k] for i, row in enumerate(D)]
+        near[:, n - 1 :] = -1
     else:
-        members: list[list[int]] = [[] for _ in range(count)]
-        for i, c in enumerate(labels):
-            members[c].append(i)
-        near = [
-            ([j for _, j in sorted([(D[i][j], j) for j in members[labels[i]] if j != i])] + pad)[:k] for i in range(n)
-        ]
+        sizes = [0] * count
+        for c in labels:
+            sizes[c] += 1
+        near[_RANKS[:k] >= np.array([sizes[c] - 1 for c in labels])[:, None]] = -1
     return edges, labels, count, pairs, near
 
 
@@ -499,7 +519,7 @@ class CoverageEnv(ParallelEnv):
             edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
             graph = geometry.Graph(edges, labels, count)
             pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2)
-            near = np.array(near_list, dtype=np.int64)
+            near = near_list
             size_list = [0] * count
             for c in label_list:
                 size_list[c] += 1
