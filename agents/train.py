@@ -317,7 +317,7 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             "cpu_seconds": cpu0 + time.process_time() - c0,
             "env_steps": total_steps,
         }
-        meta = {"scenarios": [str(s.source) for s in scenarios], "random_targets": cfg.random_targets,
+        meta = {"scenarios": [Path(s.source).name for s in scenarios], "random_targets": cfg.random_targets,
                 "config": json.dumps(asdict(cfg)), "figures": figures}
         atomic_torch_save(actor_checkpoint(algo.actor, meta), actor_path)
         atomic_torch_save({
