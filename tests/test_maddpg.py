@@ -84,7 +84,7 @@ def test_random_targets_are_valid_polygons():
     for _ in range(50):
         ring, holes = random_target(rng)
         poly = shapely.Polygon(ring, holes)
-        assert poly.is_valid and 0.25 < poly.area < 1.05
+        assert poly.is_valid and 0.18 < poly.area < 1.05  # 0.3-1.0 before a hole is cut
 
 
 def _tiny(out, episodes, resume=False):
