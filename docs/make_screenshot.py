@@ -24,7 +24,7 @@ E = pygame.event.Event
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        app = App("freeform-ring-lake", policy="lloyd", seed=2, size=(900, 700), out_dir=tmp)
+        app = App("freeform-ring-lake", policy="learned", seed=2, size=(900, 700), out_dir=tmp)
         app.run(frames=360)  # about 6 s at 1x: the ring is covered
         pos = app.sb.positions()
 
