@@ -148,11 +148,13 @@ def _fill_observations(
     box: np.ndarray | None = None,
     group_sizes: np.ndarray | None = None,
     pv: np.ndarray | None = None,
+    head: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """:func:`build_observations` given the neighbour table ``near``.
 
     Every value is computed in float64 and the whole table is cast to
-    float32 once (the same values as casting block by block).
+    float32 once (the same values as casting block by block). ``head`` may
+    hold :func:`_obs_head`'s constants for these arguments.
     """
     n = len(pos)
     out = np.empty((n, OBS_SIZE))
@@ -167,22 +169,35 @@ def _fill_observations(
     np.multiply(diff, pm, out=nb[:, :, 0:4])
     nb[:, :, 4] = present
     at = _OBS_AT
-    if box is None:
-        box = np.concatenate([centroid, centroid])
+    if head is None:
+        head = _obs_head(centroid, world_center, world_half, vmax, box)
+    shift, scale, target6 = head
     # self_pos = (pos - world_center) / world_half and self_vel = (vel - 0) / vmax in one go
-    np.divide(pv - np.array([world_center[0], world_center[1], 0.0, 0.0]),
-              np.array([world_half[0], world_half[1], vmax, vmax]), out=out[:, 0:4])
+    np.divide(pv - shift, scale, out=out[:, 0:4])
     # target_centroid = centroid - pos, target_box = box - (pos, pos) in one go
-    np.subtract(np.concatenate([np.asarray(centroid, dtype=float), np.asarray(box, dtype=float)]),
-                pv[:, _XY3], out=out[:, 4:10])
+    np.subtract(target6, pv[:, _XY3], out=out[:, 4:10])
     out[:, at["target_sensor"]] = sensor
-    out[:, at["own_coverage"].start] = own_cov
-    out[:, at["group_coverage"].start] = group_cov
     if group_sizes is None:
         group_sizes = np.bincount(labels)[labels].tolist()
+    out[:, at["own_coverage"].start] = own_cov
+    out[:, at["group_coverage"].start] = group_cov
     out[:, at["group_size"].start] = [(z - 1) / NEIGHBOURS for z in group_sizes]  # as (sizes - 1) / K in numpy
     out[:, at["ranges"]] = (radius, comm_range)
     return out.astype(np.float32)
+
+
+def _obs_head(
+    centroid: np.ndarray, world_center: np.ndarray, world_half: np.ndarray, vmax: float, box: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The per-episode constants of :func:`_fill_observations`: (shift and scale of the
+    self_pos/self_vel columns, the target_centroid/target_box values before subtracting pos)."""
+    if box is None:
+        box = np.concatenate([centroid, centroid])
+    return (
+        np.array([world_center[0], world_center[1], 0.0, 0.0]),
+        np.array([world_half[0], world_half[1], vmax, vmax]),
+        np.concatenate([np.asarray(centroid, dtype=float), np.asarray(box, dtype=float)]),
+    )
 
 
 _NB_START = _OBS_AT["neighbours"].start
@@ -253,6 +268,62 @@ def _small_tables(
         for c in labels:
             sizes[c] += 1
         near[_RANKS[:k] >= np.array([sizes[c] - 1 for c in labels])[:, None]] = -1
+    return edges, labels, count, pairs, near
+
+
+def _small_tables_xy(
+    xy: list, comm_range: float, body_radius: float, k: int
+) -> tuple[list, list[int], int, list, list[list[int]]]:
+    """:func:`_small_tables` from the positions as a list of (x, y) pairs, all in plain Python.
+
+    The squared distances are those of :func:`geometry.dense_sq_distances`
+    (``dx * dx + dy * dy`` on the same differences); the neighbour lists are
+    :func:`_nearest_dense`'s rows (a stable sort of each row by distance over the
+    other members of the agent's component, cut at ``k``, padded with -1).
+    """
+    n = len(xy)
+    cr2 = comm_range * comm_range
+    r = float(body_radius)
+    cb = 2 * r
+    cb2 = cb * cb
+    rr = r + r
+    sqrt = math.sqrt
+    D = [[0.0] * n for _ in range(n)]
+    edges = []
+    pairs = []
+    for i in range(n):
+        xi, yi = xy[i]
+        row = D[i]
+        for j in range(i + 1, n):
+            xj, yj = xy[j]
+            dx = xi - xj
+            dy = yi - yj
+            d = dx * dx + dy * dy
+            row[j] = d
+            D[j][i] = d
+            if d <= cr2:
+                edges.append((i, j))
+            if d <= cb2 and rr > sqrt(d):
+                pairs.append((i, j))
+    labels, count = geometry.components_list(n, edges)
+    pad = [-1] * k
+    near = []
+    if count == 1:
+        every = range(n)
+        for i in range(n):
+            row = D[i]
+            cand = [j for j in every if j != i]
+            cand.sort(key=row.__getitem__)
+            near.append((cand + pad)[:k])
+    else:
+        members: list[list[int]] = [[] for _ in range(count)]
+        for i, c in enumerate(labels):
+            members[c].append(i)
+        for i in range(n):
+            row = D[i]
+            cand = [j for j in members[labels[i]] if j != i]
+            cand.sort(key=row.__getitem__)
+            near.append((cand + pad)[:k])
     return edges, labels, count, pairs, near
 
 
@@ -375,6 +446,7 @@ class CoverageEnv(ParallelEnv):
         self.target_area = float(self.target.area)
         self.target_centroid = np.array(self.target.centroid.coords[0])
         self.target_box = np.array(self.target.bounds)
+        self._obs_head = _obs_head(self.target_centroid, self.world_center, self.world_half, self.vmax, self.target_box)
 
     def _random_spawn(self, n: int) -> np.ndarray:
         s = self.scenario
@@ -506,10 +578,13 @@ class CoverageEnv(ParallelEnv):
         local = pos - self.target_offset
         live_list = live.tolist()
         group_sizes = None
+        pen_list = None
         if 2 <= n <= SMALL_SWARM:
             # plain Python on one distance matrix: comm graph, collisions, neighbour table
-            d2 = geometry.dense_sq_distances(pos)
-            edge_list, label_list, count, pair_list, near_list = _small_tables(d2, s.comm_range, s.body_radius, NEIGHBOURS)
+            edge_list, label_list, count, pair_list, near_rows = _small_tables_xy(
+                pos.tolist(), s.comm_range, s.body_radius, NEIGHBOURS
+            )
+            near_list = np.array(near_rows, dtype=np.int64)
             if contacts:
                 where = {g: k for k, g in enumerate(live_list)}
                 extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
@@ -531,7 +606,9 @@ class CoverageEnv(ParallelEnv):
                 if label_list[i] == label_list[j]:
                     same[i] += 1
                     same[j] += 1
-            penalty = np.power(float(s.collision_discount), np.array(same, dtype=np.int64))
+            # Eq. 8's product: discount ** 0 is exactly 1, otherwise numpy's power as collision_penalty takes it
+            pen_list = np.power(float(s.collision_discount), np.array(same, dtype=np.int64)).tolist() \
+                if any(same) else [1.0] * n
             group_sizes = [size_list[c] for c in label_list]
         else:
             if 2 <= n <= geometry.DENSE_LIMIT:
@@ -559,20 +636,30 @@ class CoverageEnv(ParallelEnv):
                 hit_list = [0] * n
             size_list = np.bincount(labels, minlength=count).tolist() if n else []
         areas, own, total = self._coverage.areas(local, labels, count, total=count > 1, separated=self._separated)
-        group_area = areas[labels] if n else np.zeros(0)
         t_area = self.target_area
-        reward = geometry.coverage_reward(penalty, group_area, t_area)
+        area_list = areas.tolist()
+        if pen_list is not None:  # Eq. 9 per agent in plain floats: the same operations as coverage_reward
+            group_list = [area_list[c] for c in label_list]
+            reward_list = [100.0 * p * g / t_area for p, g in zip(pen_list, group_list)]
+            group_cov: Any = [g / t_area for g in group_list]
+            reward_sum = sum(reward_list)
+        else:
+            group_area = areas[labels] if n else np.zeros(0)
+            reward = geometry.coverage_reward(penalty, group_area, t_area)
+            group_list = group_area.tolist()
+            reward_list = reward.tolist()
+            group_cov = group_area / t_area
+            reward_sum = float(reward.sum())
         sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
         sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, len(self._sensor))
         if n:
             obs = _fill_observations(
-                pos, vel, labels, sensor, own / self._disk_area, group_area / t_area,
+                pos, vel, labels, sensor, own / self._disk_area, group_cov,
                 self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range,
-                self.vmax, near, self.target_box, group_sizes, pv,
+                self.vmax, near, self.target_box, group_sizes, pv, self._obs_head,
             )
         else:
             obs = np.zeros((0, OBS_SIZE), dtype=np.float32)
-        area_list = areas.tolist()
         if count == 0:
             big = -1
         elif count == 1:
@@ -593,12 +680,12 @@ class CoverageEnv(ParallelEnv):
             "largest_component": size_list[big] if n else 0,
             "alive": n,
             "collisions": len(pairs),
-            "mean_reward": float(reward.sum()) / n if n else 0.0,  # what reward.mean() computes
+            "mean_reward": reward_sum / n if n else 0.0,  # what reward.mean() computes
         }
         self.history.append(dict(self._metrics))
         names = self._names(live_list)
         self._names_live = names
-        self._rewards = dict(zip(names, reward.tolist()))
+        self._rewards = dict(zip(names, reward_list))
         self._infos = {
             a: {
                 "coverage": g / t_area,
@@ -607,7 +694,7 @@ class CoverageEnv(ParallelEnv):
                 "component_size": size_list[c],
                 "collisions": h,
             }
-            for a, g, o, c, h in zip(names, group_area.tolist(), own.tolist(), labels.tolist(), hit_list)
+            for a, g, o, c, h in zip(names, group_list, own.tolist(), labels.tolist(), hit_list)
         }
         return dict(zip(names, obs))
 

@@ -377,6 +377,7 @@ class RasterCoverage:
         self._prefix = prefix.ravel()
         self._row_stride = px_ + 1
         self._u0 = pad - 0.5 - minx / h  # padded column of x is about x / h + _u0 (cell centres at integers)
+        self._c_stop = np.array([nx + 2 * self._r_cells, ny + 2 * self._r_cells], dtype=np.uint64)
 
     def _window(self, p: np.ndarray) -> tuple[slice, slice, np.ndarray] | None:
         """Cells of the raster touched by the disk at ``p`` and its mask."""
@@ -464,6 +465,8 @@ class RasterCoverage:
     def _runs(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """Row runs of the cells each disk covers: (disks that touch the raster, start, end).
 
+        The first item is None when every disk touches the raster (all of ``pos`` in order).
+
         ``start``/``end`` are (m, S) flat indices into :attr:`_prefix`, one run per row of the
         disk's window (empty runs have start == end). Exactly the cells of the masks of
         :meth:`_areas_masks`: the run ends are estimated from the circle (the estimate is off by
@@ -474,10 +477,13 @@ class RasterCoverage:
         h, rc, pad = self.h, self._r_cells, self._pad
         ny, nx = self.weights.shape
         c = np.floor((pos - self.origin) / h).astype(np.int64) + rc
-        ok = (c >= 0) & (c < (nx + 2 * rc, ny + 2 * rc))
-        ok = ok[:, 0] & ok[:, 1]
-        idx = np.flatnonzero(ok)
-        if len(idx) < len(pos):
+        # 0 <= c < (nx + 2 rc, ny + 2 rc) as one unsigned comparison (negative c wraps to huge)
+        if (c.view(np.uint64) < self._c_stop).all():
+            idx = None
+        else:
+            ok = (c >= 0) & (c < (nx + 2 * rc, ny + 2 * rc))
+            ok = ok[:, 0] & ok[:, 1]
+            idx = np.flatnonzero(ok)
             if not len(idx):
                 return None
             pos, c = pos[idx], c[idx]
@@ -519,9 +525,13 @@ class RasterCoverage:
         idx, a, b = runs
         q = self._prefix
         mine = (q[b] - q[a]).sum(axis=1)
-        own[idx] = mine
-        m = len(idx)
-        lab = labels[idx]
+        if idx is None:  # every disk touches the raster
+            own = mine
+            lab = labels
+        else:
+            own[idx] = mine
+            lab = labels[idx]
+        m = len(mine)
         comp[lab] = mine  # one-member components: their member's own area
         if m == 1:
             return comp, own, float(mine[0]) if total else 0.0
