@@ -481,17 +481,24 @@ class CoverageEnv(ParallelEnv):
                     self.kill(name)
         dead_now, self._pending_dead = self._pending_dead, []
         n_total = self.world.size
-        thrust = np.zeros((n_total, 2))
         names = list(actions)
         acts = list(actions.values())
+        contacts = None
+        thrust = None
         if (
             not self.continuous
             and names == self._names_live
             and all(type(a) is int and 0 <= a < _N_ACTIONS for a in acts)
         ):  # the usual case: one action index per live agent, in order (what the loop below does)
             if acts:
-                thrust[self.live_index] = ACTION_VECTORS[acts]
+                # every UAV alive and none grabbed: the world applies the actions itself (same forces)
+                contacts = self.world.step_actions(acts)
+                if contacts is None:
+                    thrust = np.zeros((n_total, 2))
+                    thrust[self.live_index] = ACTION_VECTORS[acts]
             actions = {}
+        if contacts is None and thrust is None:
+            thrust = np.zeros((n_total, 2))
         alive = self.world.alive
         cache = self._index_cache
         rows: list[int] = []
@@ -515,7 +522,8 @@ class CoverageEnv(ParallelEnv):
                 thrust[idx] = self._thrust(act)
         if rows:
             thrust[rows] = ACTION_VECTORS[acts]
-        contacts = self.world.step(thrust)
+        if contacts is None:
+            contacts = self.world.step(thrust)
         self.t += 1
         obs = self._evaluate(contacts)
         truncated = self.t >= self.scenario.max_steps

@@ -377,6 +377,7 @@ class RasterCoverage:
         self._prefix = prefix.ravel()
         self._row_stride = px_ + 1
         self._u0 = pad - 0.5 - minx / h  # padded column of x is about x / h + _u0 (cell centres at integers)
+        self._span_rows = self._span + (pad - 2 * self._r_cells)
         self._c_stop = np.array([nx + 2 * self._r_cells, ny + 2 * self._r_cells], dtype=np.uint64)
 
     def _window(self, p: np.ndarray) -> tuple[slice, slice, np.ndarray] | None:
@@ -478,17 +479,17 @@ class RasterCoverage:
         ny, nx = self.weights.shape
         c = np.floor((pos - self.origin) / h).astype(np.int64) + rc
         # 0 <= c < (nx + 2 rc, ny + 2 rc) as one unsigned comparison (negative c wraps to huge)
-        if (c.view(np.uint64) < self._c_stop).all():
+        inb = c.view(np.uint64) < self._c_stop
+        if inb.all():
             idx = None
         else:
-            ok = (c >= 0) & (c < (nx + 2 * rc, ny + 2 * rc))
-            ok = ok[:, 0] & ok[:, 1]
+            ok = inb[:, 0] & inb[:, 1]
             idx = np.flatnonzero(ok)
             if not len(idx):
                 return None
             pos, c = pos[idx], c[idx]
         px, py = pos[:, 0:1], pos[:, 1:2]
-        gy = (c[:, 1:2] + (pad - 2 * rc)) + self._span  # window rows, padded
+        gy = c[:, 1:2] + self._span_rows  # window rows, padded: c + (pad - 2 rc) + span
         dy = self._ys_pad[gy] - py
         dy2 = dy * dy
         rr = self.radius * self.radius

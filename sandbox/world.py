@@ -36,6 +36,8 @@ UAV_TYPE = 1
 WALL_TYPE = 2
 
 _FORCE = pmbatch.BodyFields.FORCE
+#: ACTION_VECTORS * THRUST: the forces World.step applies for each action
+_FORCE_VECTORS = ACTION_VECTORS * THRUST
 _STATE = pmbatch.BodyFields.POSITION | pmbatch.BodyFields.VELOCITY
 _IDS = pmbatch.BodyFields.BODY_ID
 
@@ -210,6 +212,24 @@ class World:
         if pushed:
             # one record per body in pymunk's order, written into the buffer's own storage
             records[uav_rec] = forces[uav_idx]
+        self._force_step(self.dt / SUBSTEPS, SUBSTEPS, pushed)
+        return self._contacts
+
+    def step_actions(self, acts: list[int]) -> set[tuple[int, int]] | None:
+        """``step(ACTION_VECTORS[acts])`` for discrete action indices, one per UAV ever created.
+
+        Only while every UAV is alive and none is grabbed (then the forces are
+        the same as ``step``'s); otherwise it does nothing and returns None.
+        """
+        if self.grabbed is not None or len(acts) != len(self.bodies):
+            return None
+        _, _, dead, uav_rec, uav_idx, records = self._live_order()
+        if len(dead):
+            return None
+        self._contacts = set()
+        pushed = any(a != STAY for a in acts)  # the only zero thrust vector
+        if pushed:
+            records[uav_rec] = _FORCE_VECTORS[[acts[i] for i in uav_idx.tolist()]]
         self._force_step(self.dt / SUBSTEPS, SUBSTEPS, pushed)
         return self._contacts
 
