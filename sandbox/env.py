@@ -165,8 +165,9 @@ def _fill_observations(
     if pv is None:
         pv = np.concatenate([pos, vel], axis=1)
     diff = pv[idx] - pv[:, None, :]  # dx, dy, dvx, dvy
-    diff[:, :, 2:4] /= vmax
-    np.multiply(diff, pm, out=nb[:, :, 0:4])
+    # (dx, dy, dvx / vmax, dvy / vmax) where present, else (that value) * 0, as one division:
+    # x / 1 == x and x / inf == x * 0 (both keep the sign of x)
+    np.divide(diff, np.where(pm, np.array([1.0, 1.0, vmax, vmax]), _INF4), out=nb[:, :, 0:4])
     nb[:, :, 4] = present
     at = _OBS_AT
     if head is None:
@@ -201,6 +202,7 @@ def _obs_head(
 
 
 _NB_START = _OBS_AT["neighbours"].start
+_INF4 = np.full(4, np.inf)
 _N_ACTIONS = len(ACTION_VECTORS)
 _XY3 = np.array([0, 1, 0, 1, 0, 1])  # pos columns under target_centroid and target_box
 assert _OBS_AT["target_centroid"] == slice(4, 6) and _OBS_AT["target_box"] == slice(6, 10)
@@ -362,6 +364,8 @@ class CoverageEnv(ParallelEnv):
         self._base_target = scenario.target_polygon()
         self._rng = np.random.default_rng()
         self._sensor = _sensor_offsets(scenario.coverage_radius)
+        self._sensor_x = self._sensor[:, 0].copy()
+        self._sensor_y = self._sensor[:, 1].copy()
         self._renderer: Any = None
         self._shape_key: Any = None
         self.world: World | None = None
@@ -658,8 +662,10 @@ class CoverageEnv(ParallelEnv):
             reward_list = reward.tolist()
             group_cov = group_area / t_area
             reward_sum = float(reward.sum())
-        sens_pts = (local[:, None, :] + self._sensor[None, :, :]).reshape(-1, 2)
-        sensor = shapely.contains_xy(self._local_target, sens_pts[:, 0], sens_pts[:, 1]).reshape(n, len(self._sensor))
+        # sample points local + offset as an (n, points) grid of x and one of y
+        sensor = shapely.contains_xy(
+            self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y
+        ).reshape(n, len(self._sensor))
         if n:
             obs = _fill_observations(
                 pos, vel, labels, sensor, own / self._disk_area, group_cov,
