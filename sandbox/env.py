@@ -203,6 +203,8 @@ def _obs_head(
 
 _NB_START = _OBS_AT["neighbours"].start
 _INF4 = np.full(4, np.inf)
+_INT_TYPE = {int}  # exactly int (not bool, not numpy integers)
+_NO_PAIRS = np.zeros((0, 2), dtype=np.int64)  # never handed out
 _N_ACTIONS = len(ACTION_VECTORS)
 _XY3 = np.array([0, 1, 0, 1, 0, 1])  # pos columns under target_centroid and target_box
 assert _OBS_AT["target_centroid"] == slice(4, 6) and _OBS_AT["target_box"] == slice(6, 10)
@@ -377,6 +379,7 @@ class CoverageEnv(ParallelEnv):
         self._separated = scenario.comm_range > 2.0 * scenario.coverage_radius * (1.0 + 1e-9)
         self._name_cache: list[str] = []
         self._names_live: list[str] = []
+        self._names_key: list[int] | None = None  # the live indices _names_live was made for
 
     # -- spaces (cached: PettingZoo requires the same object each call) ----
     @functools.lru_cache(maxsize=None)
@@ -492,7 +495,7 @@ class CoverageEnv(ParallelEnv):
         if (
             not self.continuous
             and names == self._names_live
-            and all(type(a) is int and 0 <= a < _N_ACTIONS for a in acts)
+            and (not acts or (set(map(type, acts)) == _INT_TYPE and min(acts) >= 0 and max(acts) < _N_ACTIONS))
         ):  # the usual case: one action index per live agent, in order (what the loop below does)
             if acts:
                 # every UAV alive and none grabbed: the world applies the actions itself (same forces)
@@ -605,7 +608,7 @@ class CoverageEnv(ParallelEnv):
             labels = np.array(label_list, dtype=np.int64)
             edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
             graph = geometry.Graph(edges, labels, count)
-            pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2)
+            pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2) if pair_list else _NO_PAIRS
             near = near_list
             size_list = [0] * count
             for c in label_list:
@@ -636,6 +639,7 @@ class CoverageEnv(ParallelEnv):
                 pairs = geometry.collision_pairs(pos, s.body_radius)
                 near = nearest_reachable(pos, graph.labels, NEIGHBOURS, 2.0 * s.comm_range)
             labels, count = graph.labels, graph.count
+            label_list = labels.tolist()
             if contacts:
                 where = {int(g): k for k, g in enumerate(live)}
                 extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
@@ -697,7 +701,11 @@ class CoverageEnv(ParallelEnv):
             "mean_reward": reward_sum / n if n else 0.0,  # what reward.mean() computes
         }
         self.history.append(dict(self._metrics))
-        names = self._names(live_list)
+        if live_list == self._names_key:  # the same live agents as last time
+            names = self._names_live
+        else:
+            names = self._names(live_list)
+            self._names_key = live_list
         self._names_live = names
         self._rewards = dict(zip(names, reward_list))
         self._infos = {
@@ -708,7 +716,7 @@ class CoverageEnv(ParallelEnv):
                 "component_size": size_list[c],
                 "collisions": h,
             }
-            for a, g, o, c, h in zip(names, group_list, own.tolist(), labels.tolist(), hit_list)
+            for a, g, o, c, h in zip(names, group_list, own.tolist(), label_list, hit_list)
         }
         return dict(zip(names, obs))
 
