@@ -95,7 +95,10 @@ def random_target(rng: np.random.Generator) -> tuple[list[list[float]], list[lis
             hole = hole + rng.uniform(-0.2, 0.2, size=2)
             if poly.buffer(-0.02).contains(shapely.Polygon(hole)):
                 holes = [hole.round(4).tolist()]
-        return ring.round(4).tolist(), holes
+        out = ring.round(4).tolist()
+        if not shapely.Polygon(out, holes).is_valid:  # rounding can make a thin part self-intersect
+            continue
+        return out, holes
     return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
 
 

@@ -81,7 +81,7 @@ def test_random_targets_are_valid_polygons():
     import shapely
 
     rng = np.random.default_rng(1)
-    for _ in range(50):
+    for _ in range(300):
         ring, holes = random_target(rng)
         poly = shapely.Polygon(ring, holes)
         assert poly.is_valid and 0.18 < poly.area < 1.05  # 0.3-1.0 before a hole is cut
