@@ -373,7 +373,9 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     # Demonstrations (optional, off by default): a teacher policy's episodes seed the replay
     # buffer and a demo buffer; the actor is warm-started by behaviour cloning and the critic
     # by policy evaluation, then MADDPG runs with a BC term on demo samples (DDPGfD / TD3+BC).
-    if demos is not None and start_episode == 0:
+    # The demo buffer is not saved in train_state.pt (hundreds of MB): on --resume the
+    # teacher's episodes are collected again, the warm start is not repeated.
+    if demos is not None:
         from .policies import make_policy
 
         def add_both(*tr: np.ndarray) -> None:
@@ -385,7 +387,8 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             teacher = make_policy(cfg.teacher, env)
             teacher.reset(env)
             run_episode(env, lambda o, e, d: teacher_weights(teacher.act(e, d), [a for a in e.agents if a in d]),
-                        rng, m, cfg.failure_prob, store=add_both)
+                        rng, m, cfg.failure_prob, store=add_both if start_episode == 0 else demos.add)
+    if demos is not None and start_episode == 0:
         for g in algo.actor_opt.param_groups:
             g["lr"] = cfg.bc_lr
         for _ in tqdm(range(cfg.bc_steps), disable=not progress, desc="warm start", unit="step"):

@@ -209,6 +209,11 @@ def test_demonstrations_warm_start_the_actor(tmp_path):
     train(cfg, tmp_path, progress=False)
     actor, meta = load_actor(tmp_path / "actor_warmstart.pt")
     assert meta["teacher"] == "lloyd"
+    # resuming collects the (unsaved) demonstrations again and goes on with the BC term
+    from dataclasses import replace
+
+    train(replace(cfg, episodes=2, warmup=100, update_every=20), tmp_path, resume=True, progress=False)
+    assert load_actor(tmp_path / "actor.pt")[1]["figures"]["episodes"] == 2
     # the warm-started actor agrees with the teacher on most of the demonstrated states
     from agents.policies import make_policy
     from agents.train import teacher_weights
