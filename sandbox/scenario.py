@@ -273,6 +273,10 @@ def validate(s: Scenario) -> None:
             raise ScenarioError(src, "target.polygon", "larger than world.bounds, cannot be placed at random")
     elif not world.buffer(1e-9).contains(poly):
         raise ScenarioError(src, "target.polygon", f"extends outside world.bounds {list(s.bounds)}")
+    elif s.rotation == "random":  # rotated about its centroid at a fixed place: the swept disk must fit
+        reach = max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
+        if not world.buffer(1e-9).contains(poly.centroid.buffer(reach, quad_segs=32)):
+            raise ScenarioError(src, "target.rotation", "a random rotation about the centroid would leave world.bounds")
 
     if isinstance(s.spawn, tuple):
         if len(s.spawn) != s.count:

@@ -338,3 +338,24 @@ def test_run_command_prints_coverage():
     assert "connected coverage" in lines[-1] and lines[-1].startswith("step    5")
     pct = float(lines[-1].split("connected coverage")[1].split("%")[0])
     assert 0.0 <= pct <= 100.0
+
+
+def test_random_rotation_at_a_fixed_place_must_stay_inside_bounds(tmp_path):
+    from sandbox.scenario import ScenarioError, parse_scenario
+
+    doc = """
+name = "t"
+[world]
+bounds = [-1.0, -1.0, 1.0, 1.0]
+[agents]
+count = 2
+coverage_radius = 0.1
+comm_range = 0.5
+[target]
+polygon = [[-0.9, 0.8], [0.9, 0.8], [0.9, 0.95], [-0.9, 0.95]]
+placement = "fixed"
+rotation = "{rot}"
+"""
+    parse_scenario(doc.replace("{rot}", "fixed"), "ok.toml")
+    with pytest.raises(ScenarioError, match="target.rotation"):
+        parse_scenario(doc.replace("{rot}", "random"), "bad.toml")
