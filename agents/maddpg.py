@@ -304,6 +304,12 @@ def actor_checkpoint(actor: Actor, meta: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _first_line(exc: BaseException) -> str:
+    """An exception's first message line, short enough for a one-line error."""
+    text = str(exc).strip()
+    return (text.splitlines()[0] if text else type(exc).__name__)[:120]
+
+
 def safe_load(path: str | Path, what: str = "checkpoint") -> Any:
     """``torch.load(..., weights_only=True)`` with one-line errors for bad files."""
     path = Path(path)
@@ -314,11 +320,9 @@ def safe_load(path: str | Path, what: str = "checkpoint") -> Any:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"{path}: refused to load: the file holds Python objects, not just tensors ({first[:120]})") from None
+        raise UserError(f"{path}: refused to load: the file holds Python objects, not just tensors ({_first_line(exc)})") from None
     except (RuntimeError, EOFError, zipfile.BadZipFile, ValueError, OSError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"{path}: truncated or not a torch {what} ({msg[:120]})") from None
+        raise UserError(f"{path}: truncated or not a torch {what} ({_first_line(exc)})") from None
 
 
 def load_actor(path: str | Path, obs_layout: str = OBS_LAYOUT_ID) -> tuple[Actor, dict[str, Any]]:
@@ -340,8 +344,7 @@ def load_actor(path: str | Path, obs_layout: str = OBS_LAYOUT_ID) -> tuple[Actor
         actor = Actor(int(data["obs_size"]), tuple(int(h) for h in data["hidden"]))
         actor.load_state_dict(data["state_dict"])
     except (KeyError, TypeError, ValueError, RuntimeError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise UserError(f"{path}: state_dict: does not fit the described network ({msg[:120]})") from None
+        raise UserError(f"{path}: state_dict: does not fit the described network ({_first_line(exc)})") from None
     actor.eval()
     return actor, dict(data.get("meta", {}))
 

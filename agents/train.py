@@ -422,11 +422,10 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
                           out / "actor_warmstart.pt")
     bar = tqdm(range(start_episode, cfg.episodes), initial=start_episode, total=cfg.episodes,
                disable=not progress, unit="ep", dynamic_ncols=True)
-    steps_box = [total_steps]
-
     def after_step() -> None:
-        steps_box[0] += 1
-        if len(buffer) >= cfg.warmup and steps_box[0] % cfg.update_every == 0:
+        nonlocal total_steps
+        total_steps += 1
+        if len(buffer) >= cfg.warmup and total_steps % cfg.update_every == 0:
             for _ in range(cfg.updates):
                 demo_batch = demos.sample(cfg.batch_size, rng) if demos is not None and cfg.bc_alpha > 0 else None
                 algo.update(buffer.sample(cfg.batch_size, rng), demo=demo_batch)
@@ -441,7 +440,6 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             ep_start = time.perf_counter()
             res = run_episode(env, lambda o, e, d: algo.explore(o, rng), rng, m, cfg.failure_prob,
                               store=buffer.add, on_step=after_step)
-            total_steps = steps_box[0]
             rows.append({
                 "episode": episode + 1, "scenario": label, "agents": len(env.possible_agents),
                 "mean_reward": round(res["mean_reward"], 4), "final_coverage": round(res["final_coverage"], 5),
@@ -455,12 +453,10 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
                 save(episode + 1)
     except KeyboardInterrupt:
         bar.close()
-        total_steps = steps_box[0]
         save(len(rows))
         print(f"interrupted: saved episode {len(rows)} to {out} (resume with --resume)")
         raise
     bar.close()
-    total_steps = steps_box[0]
     save(cfg.episodes)
     wall = elapsed0 + time.perf_counter() - t0
     cpu = cpu0 + time.process_time() - c0
@@ -519,15 +515,11 @@ def run_train(args: argparse.Namespace) -> int:
             raise UserError(f"--{name.replace('_', '-')}: must be between 0 and 1, got {getattr(args, name)}")
     if args.max_agents < 2:
         raise UserError(f"--max-agents: must be at least 2, got {args.max_agents}")
-    cfg = TrainConfig(
-        scenarios=list(args.scenarios), episodes=args.episodes, seed=args.seed, hidden=tuple(args.hidden),
-        gamma=args.gamma, lr=args.lr, lr_final=args.lr_final, batch_size=args.batch_size, tau=args.tau,
-        reward_scale=args.reward_scale, buffer_size=args.buffer_size, warmup=args.warmup,
-        update_every=args.update_every, updates=args.updates, max_agents=args.max_agents,
-        random_targets=args.random_targets, failure_prob=args.failure_prob, checkpoint_every=args.checkpoint_every,
-        demo_episodes=args.demo_episodes, teacher=args.teacher, bc_steps=args.bc_steps, bc_alpha=args.bc_alpha,
-        bc_lr=args.bc_lr, dagger_rounds=args.dagger_rounds, dagger_episodes=args.dagger_episodes,
-    )
+    from dataclasses import fields
+
+    # every TrainConfig field has a CLI option of the same name except snapshots (fixed)
+    opts = {f.name: getattr(args, f.name) for f in fields(TrainConfig) if hasattr(args, f.name)}
+    cfg = TrainConfig(**{**opts, "scenarios": list(args.scenarios), "hidden": tuple(args.hidden)})
     try:
         train(cfg, args.out, resume=args.resume, progress=not args.no_progress)
     except KeyboardInterrupt:
