@@ -6,20 +6,25 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy
 
-.PHONY: demo test bench check clean-venv
+.PHONY: demo test bench check kernel clean-venv
 
 $(STAMP): requirements.txt requirements-dev.txt
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt -r requirements-dev.txt
 	@touch $(STAMP)
 
-demo: $(STAMP)
+# the fast path's C kernel (sandbox/kernel.py): built, or rebuilt when its source changed;
+# without it everything still runs, on the slower numpy path
+kernel: $(STAMP)
+	@$(PY) -m sandbox.build_kernel || echo "warning: C kernel not built; the numpy path runs (slower)"
+
+demo: kernel
 	$(PY) main.py
 
-test: $(STAMP)
+test: kernel
 	$(HEADLESS) $(PY) -m pytest -q
 
-bench: $(STAMP)
+bench: kernel
 	$(HEADLESS) $(PY) main.py bench
 
 check: $(STAMP)

@@ -19,7 +19,7 @@ import shapely.affinity
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from . import geometry
+from . import geometry, kernel
 from .scenario import Scenario
 from .world import ACTION_VECTORS, STAY, World, top_speed
 
@@ -454,6 +454,7 @@ class CoverageEnv(ParallelEnv):
         self.target_centroid = np.array(self.target.centroid.coords[0])
         self.target_box = np.array(self.target.bounds)
         self._obs_head = _obs_head(self.target_centroid, self.world_center, self.world_half, self.vmax, self.target_box)
+        self._obs_head_flat = np.concatenate(self._obs_head)
 
     def _random_spawn(self, n: int) -> np.ndarray:
         s = self.scenario
@@ -595,21 +596,26 @@ class CoverageEnv(ParallelEnv):
         group_sizes = None
         pen_list = None
         if 2 <= n <= SMALL_SWARM:
-            # plain Python on one distance matrix: comm graph, collisions, neighbour table
-            edge_list, label_list, count, pair_list, near_rows = _small_tables_xy(
-                pos.tolist(), s.comm_range, s.body_radius, NEIGHBOURS
-            )
-            near_list = np.array(near_rows, dtype=np.int64)
+            # one distance matrix for the comm graph, collisions and the neighbour table (C or plain Python)
+            if kernel.lib is not None:
+                edges, labels, count, pairs, near = kernel.tables(pv, s.comm_range, s.body_radius, NEIGHBOURS)
+                label_list = labels.tolist()
+                pair_list = list(map(tuple, pairs.tolist())) if len(pairs) else []
+            else:
+                edge_list, label_list, count, pair_list, near_rows = _small_tables_xy(
+                    pos.tolist(), s.comm_range, s.body_radius, NEIGHBOURS
+                )
+                near = np.array(near_rows, dtype=np.int64)
+                labels = np.array(label_list, dtype=np.int64)
+                edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
+                pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2) if pair_list else _NO_PAIRS
             if contacts:
                 where = {g: k for k, g in enumerate(live_list)}
                 extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
                 if extra:
                     pair_list = sorted(set(pair_list).union(extra))
-            labels = np.array(label_list, dtype=np.int64)
-            edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
+                    pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2)
             graph = geometry.Graph(edges, labels, count)
-            pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2) if pair_list else _NO_PAIRS
-            near = near_list
             size_list = [0] * count
             for c in label_list:
                 size_list[c] += 1
@@ -670,7 +676,12 @@ class CoverageEnv(ParallelEnv):
         sensor = shapely.contains_xy(
             self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y
         ).reshape(n, len(self._sensor))
-        if n:
+        if n and kernel.lib is not None:
+            obs = kernel.fill_obs(
+                pv, near, sensor, own, self._disk_area, areas, labels, count, t_area, self._obs_head_flat,
+                s.coverage_radius, s.comm_range, self.vmax, OBS_SIZE,
+            )
+        elif n:
             obs = _fill_observations(
                 pos, vel, labels, sensor, own / self._disk_area, group_cov,
                 self.target_centroid, self.world_center, self.world_half, s.coverage_radius, s.comm_range,

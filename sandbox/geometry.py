@@ -11,10 +11,12 @@ Paper references are to DDMDAC (``shared/paper/ddmdac.md``).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import shapely
+
+from . import kernel
 
 #: Below this many agents the O(N^2) distance matrix is cheaper than a tree.
 DENSE_LIMIT = 128
@@ -379,6 +381,7 @@ class RasterCoverage:
         self._u0 = pad - 0.5 - minx / h  # padded column of x is about x / h + _u0 (cell centres at integers)
         self._span_rows = self._span + (pad - 2 * self._r_cells)
         self._c_stop = np.array([nx + 2 * self._r_cells, ny + 2 * self._r_cells], dtype=np.uint64)
+        self._kernel: Any = None  # kernel.raster_struct(self), made on first use
 
     def _window(self, p: np.ndarray) -> tuple[slice, slice, np.ndarray] | None:
         """Cells of the raster touched by the disk at ``p`` and its mask."""
@@ -460,6 +463,10 @@ class RasterCoverage:
         """
         pos = np.asarray(pos, dtype=float)
         if len(pos) <= self.INTERVAL_LIMIT:
+            if kernel.lib is not None:  # the same runs and unions in C
+                if self._kernel is None:
+                    self._kernel = kernel.raster_struct(self)
+                return kernel.raster_areas(self._kernel, pos, labels, count, total, separated)
             return self._areas_intervals(pos, labels, count, total, separated)
         return self._areas_masks(pos, labels, count, total)
 

@@ -1,0 +1,304 @@
+/* The fast path's hot loops in C (see sandbox/kernel.py, which builds and loads this).
+ *
+ * Each function does what one Python function of the package does, with the
+ * same floating-point operations in the same order (IEEE double, no FMA
+ * contraction: built with -ffp-contract=off), so the numbers match:
+ *   ddm_tables     env._small_tables_xy        bit for bit
+ *   ddm_fill_obs   env._fill_observations      bit for bit
+ *   ddm_raster     RasterCoverage.areas        the same covered cells; sums
+ *                                              in another order (about 1e-15)
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Comm graph (Eq. 2), reachable sets (Algorithm 1), collision pairs (Eq. 7) and the
+ * neighbour table for n agents; pv is (n, 4) rows of x, y, vx, vy. Returns the number
+ * of components, or -1 when out of memory. */
+int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double rr, int64_t k,
+                   int64_t *labels, int64_t *edges, int64_t *n_edges, int64_t *pairs,
+                   int64_t *n_pairs, int64_t *near)
+{
+    double *D = malloc(sizeof(double) * (size_t)(n * n + 1));
+    int64_t *parent = malloc(sizeof(int64_t) * (size_t)(2 * n + 1));
+    if (!D || !parent) {
+        free(D);
+        free(parent);
+        return -1;
+    }
+    int64_t *cand = parent + n;
+    int64_t ne = 0, np_ = 0;
+    for (int64_t i = 0; i < n; i++) {
+        double xi = pv[4 * i], yi = pv[4 * i + 1];
+        D[i * n + i] = 0.0;
+        for (int64_t j = i + 1; j < n; j++) {
+            double dx = xi - pv[4 * j];
+            double dy = yi - pv[4 * j + 1];
+            double d = dx * dx + dy * dy;
+            D[i * n + j] = d;
+            D[j * n + i] = d;
+            if (d <= cr2) {
+                edges[2 * ne] = i;
+                edges[2 * ne + 1] = j;
+                ne++;
+            }
+            if (d <= cb2 && rr > sqrt(d)) {
+                pairs[2 * np_] = i;
+                pairs[2 * np_ + 1] = j;
+                np_++;
+            }
+        }
+    }
+    /* geometry.components_list: union by lower root, labels in order of the roots */
+    for (int64_t i = 0; i < n; i++)
+        parent[i] = i;
+    for (int64_t e = 0; e < ne; e++) {
+        int64_t a = edges[2 * e], b = edges[2 * e + 1];
+        while (parent[a] != a)
+            a = parent[a];
+        while (parent[b] != b)
+            b = parent[b];
+        if (a != b) {
+            if (a < b)
+                parent[b] = a;
+            else
+                parent[a] = b;
+        }
+    }
+    int64_t count = 0;
+    for (int64_t i = 0; i < n; i++) {
+        int64_t r = i;
+        while (parent[r] != r)
+            r = parent[r];
+        labels[i] = (r == i) ? count++ : labels[r];
+    }
+    /* each row: the other members of the component, ascending, stably sorted by distance */
+    for (int64_t i = 0; i < n; i++) {
+        const double *row = D + i * n;
+        int64_t m = 0;
+        for (int64_t j = 0; j < n; j++) {
+            if (j == i || labels[j] != labels[i])
+                continue;
+            double d = row[j];
+            int64_t at = m;
+            while (at > 0 && row[cand[at - 1]] > d) {
+                cand[at] = cand[at - 1];
+                at--;
+            }
+            cand[at] = j;
+            m++;
+        }
+        for (int64_t s = 0; s < k; s++)
+            near[i * k + s] = s < m ? cand[s] : -1;
+    }
+    *n_edges = ne;
+    *n_pairs = np_;
+    free(D);
+    free(parent);
+    return count;
+}
+
+/* The per-agent rows of the observation (OBS_LAYOUT of sandbox/env.py), as float32.
+ * head = shift[4], scale[4], target6[6]; sensor is (n, n_sensor) of 0/1 bytes;
+ * group[i] = area of the agent's reachable set, own[i] = area under its own disk. */
+void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
+                  const uint8_t *sensor, int64_t n_sensor, const double *own, double disk_area,
+                  const double *comp, const int64_t *labels, int64_t count, double t_area,
+                  const double *head, double radius, double comm_range, double vmax,
+                  int64_t obs_size, float *out)
+{
+    static const int xy3[6] = {0, 1, 0, 1, 0, 1};
+    int64_t *sizes = calloc((size_t)(count + 1), sizeof(int64_t));
+    for (int64_t i = 0; i < n; i++)
+        if (sizes)
+            sizes[labels[i]]++;
+    const double inf = INFINITY;
+    for (int64_t i = 0; i < n; i++) {
+        const double *me = pv + 4 * i;
+        float *o = out + i * obs_size;
+        int64_t c = 0;
+        for (int q = 0; q < 4; q++)
+            o[c++] = (float)((me[q] - head[q]) / head[4 + q]);
+        for (int q = 0; q < 6; q++)
+            o[c++] = (float)(head[8 + q] - me[xy3[q]]);
+        for (int64_t q = 0; q < n_sensor; q++)
+            o[c++] = sensor[i * n_sensor + q] ? 1.0f : 0.0f;
+        o[c++] = (float)(own[i] / disk_area);
+        o[c++] = (float)(comp[labels[i]] / t_area);
+        o[c++] = (float)((double)((sizes ? sizes[labels[i]] : 1) - 1) / (double)k);
+        o[c++] = (float)radius;
+        o[c++] = (float)comm_range;
+        for (int64_t s = 0; s < k; s++) {
+            int64_t j = near[i * k + s];
+            int present = j >= 0;
+            const double *other = pv + 4 * (present ? j : 0);
+            double div[4] = {1.0, 1.0, vmax, vmax};
+            for (int q = 0; q < 4; q++)
+                o[c++] = (float)((other[q] - me[q]) / (present ? div[q] : inf));
+            o[c++] = present ? 1.0f : 0.0f;
+        }
+    }
+    free(sizes);
+}
+
+/* A RasterCoverage, as areas() reads it (its attributes of the same names). */
+struct ddm_raster {
+    double h, radius, origin_x, origin_y, u0, slack;
+    int64_t rc, stop_x, stop_y, span_rows0, row_stride, n_xs, n_ys, n_prefix;
+    const double *xs_pad, *ys_pad, *prefix;
+};
+
+struct ddm_disk {
+    int64_t gy0;           /* first window row (padded) */
+    int64_t *start, *end;  /* flat prefix indices, one run per window row */
+};
+
+static int64_t clamp_index(int64_t v, int64_t n) { return v < 0 ? 0 : (v >= n ? n - 1 : v); }
+
+/* Union of the disks members[0..m) over the raster: rows in order, runs of a row
+ * sorted by (start, end), each adding what lies past the furthest end before it. */
+static double union_weight(const struct ddm_raster *R, const struct ddm_disk *disks, const int64_t *members,
+                           int64_t m, int64_t S, int64_t *sa, int64_t *ea)
+{
+    const double *q = R->prefix;
+    int64_t y0 = disks[members[0]].gy0, y1 = y0;
+    for (int64_t t = 1; t < m; t++) {
+        int64_t g = disks[members[t]].gy0;
+        if (g < y0)
+            y0 = g;
+        if (g > y1)
+            y1 = g;
+    }
+    y1 += S;
+    double sum = 0.0;
+    for (int64_t y = y0; y < y1; y++) {
+        int64_t cnt = 0;
+        for (int64_t t = 0; t < m; t++) {
+            const struct ddm_disk *d = disks + members[t];
+            int64_t r = y - d->gy0;
+            if (r < 0 || r >= S || d->end[r] <= d->start[r])
+                continue;
+            int64_t s = d->start[r], e = d->end[r], at = cnt;
+            while (at > 0 && (sa[at - 1] > s || (sa[at - 1] == s && ea[at - 1] > e))) {
+                sa[at] = sa[at - 1];
+                ea[at] = ea[at - 1];
+                at--;
+            }
+            sa[at] = s;
+            ea[at] = e;
+            cnt++;
+        }
+        int64_t reach = INT64_MIN;
+        for (int64_t t = 0; t < cnt; t++) {
+            int64_t s0 = sa[t] > reach ? sa[t] : reach;
+            int64_t e0 = ea[t] > s0 ? ea[t] : s0;
+            sum += q[e0] - q[s0];
+            if (ea[t] > reach)
+                reach = ea[t];
+        }
+    }
+    return sum;
+}
+
+/* RasterCoverage.areas for n disks at pos ((n, 2), the target's frame): component
+ * areas into comp[count], own areas into own[n]; returns the total covered area when
+ * want_total (0 otherwise), or -1 when out of memory. */
+double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
+                  int64_t count, int want_total, int separated, double *comp, double *own)
+{
+    const double *q = R->prefix;
+    const int64_t S = 2 * R->rc + 1;
+    const double rr = R->radius * R->radius;
+    for (int64_t g = 0; g < count; g++)
+        comp[g] = 0.0;
+    for (int64_t i = 0; i < n; i++)
+        own[i] = 0.0;
+    if (n == 0)
+        return 0.0;
+    struct ddm_disk *disks = malloc(sizeof(struct ddm_disk) * (size_t)n);
+    int64_t *runs = malloc(sizeof(int64_t) * (size_t)(2 * n * S));
+    int64_t *touch = malloc(sizeof(int64_t) * (size_t)(4 * n + 2 * count + 2));
+    if (!disks || !runs || !touch) {
+        free(disks);
+        free(runs);
+        free(touch);
+        return -1.0;
+    }
+    int64_t *members = touch + n, *sa = touch + 2 * n, *ea = touch + 3 * n;
+    int64_t *first = touch + 4 * n, *size = first + count + 1;
+    int64_t m = 0;
+    for (int64_t i = 0; i < n; i++) {
+        double px = pos[2 * i], py = pos[2 * i + 1];
+        int64_t cx = (int64_t)floor((px - R->origin_x) / R->h) + R->rc;
+        int64_t cy = (int64_t)floor((py - R->origin_y) / R->h) + R->rc;
+        if (cx < 0 || cx >= R->stop_x || cy < 0 || cy >= R->stop_y)
+            continue;  /* the disk misses the raster */
+        struct ddm_disk *d = disks + i;
+        d->gy0 = cy + R->span_rows0;
+        d->start = runs + 2 * i * S;
+        d->end = d->start + S;
+        double u = px / R->h + R->u0;
+        double mine = 0.0;
+        for (int64_t s = 0; s < S; s++) {
+            int64_t gy = d->gy0 + s;
+            double dy = R->ys_pad[clamp_index(gy, R->n_ys)] - py;
+            double dy2 = dy * dy;
+            double rest = rr - dy2;
+            double half = sqrt(rest > 0.0 ? rest : 0.0) / R->h;
+            int64_t lo = -(int64_t)floor((half - u) + R->slack);
+            int64_t hi = (int64_t)floor((u + half) + R->slack);
+            double d0 = R->xs_pad[clamp_index(lo, R->n_xs)] - px;
+            double d1 = R->xs_pad[clamp_index(hi, R->n_xs)] - px;
+            lo += (dy2 + d0 * d0 > rr);
+            hi += 1 - (dy2 + d1 * d1 > rr);
+            int64_t base = gy * R->row_stride;
+            int64_t a = clamp_index(base + lo, R->n_prefix);
+            int64_t b = clamp_index(base + hi, R->n_prefix);
+            if (b < a)
+                b = a;
+            d->start[s] = a;
+            d->end[s] = b;
+            mine += q[b] - q[a];
+        }
+        own[i] = mine;
+        touch[m++] = i;
+    }
+    double total = 0.0;
+    if (m == 0)
+        goto done;
+    /* touching disks grouped by component (counting sort, ascending index within a group) */
+    for (int64_t g = 0; g <= count; g++)
+        size[g] = 0;
+    for (int64_t t = 0; t < m; t++)
+        size[labels[touch[t]]]++;
+    first[0] = 0;
+    for (int64_t g = 0; g < count; g++)
+        first[g + 1] = first[g] + size[g];
+    for (int64_t g = 0; g < count; g++)
+        size[g] = 0;
+    for (int64_t t = 0; t < m; t++) {
+        int64_t g = labels[touch[t]];
+        members[first[g] + size[g]++] = touch[t];
+    }
+    for (int64_t g = 0; g < count; g++) {
+        if (size[g] == 1)
+            comp[g] = own[members[first[g]]];
+        else if (size[g] > 1)
+            comp[g] = union_weight(R, disks, members + first[g], size[g], S, sa, ea);
+    }
+    if (want_total) {
+        if (m == 1)
+            total = own[touch[0]];
+        else if (separated)
+            for (int64_t g = 0; g < count; g++)
+                total += comp[g];
+        else
+            total = union_weight(R, disks, touch, m, S, sa, ea);
+    }
+done:
+    free(disks);
+    free(runs);
+    free(touch);
+    return total;
+}
