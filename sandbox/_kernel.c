@@ -7,6 +7,8 @@
  *   ddm_fill_obs   env._fill_observations      bit for bit
  *   ddm_raster     RasterCoverage.areas        the same covered cells; sums
  *                                              in another order (about 1e-15)
+ *   ddm_sensor     shapely.contains_xy         the same answers, except in
+ *                                              principle within rounding of an edge
  */
 #include <math.h>
 #include <stdint.h>
@@ -301,4 +303,39 @@ done:
     free(runs);
     free(touch);
     return total;
+}
+
+/* Is (px, py) inside the polygon whose rings (exterior, then holes) are given as
+ * closed vertex lists xy[2 * start[r] .. 2 * start[r + 1])? Even-odd crossings over
+ * every ring; a point on an edge is outside, as in shapely's contains_xy. */
+static int inside_rings(double px, double py, const double *xy, const int64_t *start, int64_t n_rings)
+{
+    int in = 0;
+    for (int64_t r = 0; r < n_rings; r++) {
+        for (int64_t v = start[r]; v + 1 < start[r + 1]; v++) {
+            double x1 = xy[2 * v], y1 = xy[2 * v + 1], x2 = xy[2 * v + 2], y2 = xy[2 * v + 3];
+            double lo_x = x1 < x2 ? x1 : x2, hi_x = x1 < x2 ? x2 : x1;
+            double lo_y = y1 < y2 ? y1 : y2, hi_y = y1 < y2 ? y2 : y1;
+            if (px >= lo_x && px <= hi_x && py >= lo_y && py <= hi_y &&
+                (x2 - x1) * (py - y1) == (y2 - y1) * (px - x1))
+                return 0;  /* on the boundary */
+            if ((y1 > py) != (y2 > py) && px < (x2 - x1) * (py - y1) / (y2 - y1) + x1)
+                in = !in;
+        }
+    }
+    return in;
+}
+
+/* The target sensor: for each of the n agents at pos ((n, 2), the target's frame),
+ * whether each of its m sample offsets (ox, oy) lands inside the target. out is (n, m). */
+void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy, int64_t m,
+                const double *xy, const int64_t *start, int64_t n_rings, const double *box, uint8_t *out)
+{
+    for (int64_t i = 0; i < n; i++) {
+        for (int64_t s = 0; s < m; s++) {
+            double px = pos[2 * i] + ox[s], py = pos[2 * i + 1] + oy[s];
+            out[i * m + s] = (px >= box[0] && px <= box[2] && py >= box[1] && py <= box[3]) &&
+                             inside_rings(px, py, xy, start, n_rings);
+        }
+    }
 }

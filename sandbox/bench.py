@@ -17,6 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from . import kernel
 from .commands import load
 from .scenario import Scenario
 
@@ -110,8 +111,13 @@ def run_bench(args: argparse.Namespace) -> int:
         rows.append((label, (wall, cpu)))
         return wall, cpu
 
+    print(f"fast-path kernel: {kernel.status()}")
     print(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
     fast = report("ddmdac fast path (raster, training)", lambda: coverage_env(s8, "fast"), steps)
+    fast_np = None
+    if kernel.available():
+        with kernel.disabled():
+            fast_np = report("ddmdac fast path, numpy only (no C kernel)", lambda: coverage_env(s8, "fast"), steps)
     exact = report("ddmdac exact path (shapely, eval/gif/play)", lambda: coverage_env(s8, "exact"), steps)
     mpe = mpe2_env(s8.count)
     mpe_sec = None
@@ -138,6 +144,7 @@ def run_bench(args: argparse.Namespace) -> int:
             print(
                 f"ratios vs mpe2 ({kind} time): fast {mpe_sec[k] / fast[k]:.1f}x (target >= 10x), "
                 f"exact {mpe_sec[k] / exact[k]:.1f}x (target >= 3x)"
+                + (f"; fast without the C kernel {mpe_sec[k] / fast_np[k]:.1f}x" if fast_np else "")
             )
     n1000 = [sec for label, sec in rows if label.startswith("N=1000")]
     if n1000:

@@ -442,6 +442,7 @@ class CoverageEnv(ParallelEnv):
         key = (angle or 0.0, self.reward_path)
         if key != self._shape_key:
             self._local_target = poly
+            self._rings: Any = None  # kernel.polygon_rings(poly), made on first use
             if self.reward_path == "exact":
                 self._coverage: Any = geometry.ExactCoverage(poly, s.coverage_radius)
             else:
@@ -673,9 +674,14 @@ class CoverageEnv(ParallelEnv):
             group_cov = group_area / t_area
             reward_sum = float(reward.sum())
         # sample points local + offset as an (n, points) grid of x and one of y
-        sensor = shapely.contains_xy(
-            self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y
-        ).reshape(n, len(self._sensor))
+        if kernel.lib is not None:
+            if self._rings is None:
+                self._rings = kernel.polygon_rings(self._local_target)
+            sensor = kernel.sensor(self._rings, local, self._sensor_x, self._sensor_y)
+        else:
+            sensor = shapely.contains_xy(
+                self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y
+            ).reshape(n, len(self._sensor))
         if n and kernel.lib is not None:
             obs = kernel.fill_obs(
                 pv, near, sensor, own, self._disk_area, areas, labels, count, t_area, self._obs_head_flat,

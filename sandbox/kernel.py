@@ -1,4 +1,4 @@
-"""The fast path's optional C kernel: neighbour tables, raster coverage and observations.
+"""The fast path's optional C kernel: neighbour tables, raster coverage, target sensor, observations.
 
 ``python -m sandbox.build_kernel`` compiles ``sandbox/_kernel.c`` with cffi (already
 installed: pymunk depends on it) and the machine's C compiler into
@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import contextlib
 import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -41,6 +42,8 @@ void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
                   int64_t obs_size, float *out);
 double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
                   int64_t count, int want_total, int separated, double *comp, double *own);
+void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy, int64_t m,
+                const double *xy, const int64_t *start, int64_t n_rings, const double *box, uint8_t *out);
 const char *ddm_digest(void);
 """
 
@@ -110,6 +113,17 @@ def status() -> str:
     return _STATUS
 
 
+@contextlib.contextmanager
+def disabled() -> Iterator[None]:
+    """Run the numpy path inside the block (for side-by-side figures and tests)."""
+    global lib
+    saved, lib = lib, None
+    try:
+        yield
+    finally:
+        lib = saved
+
+
 def _buf(ctype: str, arr: np.ndarray) -> Any:
     return ffi.from_buffer(ctype, arr)
 
@@ -170,6 +184,30 @@ def fill_obs(
         _buf("double[]", np.ascontiguousarray(comp, dtype=np.float64)),
         _buf("int64_t[]", np.ascontiguousarray(labels, dtype=np.int64)), count, t_area,
         _buf("double[]", head), radius, comm_range, vmax, obs_size, _buf("float[]", out),
+    )
+    return out
+
+
+def polygon_rings(poly: Any) -> tuple:
+    """A shapely Polygon as :func:`sensor` reads it: (vertices (V, 2), ring starts, bounding box)."""
+    rings = [np.asarray(poly.exterior.coords, dtype=np.float64)]
+    rings += [np.asarray(r.coords, dtype=np.float64) for r in poly.interiors]
+    xy = np.ascontiguousarray(np.concatenate(rings))
+    start = np.cumsum([0] + [len(r) for r in rings]).astype(np.int64)
+    box = np.array(poly.bounds, dtype=np.float64)
+    return (xy, start, box, _buf("double[]", xy), _buf("int64_t[]", start), len(rings), _buf("double[]", box))
+
+
+def sensor(rings: tuple, pos: np.ndarray, ox: np.ndarray, oy: np.ndarray) -> np.ndarray:
+    """``shapely.contains_xy(poly, pos[:, :1] + ox, pos[:, 1:2] + oy)`` as (n, m) bools, with
+    ``rings`` from :func:`polygon_rings`. The same answers except, in principle, for points
+    within rounding of an edge (shapely decides those with exact arithmetic)."""
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    n, m = len(pos), len(ox)
+    out = np.empty((n, m), dtype=np.bool_)
+    lib.ddm_sensor(
+        _buf("double[]", pos), n, _buf("double[]", ox), _buf("double[]", oy), m,
+        rings[3], rings[4], rings[5], rings[6], _buf("uint8_t[]", out),
     )
     return out
 

@@ -149,3 +149,28 @@ def test_load_reports_off_and_stale(monkeypatch, tmp_path):
     finally:
         monkeypatch.undo()
         kernel._load()  # the status line of the real state again
+
+
+@needs_kernel
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_sensor_matches_shapely(path):
+    import shapely
+    import shapely.affinity
+
+    from sandbox.env import _sensor_offsets
+
+    s = load_scenario(path)
+    off = _sensor_offsets(s.coverage_radius)
+    ox, oy = off[:, 0].copy(), off[:, 1].copy()
+    rng = np.random.default_rng(5)
+    for angle in (0.0, 33.3, 90.0):
+        poly = shapely.affinity.rotate(s.target_polygon(), angle, origin="centroid")
+        rings = kernel.polygon_rings(poly)
+        x0, y0, x1, y1 = poly.bounds
+        pos = rng.uniform([x0 - 0.3, y0 - 0.3], [x1 + 0.3, y1 + 0.3], (500, 2))
+        got = kernel.sensor(rings, pos, ox, oy)
+        want = shapely.contains_xy(poly, pos[:, 0:1] + ox, pos[:, 1:2] + oy)
+        assert got.dtype == np.bool_ and np.array_equal(got, want)
+        assert 0 < got.mean() < 1
+        corners = np.asarray(poly.exterior.coords)
+        assert not kernel.sensor(rings, corners, np.zeros(1), np.zeros(1)).any()  # on the boundary: outside
