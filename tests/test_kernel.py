@@ -100,8 +100,8 @@ def test_fill_obs_matches_numpy_bit_for_bit():
         assert got.tobytes() == want.tobytes()  # signed zeros included
 
 
-def _episode(scenario, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    env = CoverageEnv(scenario, reward_path="fast")
+def _episode(scenario, path: str, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    env = CoverageEnv(scenario, reward_path=path)
     obs, _ = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     o, r, p = [], [], []
@@ -119,11 +119,11 @@ def _episode(scenario, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 @needs_kernel
 @pytest.mark.parametrize("name", ["paper-exp1-n8", "freeform-ring-lake"])
-def test_episode_same_with_and_without_kernel(name, monkeypatch):
+def test_episode_same_with_and_without_kernel(name):
     s = load_scenario(next(p for p in SCENARIOS if p.stem == name))
-    with_k = _episode(s)
-    monkeypatch.setattr(kernel, "lib", None)
-    without = _episode(s)
+    with_k = _episode(s, "fast")
+    with kernel.disabled():
+        without = _episode(s, "fast")
     assert np.array_equal(with_k[2], without[2])  # the physics never sees the kernel
     cov_cols = [i for i, (k, _) in enumerate(OBS_LAYOUT) if k in ("own_coverage", "group_coverage")]
     at = np.cumsum([0] + [w for _, w in OBS_LAYOUT])
@@ -134,6 +134,17 @@ def test_episode_same_with_and_without_kernel(name, monkeypatch):
     assert np.array_equal(with_k[0][:, ~cols], without[0][:, ~cols])
     np.testing.assert_allclose(with_k[0][:, cols], without[0][:, cols], rtol=0, atol=1e-6)
     np.testing.assert_allclose(with_k[1], without[1], rtol=1e-12, atol=1e-12)
+
+
+@needs_kernel
+def test_exact_path_episode_bit_for_bit_with_and_without_kernel():
+    """The exact path's coverage is shapely's either way, so nothing may change at all."""
+    s = load_scenario(next(p for p in SCENARIOS if p.stem == "freeform-star"))
+    with_k = _episode(s, "exact", seed=2)
+    with kernel.disabled():
+        without = _episode(s, "exact", seed=2)
+    for a, b in zip(with_k, without):
+        assert a.tobytes() == b.tobytes()
 
 
 def test_load_reports_off_and_stale(monkeypatch, tmp_path):
