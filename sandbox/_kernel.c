@@ -232,10 +232,12 @@ double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, cons
     int64_t m = 0;
     for (int64_t i = 0; i < n; i++) {
         double px = pos[2 * i], py = pos[2 * i + 1];
-        int64_t cx = (int64_t)floor((px - R->origin_x) / R->h) + R->rc;
-        int64_t cy = (int64_t)floor((py - R->origin_y) / R->h) + R->rc;
-        if (cx < 0 || cx >= R->stop_x || cy < 0 || cy >= R->stop_y)
+        double fx = floor((px - R->origin_x) / R->h) + (double)R->rc;
+        double fy = floor((py - R->origin_y) / R->h) + (double)R->rc;
+        /* tested as doubles first: casting NaN or a huge value to an integer is undefined */
+        if (!(fx >= 0.0 && fx < (double)R->stop_x && fy >= 0.0 && fy < (double)R->stop_y))
             continue;  /* the disk misses the raster */
+        int64_t cy = (int64_t)fy;
         struct ddm_disk *d = disks + i;
         d->gy0 = cy + R->span_rows0;
         d->start = runs + 2 * i * S;

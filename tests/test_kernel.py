@@ -185,3 +185,14 @@ def test_sensor_matches_shapely(path):
         assert 0 < got.mean() < 1
         corners = np.asarray(poly.exterior.coords)
         assert not kernel.sensor(rings, corners, np.zeros(1), np.zeros(1)).any()  # on the boundary: outside
+
+
+@needs_kernel
+def test_raster_ignores_non_finite_and_far_positions():
+    s = load_scenario(next(p for p in SCENARIOS if p.stem == "paper-exp1-n8"))
+    cov = geometry.RasterCoverage(s.target_polygon(), s.coverage_radius)
+    pos = np.array([[0.0, 0.0], [np.nan, 0.0], [np.inf, 1.0], [1e300, -1e300], [-np.inf, np.nan], [0.1, 0.05]])
+    labels = np.array([0, 1, 1, 2, 2, 0])
+    comp, own, total = kernel.raster_areas(kernel.raster_struct(cov), pos, labels, 3, True, False)
+    assert own[1:5].tolist() == [0.0] * 4 and comp[1:].tolist() == [0.0, 0.0]
+    assert own[0] > 0 and own[5] > 0 and own[0] + own[5] > comp[0] > max(own[0], own[5]) and total == comp[0]
