@@ -103,8 +103,9 @@ int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double r
 
 /* The per-agent rows of the observation (OBS_LAYOUT of sandbox/env.py), as float32.
  * head = shift[4], scale[4], target6[6]; sensor is (n, n_sensor) of 0/1 bytes;
- * group[i] = area of the agent's reachable set, own[i] = area under its own disk. */
-void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
+ * comp[labels[i]] = area of agent i's reachable set, own[i] = area under its own disk.
+ * Returns 0, or -1 when out of memory. */
+int ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
                   const uint8_t *sensor, int64_t n_sensor, const double *own, double disk_area,
                   const double *comp, const int64_t *labels, int64_t count, double t_area,
                   const double *head, double radius, double comm_range, double vmax,
@@ -112,10 +113,11 @@ void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
 {
     static const int xy3[6] = {0, 1, 0, 1, 0, 1};
     int64_t *sizes = calloc((size_t)(count + 1), sizeof(int64_t));
+    if (!sizes)
+        return -1;
     for (int64_t i = 0; i < n; i++)
-        if (sizes)
-            sizes[labels[i]]++;
-    const double inf = INFINITY;
+        sizes[labels[i]]++;
+    const double inf = INFINITY, div[4] = {1.0, 1.0, vmax, vmax};
     for (int64_t i = 0; i < n; i++) {
         const double *me = pv + 4 * i;
         float *o = out + i * obs_size;
@@ -128,20 +130,20 @@ void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
             o[c++] = sensor[i * n_sensor + q] ? 1.0f : 0.0f;
         o[c++] = (float)(own[i] / disk_area);
         o[c++] = (float)(comp[labels[i]] / t_area);
-        o[c++] = (float)((double)((sizes ? sizes[labels[i]] : 1) - 1) / (double)k);
+        o[c++] = (float)((double)(sizes[labels[i]] - 1) / (double)k);
         o[c++] = (float)radius;
         o[c++] = (float)comm_range;
         for (int64_t s = 0; s < k; s++) {
             int64_t j = near[i * k + s];
             int present = j >= 0;
             const double *other = pv + 4 * (present ? j : 0);
-            double div[4] = {1.0, 1.0, vmax, vmax};
             for (int q = 0; q < 4; q++)
                 o[c++] = (float)((other[q] - me[q]) / (present ? div[q] : inf));
             o[c++] = present ? 1.0f : 0.0f;
         }
     }
     free(sizes);
+    return 0;
 }
 
 /* A RasterCoverage, as areas() reads it (its attributes of the same names). */

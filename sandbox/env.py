@@ -215,72 +215,15 @@ assert _OBS_AT["neighbours"].stop == OBS_SIZE and _OBS_AT["self_vel"] == slice(2
 SMALL_SWARM = 24
 
 
-_RANKS = np.arange(NEIGHBOURS)
-_INF_DIAGONALS: dict[int, np.ndarray] = {}
-
-
-def _inf_diagonal(n: int) -> np.ndarray:
-    """(n, n): +inf on the diagonal, 0 elsewhere (adding it leaves the other entries as they are)."""
-    m = _INF_DIAGONALS.get(n)
-    if m is None:
-        m = _INF_DIAGONALS[n] = np.diag(np.full(n, np.inf))
-    return m
-
-
-def _small_tables(
-    d2: np.ndarray, comm_range: float, body_radius: float, k: int
-) -> tuple[list, list[int], int, list, np.ndarray]:
-    """Comm edges, labels, count, collision pairs and neighbour lists for a few agents.
-
-    The same values as :func:`geometry.dense_pairs`, :func:`geometry.components`,
-    :func:`geometry.dense_collision_pairs` and :func:`_nearest_dense` on ``d2``
-    (same tests on the same floats, same orders), as plain lists (the neighbour
-    table as an (n, k) array).
-    """
-    D = d2.tolist()
-    n = len(D)
-    cr2 = comm_range * comm_range
-    r = float(body_radius)
-    cb = 2 * r
-    cb2 = cb * cb
-    rr = r + r
-    edges = []
-    pairs = []
-    for i in range(n):
-        row = D[i]
-        for j in range(i + 1, n):
-            d = row[j]
-            if d <= cr2:
-                edges.append((i, j))
-            if d <= cb2 and rr > math.sqrt(d):
-                pairs.append((i, j))
-    labels, count = geometry.components_list(n, edges)
-    # the neighbour table as _nearest_dense builds it: a stable argsort of each row with
-    # the agent itself and other components at +inf, cut at the component's size
-    d2m = d2 + _inf_diagonal(n)
-    if count > 1:
-        lab = np.array(labels)
-        d2m[lab[:, None] != lab[None, :]] = np.inf
-    order = np.argsort(d2m, axis=1, kind="stable")
-    near = np.full((n, k), -1, dtype=np.int64)
-    w = min(n, k)
-    near[:, :w] = order[:, :w]
-    if count == 1:
-        near[:, n - 1 :] = -1
-    else:
-        sizes = [0] * count
-        for c in labels:
-            sizes[c] += 1
-        near[_RANKS[:k] >= np.array([sizes[c] - 1 for c in labels])[:, None]] = -1
-    return edges, labels, count, pairs, near
-
-
 def _small_tables_xy(
     xy: list, comm_range: float, body_radius: float, k: int
 ) -> tuple[list, list[int], int, list, list[list[int]]]:
-    """:func:`_small_tables` from the positions as a list of (x, y) pairs, all in plain Python.
+    """Comm edges, labels, count, collision pairs and neighbour lists for a few agents, in plain Python
+    from the positions as a list of (x, y) pairs.
 
-    The squared distances are those of :func:`geometry.dense_sq_distances`
+    The same values as :func:`geometry.dense_pairs`, :func:`geometry.components`,
+    :func:`geometry.dense_collision_pairs` and :func:`_nearest_dense` (same tests on
+    the same floats, same orders), as plain lists. The squared distances are those of :func:`geometry.dense_sq_distances`
     (``dx * dx + dy * dy`` on the same differences); the neighbour lists are
     :func:`_nearest_dense`'s rows (a stable sort of each row by distance over the
     other members of the agent's component, cut at ``k``, padded with -1).
@@ -329,6 +272,30 @@ def _small_tables_xy(
             cand.sort(key=row.__getitem__)
             near.append((cand + pad)[:k])
     return edges, labels, count, pairs, near
+
+
+def _small_swarm_tables(
+    pv: np.ndarray, comm_range: float, body_radius: float
+) -> tuple[np.ndarray, np.ndarray, list[int], int, np.ndarray, list[tuple[int, int]], np.ndarray]:
+    """(edges, labels, labels as a list, count, collision pairs, pairs as a list of tuples, neighbour
+    table) for a small swarm: from the C kernel when it runs, else from :func:`_small_tables_xy`
+    (the same values)."""
+    if kernel.lib is not None:
+        edges, labels, count, pairs, near = kernel.tables(pv, comm_range, body_radius, NEIGHBOURS)
+        pair_list = list(map(tuple, pairs.tolist())) if len(pairs) else []
+        return edges, labels, labels.tolist(), count, pairs, pair_list, near
+    edge_list, label_list, count, pair_list, near_rows = _small_tables_xy(
+        pv[:, 0:2].tolist(), comm_range, body_radius, NEIGHBOURS
+    )
+    return (
+        np.array(edge_list, dtype=np.int64).reshape(-1, 2),
+        np.array(label_list, dtype=np.int64),
+        label_list,
+        count,
+        np.array(pair_list, dtype=np.int64).reshape(-1, 2) if pair_list else _NO_PAIRS,
+        pair_list,
+        np.array(near_rows, dtype=np.int64),
+    )
 
 
 class CoverageEnv(ParallelEnv):
@@ -597,19 +564,10 @@ class CoverageEnv(ParallelEnv):
         group_sizes = None
         pen_list = None
         if 2 <= n <= SMALL_SWARM:
-            # one distance matrix for the comm graph, collisions and the neighbour table (C or plain Python)
-            if kernel.lib is not None:
-                edges, labels, count, pairs, near = kernel.tables(pv, s.comm_range, s.body_radius, NEIGHBOURS)
-                label_list = labels.tolist()
-                pair_list = list(map(tuple, pairs.tolist())) if len(pairs) else []
-            else:
-                edge_list, label_list, count, pair_list, near_rows = _small_tables_xy(
-                    pos.tolist(), s.comm_range, s.body_radius, NEIGHBOURS
-                )
-                near = np.array(near_rows, dtype=np.int64)
-                labels = np.array(label_list, dtype=np.int64)
-                edges = np.array(edge_list, dtype=np.int64).reshape(-1, 2)
-                pairs = np.array(pair_list, dtype=np.int64).reshape(-1, 2) if pair_list else _NO_PAIRS
+            # one distance matrix for the comm graph, collisions and the neighbour table
+            edges, labels, label_list, count, pairs, pair_list, near = _small_swarm_tables(
+                pv, s.comm_range, s.body_radius
+            )
             if contacts:
                 where = {g: k for k, g in enumerate(live_list)}
                 extra = [(where[i], where[j]) for i, j in contacts if i in where and j in where]
@@ -673,15 +631,7 @@ class CoverageEnv(ParallelEnv):
             reward_list = reward.tolist()
             group_cov = group_area / t_area
             reward_sum = float(reward.sum())
-        # sample points local + offset as an (n, points) grid of x and one of y
-        if kernel.lib is not None:
-            if self._rings is None:
-                self._rings = kernel.polygon_rings(self._local_target)
-            sensor = kernel.sensor(self._rings, local, self._sensor_x, self._sensor_y)
-        else:
-            sensor = shapely.contains_xy(
-                self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y
-            ).reshape(n, len(self._sensor))
+        sensor = self._sensor_hits(local)
         if n and kernel.lib is not None:
             obs = kernel.fill_obs(
                 pv, near, sensor, own, self._disk_area, areas, labels, count, t_area, self._obs_head_flat,
@@ -736,6 +686,16 @@ class CoverageEnv(ParallelEnv):
             for a, g, o, c, h in zip(names, group_list, own.tolist(), label_list, hit_list)
         }
         return dict(zip(names, obs))
+
+    def _sensor_hits(self, local: np.ndarray) -> np.ndarray:
+        """(n, sensor points): which of each UAV's sample points lie in the target (``local``: the
+        target's frame), by the C kernel when it runs, else shapely (the same answers)."""
+        if kernel.lib is not None:
+            if self._rings is None:
+                self._rings = kernel.polygon_rings(self._local_target)
+            return kernel.sensor(self._rings, local, self._sensor_x, self._sensor_y)
+        # sample points local + offset as an (n, points) grid of x and one of y
+        return shapely.contains_xy(self._local_target, local[:, 0:1] + self._sensor_x, local[:, 1:2] + self._sensor_y)
 
     def _names(self, live_list: list[int]) -> list[str]:
         cache = self._name_cache

@@ -35,7 +35,7 @@ struct ddm_raster {
 int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double rr, int64_t k,
                    int64_t *labels, int64_t *edges, int64_t *n_edges, int64_t *pairs,
                    int64_t *n_pairs, int64_t *near);
-void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
+int ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
                   const uint8_t *sensor, int64_t n_sensor, const double *own, double disk_area,
                   const double *comp, const int64_t *labels, int64_t count, double t_area,
                   const double *head, double radius, double comm_range, double vmax,
@@ -176,7 +176,7 @@ def fill_obs(
     n, k = near.shape
     out = np.empty((n, obs_size), dtype=np.float32)
     sensor = np.ascontiguousarray(sensor, dtype=np.uint8).reshape(n, -1)
-    lib.ddm_fill_obs(
+    status = lib.ddm_fill_obs(
         _buf("double[]", np.ascontiguousarray(pv, dtype=np.float64)), n,
         _buf("int64_t[]", np.ascontiguousarray(near, dtype=np.int64)), k,
         _buf("uint8_t[]", sensor), sensor.shape[1],
@@ -185,6 +185,8 @@ def fill_obs(
         _buf("int64_t[]", np.ascontiguousarray(labels, dtype=np.int64)), count, t_area,
         _buf("double[]", head), radius, comm_range, vmax, obs_size, _buf("float[]", out),
     )
+    if status < 0:
+        raise MemoryError("ddm_fill_obs: out of memory")
     return out
 
 
