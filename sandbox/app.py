@@ -77,8 +77,6 @@ class App:
         if self.sb.policy_name not in self.policies:
             self.policies.insert(0, self.sb.policy_name)
         self.window = window
-        if window and not pygame.display.get_init():
-            pygame.display.init()
         self.renderer = Renderer(self.scenario.bounds, size=size, window=window, title=f"DDMDAC sandbox | {self.scenario.name}")
         self.realtime = realtime
         self.fps_cap = fps
@@ -135,11 +133,10 @@ class App:
             self._handle_events(events)
             if self.realtime:
                 dt = self.clock.tick(self.fps_cap) / 1000.0
-                self.fps = self.clock.get_fps()
             else:
                 dt = 1.0 / (self.fps_cap or 60)
                 self.clock.tick()
-                self.fps = self.clock.get_fps()
+            self.fps = self.clock.get_fps()
             self._update(dt)
             self._draw()
             self.frame_count += 1
@@ -153,9 +150,7 @@ class App:
             elif ev.type == pg.VIDEORESIZE:
                 self._resize(ev.w, ev.h)
             elif ev.type == pg.MOUSEMOTION:
-                self.cursor = tuple(ev.pos)
-                if self.dragging:
-                    self.sb.drag_to(self.cursor_world())
+                self.cursor = tuple(ev.pos)  # _update drags the grabbed UAV there
             elif ev.type == pg.MOUSEBUTTONDOWN:
                 self.cursor = tuple(ev.pos)
                 if ev.button == 1:
@@ -311,7 +306,7 @@ class App:
         if self.dragging:
             self.sb.drag_to(self.cursor_world())
         for _ in range(steps):
-            self._prev = self.sb.positions()
+            self._prev = self._cur  # _cur follows every step and every kill, add and reset
             self.sb.step()
             self._cur = self.sb.positions()
             if self.recording is not None:
@@ -331,10 +326,11 @@ class App:
         pg = self.pg
         r = self.renderer
         surf = r.surface
-        self.sb.draw(surf, r, positions=self.display_positions(), fps=self.fps)
+        shown = self.display_positions()
+        self.sb.draw(surf, r, positions=shown, fps=self.fps)
         if self.dragging is not None:
             i = int(self.dragging[4:])
-            p = r.to_screen(self.display_positions()[i])
+            p = r.to_screen(shown[i])
             pg.draw.aaline(surf, (255, 255, 255), p.tolist(), self.cursor)
             x, y = self.cursor
             pg.draw.aacircle(surf, (255, 255, 255), (x, y), 4, 1)

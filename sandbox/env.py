@@ -755,9 +755,10 @@ class CoverageEnv(ParallelEnv):
     def state_arrays(self) -> dict[str, Any]:
         """Everything a renderer needs, as plain arrays (no pymunk objects)."""
         assert self.world is not None
+        pos, vel = self.world.state()
         return {
-            "positions": self.world.positions(),
-            "velocities": self.world.velocities(),
+            "positions": pos,
+            "velocities": vel,
             "alive": self.world.alive.copy(),
             "live_index": self.live_index,
             "labels": self.graph.labels,
@@ -769,6 +770,7 @@ class CoverageEnv(ParallelEnv):
             "bounds": self.scenario.bounds,
             "metrics": self.metrics(),
             "grabbed": self.world.grabbed,
+            "component_areas": self.component_areas,
         }
 
     # -- rendering ----------------------------------------------------------

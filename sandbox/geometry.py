@@ -325,6 +325,18 @@ class ExactCoverage:
         return shapely.polygons(template[None, :, :] + pos[:, None, :])
 
 
+#: Raster cells per coverage radius of the fast path (cell side r / 24).
+CELLS_PER_RADIUS = 24
+
+
+def raster_shape(bounds: tuple[float, float, float, float], radius: float,
+                 cells_per_radius: int = CELLS_PER_RADIUS) -> tuple[int, int]:
+    """(rows, columns) of :class:`RasterCoverage`'s grid over a target with these bounds."""
+    minx, miny, maxx, maxy = bounds
+    h = float(radius) / cells_per_radius
+    return max(1, int(math.ceil((maxy - miny) / h))), max(1, int(math.ceil((maxx - minx) / h)))
+
+
 class RasterCoverage:
     """Fast Eqs. 3-6: the target as a raster of weighted sample cells.
 
@@ -336,14 +348,13 @@ class RasterCoverage:
     the shipped scenarios (see ``tests/test_geometry.py``).
     """
 
-    def __init__(self, target: shapely.Geometry, radius: float, cells_per_radius: int = 24) -> None:
+    def __init__(self, target: shapely.Geometry, radius: float, cells_per_radius: int = CELLS_PER_RADIUS) -> None:
         self.target = target
         self.radius = float(radius)
         self.area = float(target.area)
         h = self.radius / cells_per_radius
         minx, miny, maxx, maxy = target.bounds
-        nx = max(1, int(math.ceil((maxx - minx) / h)))
-        ny = max(1, int(math.ceil((maxy - miny) / h)))
+        ny, nx = raster_shape(target.bounds, radius, cells_per_radius)
         self.h = h
         self.origin = np.array([minx, miny])
         self.xs = minx + (np.arange(nx) + 0.5) * h
@@ -641,12 +652,24 @@ class RasterCoverage:
         return value
 
 
+def _component_key(labels: np.ndarray, count: int, areas: np.ndarray | None) -> np.ndarray:
+    """Agents per component, plus under 0.5 for covered area (so area only breaks ties of size)."""
+    key = np.bincount(labels, minlength=count).astype(float)
+    if areas is not None:
+        key = key + np.asarray(areas, dtype=float) / (np.max(areas) + 1.0) * 0.5
+    return key
+
+
 def largest_component(labels: np.ndarray, count: int, areas: np.ndarray | None = None) -> int:
     """The component with most agents (ties: more covered area, then lower id)."""
     if count == 0:
         return -1
-    sizes = np.bincount(labels, minlength=count)
-    key = sizes.astype(float)
-    if areas is not None:
-        key = key + np.asarray(areas) / (np.max(areas) + 1.0) * 0.5
-    return int(np.argmax(key))
+    return int(np.argmax(_component_key(labels, count, areas)))
+
+
+def component_rank(labels: np.ndarray, count: int, areas: np.ndarray | None = None) -> np.ndarray:
+    """Each component's place in :func:`largest_component`'s order (0: the largest)."""
+    order = np.lexsort((np.arange(count), -_component_key(labels, count, areas)))
+    rank = np.empty(count, dtype=np.int64)
+    rank[order] = np.arange(count)
+    return rank

@@ -215,10 +215,8 @@ class Sandbox:
         return r
 
     def state(self) -> dict[str, Any]:
-        """``env.state_arrays()`` plus the component areas."""
-        state = self.env.state_arrays()
-        state["component_areas"] = self.env.component_areas
-        return state
+        """``env.state_arrays()``: what the renderer draws."""
+        return self.env.state_arrays()
 
     def draw(self, surface: Any, renderer: Any, positions: np.ndarray | None = None, fps: float | None = None) -> None:
         """Draw the current state onto a pygame Surface."""

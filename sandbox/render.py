@@ -28,6 +28,8 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 import shapely  # noqa: E402
 
+from . import geometry  # noqa: E402
+
 Color = tuple[int, int, int]
 
 BACKGROUND: Color = (17, 21, 29)
@@ -241,8 +243,6 @@ class Renderer:
         policy: str | None = None,
         fps: float | None = None,
         title: str | None = None,
-        max_steps: int | None = None,
-        show_labels: bool | None = None,
     ) -> None:
         """Draw ``state`` (from ``env.state_arrays()``) onto ``surface``.
 
@@ -268,7 +268,7 @@ class Renderer:
         r_body = max(3.5, state["body_radius"] * s)
 
         # covered part of the target: disks painted in component colours, clipped by the mask
-        live_idx = np.flatnonzero(alive)
+        live_idx = live
         ncol = len(PALETTE)
         col = comp % ncol
         order = live_idx[np.argsort(-comp[live_idx], kind="stable")]  # largest component painted last
@@ -316,15 +316,13 @@ class Renderer:
             if grabbed == i:
                 pygame.draw.aacircle(surface, (255, 255, 255), pts[i], r_body + 5, 2)
 
-        if show_labels is None:
-            show_labels = n_total <= 40 and r_body >= 4
-        if show_labels:
+        if n_total <= 40 and r_body >= 4:  # index labels while they stay legible
             fs = max(10, int(r_body * 2.0))
             for i in range(n_total):
                 lab = self.text(str(i), fs, TEXT_DIM if not alive[i] else LABEL)
                 surface.blit(lab, (px[i][0] + r_body + 2, px[i][1] - r_body - lab.get_height() + 4))
 
-        self._draw_hud(surface, state["metrics"], n_total, policy, fps, title, max_steps)
+        self._draw_hud(surface, state["metrics"], n_total, policy, fps, title)
 
     def _body_sprite(self, colour: int, radius: float) -> pygame.Surface:
         """A UAV body (dark outline, coloured disk, light rim), supersampled then smoothed."""
@@ -349,15 +347,7 @@ class Renderer:
         if not len(labels):
             return np.zeros(0, dtype=np.int64)
         count = int(labels.max()) + 1
-        sizes = np.bincount(labels, minlength=count).astype(float)
-        key = sizes
-        if areas is not None and len(areas) == count:
-            a = np.asarray(areas, dtype=float)
-            key = sizes + a / (a.max() + 1.0) * 0.5
-        order = np.lexsort((np.arange(count), -key))
-        rank = np.empty(count, dtype=np.int64)
-        rank[order] = np.arange(count)
-        return rank
+        return geometry.component_rank(labels, count, areas if areas is not None and len(areas) == count else None)
 
     def _draw_hud(
         self,
@@ -367,7 +357,6 @@ class Renderer:
         policy: str | None,
         fps: float | None,
         title: str | None,
-        max_steps: int | None,
     ) -> None:
         w = self.size[0]
         hh = self.hud_height
@@ -389,10 +378,8 @@ class Renderer:
         t2 = self.text(f"total {total:5.1f}%", big, TEXT, bold=True)
         surface.blit(t2, (x, pad // 2 + 1))
         x += t2.get_width() + 2 * pad
-        step = int(m.get("step", 0))
-        step_s = f"step {step}" + (f"/{max_steps}" if max_steps else "")
         parts = [
-            step_s,
+            f"step {int(m.get('step', 0))}",
             f"alive {int(m.get('alive', 0))}/{n_total}",
             f"{int(m.get('components', 0))} comp.",
         ]
@@ -447,14 +434,12 @@ class Renderer:
         surface.blit(box, ((sw - w) // 2, sh - h - 8))
 
     # -- env entry points -------------------------------------------------------
-    def render_env(self, env: Any, policy: str | None = None, fps: float | None = None) -> np.ndarray:
+    def render_env(self, env: Any) -> np.ndarray:
         """Draw ``env``'s current state; returns it as an ``(H, W, 3)`` uint8 array.
 
         With ``window=True`` the frame is also shown on the display.
         """
-        state = env.state_arrays()
-        state["component_areas"] = getattr(env, "component_areas", None)
-        self.draw(self.surface, state, policy=policy, fps=fps, title=env.scenario.name)
+        self.draw(self.surface, env.state_arrays(), title=env.scenario.name)
         if self.window and self.screen is not None:
             pygame.display.flip()
             pygame.event.pump()

@@ -17,6 +17,7 @@ import shapely
 from shapely.validation import explain_validity
 
 from .errors import UserError
+from .geometry import raster_shape
 
 Point = tuple[float, float]
 Ring = tuple[Point, ...]
@@ -28,8 +29,6 @@ MAX_COORD = 1e6
 MIN_RELATIVE_SIZE = 1e-6
 #: Most cells the fast reward path's raster of the target may need.
 MAX_RASTER_CELLS = 25_000_000
-#: Cells per coverage radius of that raster (geometry.RasterCoverage's default).
-RASTER_CELLS_PER_RADIUS = 24
 
 
 class ScenarioError(UserError, ValueError):
@@ -255,8 +254,8 @@ def validate(s: Scenario) -> None:
     if full.area <= 1e-9:
         raise ScenarioError(src, "target.holes", "holes leave the target with zero area")
     minx, miny, maxx, maxy = poly.bounds
-    h = s.coverage_radius / RASTER_CELLS_PER_RADIUS
-    cells = math.ceil((maxx - minx) / h) * math.ceil((maxy - miny) / h)
+    rows, cols = raster_shape(poly.bounds, s.coverage_radius)
+    cells = rows * cols
     if cells > MAX_RASTER_CELLS:
         raise ScenarioError(
             src,
@@ -264,9 +263,10 @@ def validate(s: Scenario) -> None:
             f"too small for this target: the fast reward path would need {cells:.3g} raster cells "
             f"(at most {MAX_RASTER_CELLS:.3g})",
         )
+    # how far the polygon reaches from its centroid: what a rotation about the centroid sweeps
+    reach = max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
     if s.placement == "random" and s.rotation == "random":
-        span = 2 * max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
-        if span > min(xmax - xmin, ymax - ymin) + 1e-9:
+        if 2 * reach > min(xmax - xmin, ymax - ymin) + 1e-9:
             raise ScenarioError(src, "target.polygon", "too large to be rotated and placed at random inside world.bounds")
     elif s.placement == "random":
         if maxx - minx > xmax - xmin + 1e-9 or maxy - miny > ymax - ymin + 1e-9:
@@ -274,7 +274,6 @@ def validate(s: Scenario) -> None:
     elif not world.buffer(1e-9).contains(poly):
         raise ScenarioError(src, "target.polygon", f"extends outside world.bounds {list(s.bounds)}")
     elif s.rotation == "random":  # rotated about its centroid at a fixed place: the swept disk must fit
-        reach = max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
         if not world.buffer(1e-9).contains(poly.centroid.buffer(reach, quad_segs=32)):
             raise ScenarioError(src, "target.rotation", "a random rotation about the centroid would leave world.bounds")
 
