@@ -90,8 +90,6 @@ def _shown_path(path: os.PathLike[str] | str) -> str:
 
 
 def _build_policy(name: str, env: CoverageEnv, actor: str | None, seed: int) -> Policy:
-    if name not in POLICIES:
-        raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
     try:
         return make_policy(name, env, actor, seed=seed)
     except ModuleNotFoundError as exc:
@@ -121,7 +119,6 @@ def run_episode(
     first_fail = min(fail_steps) if fail_steps else None
     before = math.nan
     collisions = 0
-    steps = 0
     for t in range(s.max_steps):
         if t == first_fail:
             before = env.metrics()["connected_coverage"]
@@ -131,15 +128,13 @@ def run_episode(
                 env.kill(name)
             obs = env.observe_all()
         obs, *_ = env.step(policy.act(env, obs))
-        m = env.metrics()
-        collisions += m["collisions"]
-        steps += 1
+        collisions += env.metrics()["collisions"]
     m = env.metrics()
     return {
         "coverage": m["connected_coverage"],
         "total_coverage": m["total_coverage"],
         "connected_fraction": m["largest_component"] / m["alive"] if m["alive"] else 0.0,
-        "collisions": collisions / max(1, steps),
+        "collisions": collisions / s.max_steps,  # at least 1 (scenario check)
         "alive": m["alive"],
         "components": m["components"],
         "coverage_before_kill": before,
@@ -199,7 +194,7 @@ def evaluate(
     out: dict[str, Any] = {
         "scenario": scenario.name,
         "source": source if source is not None else scenario.source,
-        "policy": getattr(policy, "name", policy_name),
+        "policy": policy.name,
         "episodes": episodes,
         "seed": seed,
         "reward_path": reward_path,

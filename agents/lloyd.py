@@ -153,9 +153,11 @@ class LloydPolicy:
         self._model = step_model(env.scenario.dt)
 
     # -- goals ------------------------------------------------------------
-    def goals(self, env: CoverageEnv) -> tuple[np.ndarray, np.ndarray]:
-        """Goal of each live UAV (rows follow ``live_index``) and the main-component mask."""
-        st = env.state_arrays()
+    def goals(self, env: CoverageEnv, st: dict[str, Any] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Goal of each live UAV (rows follow ``live_index``) and the main-component mask
+        (``st``: ``env.state_arrays()`` when the caller has it already)."""
+        if st is None:
+            st = env.state_arrays()
         live = st["live_index"]
         pos = st["positions"][live]
         labels = np.asarray(st["labels"])
@@ -259,7 +261,7 @@ class LloydPolicy:
         pos = st["positions"][live]
         vel = st["velocities"][live]
         labels = np.asarray(st["labels"])
-        goals, _ = self.goals(env)
+        goals, _ = self.goals(env, st)
         rc = float(st["comm_range"])
         margin = self.margin if self.margin is not None else max(0.02, 0.06 * rc)
         safe = rc - margin

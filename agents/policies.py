@@ -64,14 +64,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         return RandomPolicy(seed)
     if name == "idle":
         return IdlePolicy()
-    if name == "lloyd":
+    if name in ("lloyd", "lloyd-fine"):
         from .lloyd import LloydPolicy
 
-        return LloydPolicy()
-    if name == "lloyd-fine":
-        from .lloyd import LloydPolicy
-
-        return LloydPolicy(fine=True)
+        return LloydPolicy(fine=name == "lloyd-fine")
     if name == "learned":
         from .maddpg import LearnedPolicy
 

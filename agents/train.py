@@ -71,14 +71,9 @@ def random_target(rng: np.random.Generator) -> tuple[list[list[float]], list[lis
     import shapely
 
     for _ in range(100):
-        if rng.random() < 0.5:
-            ring = _random_blocks(rng)
-            if ring is None:
-                continue
-        else:
-            ring = _random_star(rng)
-            if ring is None:
-                continue
+        ring = _random_blocks(rng) if rng.random() < 0.5 else _random_star(rng)
+        if ring is None:
+            continue
         poly = shapely.Polygon(ring)
         area = rng.uniform(0.3, 1.0)
         ring = ring * math.sqrt(area / poly.area)
