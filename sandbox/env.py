@@ -3,7 +3,7 @@
 ``step()`` only wires together the pure pieces: the pymunk :class:`World`
 moves the bodies, :mod:`sandbox.geometry` gives the comm graph (Eq. 2), the
 reachable sets (Algorithm 1), the covered areas (Eqs. 3-6), the collision
-penalty (Eqs. 7-8) and the reward (Eq. 9), and :func:`build_observations`
+penalty (Eqs. 7-8) and the reward (Eq. 9), and :func:`_fill_observations`
 turns the state into one fixed-length vector per UAV.
 """
 
@@ -101,36 +101,6 @@ for _key, _width in OBS_LAYOUT:
 del _at, _key, _width
 
 
-def build_observations(
-    pos: np.ndarray,
-    vel: np.ndarray,
-    labels: np.ndarray,
-    sensor: np.ndarray,
-    own_cov: np.ndarray,
-    group_cov: np.ndarray,
-    centroid: np.ndarray,
-    world_center: np.ndarray,
-    world_half: np.ndarray,
-    radius: float,
-    comm_range: float,
-    vmax: float,
-    box: np.ndarray | None = None,
-) -> np.ndarray:
-    """One ``OBS_SIZE`` float32 vector per live agent (rows follow ``pos``).
-
-    Only what the paper lets a UAV know: its own state, where the target is
-    (Assumption 1), what its own coverage disk sees of the target, and the
-    states of the agents it can reach through the comm graph (Section 2.4).
-    """
-    if len(pos) == 0:
-        return np.zeros((0, OBS_SIZE), dtype=np.float32)
-    near = nearest_reachable(pos, labels, NEIGHBOURS, 2.0 * comm_range)
-    return _fill_observations(
-        pos, vel, labels, sensor, own_cov, group_cov, centroid, world_center, world_half, radius, comm_range, vmax, near,
-        box,
-    )
-
-
 def _fill_observations(
     pos: np.ndarray,
     vel: np.ndarray,
@@ -150,7 +120,12 @@ def _fill_observations(
     pv: np.ndarray | None = None,
     head: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """:func:`build_observations` given the neighbour table ``near``.
+    """One ``OBS_SIZE`` float32 vector per live agent (rows follow ``pos``), given the
+    neighbour table ``near`` (:func:`nearest_reachable`).
+
+    Only what the paper lets a UAV know: its own state, where the target is
+    (Assumption 1), what its own coverage disk sees of the target, and the
+    states of the agents it can reach through the comm graph (Section 2.4).
 
     Every value is computed in float64 and the whole table is cast to
     float32 once (the same values as casting block by block). ``head`` may
