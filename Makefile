@@ -8,20 +8,23 @@ HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy
 
 .PHONY: demo test bench check kernel clean-venv
 
-$(STAMP): requirements.txt requirements-dev.txt
+$(STAMP): requirements.txt requirements-dev.txt pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt -r requirements-dev.txt
+	$(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation -e .
 	@touch $(STAMP)
 
-# the fast path's C kernel (sandbox/kernel.py): built, or rebuilt when its source changed;
+# the fast path's C kernel (sandbox/core/kernel.py): built, or rebuilt when its source changed;
 # without it everything still runs, on the slower numpy path
 kernel: $(STAMP)
-	@$(PY) -m sandbox.build_kernel || echo "warning: C kernel not built; the numpy path runs (slower)"
+	@$(PY) -m sandbox.core.build_kernel || echo "warning: C kernel not built; the numpy path runs (slower)"
 
 demo: kernel
 	$(PY) main.py
 
 test: kernel
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(HEADLESS) $(PY) -m pytest -q
 
 bench: kernel

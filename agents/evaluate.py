@@ -27,15 +27,15 @@ import json
 import math
 import os
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-from sandbox.commands import load, resolve_scenario
-from sandbox.env import REWARD_PATHS, CoverageEnv
-from sandbox.errors import UserError
-from sandbox.scenario import Scenario
+from sandbox.core.catalog import load, resolve_scenario
+from sandbox.core.env import REWARD_PATHS, CoverageEnv
+from sandbox.core.errors import UserError
+from sandbox.core.scenario import Event, Scenario
 
 from .policies import POLICIES, Policy, make_policy
 
@@ -68,15 +68,15 @@ def validate_kill(kill: Kill, scenario: Scenario, spec: str | None = None) -> Ki
     if isinstance(step, bool) or not isinstance(step, (int, np.integer)):
         raise UserError(f"--kill: step must be an integer, got {step!r}")
     if not 0 <= step < scenario.max_steps:
-        raise UserError(f"--kill: step must be in 0..{scenario.max_steps - 1} (the episode length), got {step} in {shown}")
+        raise UserError(
+            f"--kill: step must be in 0..{scenario.max_steps - 1} (the episode length), got {step} in {shown}"
+        )
     known = set(scenario.agent_names)
     out = []
     for name in names:
         full = f"uav_{name}" if name.isdigit() else name
         if full not in known:
-            raise UserError(
-                f"--kill: unknown agent {name!r} in {shown} (agents are uav_0 .. uav_{scenario.count - 1})"
-            )
+            raise UserError(f"--kill: unknown agent {name!r} in {shown} (agents are uav_0 .. uav_{scenario.count - 1})")
         out.append(full)
     if not out:
         raise UserError(f"--kill: no agent named in {shown}")
@@ -94,7 +94,9 @@ def _build_policy(name: str, env: CoverageEnv, actor: str | None, seed: int) -> 
         return make_policy(name, env, actor, seed=seed)
     except ModuleNotFoundError as exc:
         if name == "learned" and exc.name in ("agents.maddpg", "torch"):
-            raise UserError(f"--policy learned: not available ({exc.name} cannot be imported); use lloyd, random or idle") from None
+            raise UserError(
+                f"--policy learned: not available ({exc.name} cannot be imported); use lloyd, random or idle"
+            ) from None
         raise
 
 
@@ -108,27 +110,19 @@ def _progress(total: int, desc: str, enabled: bool | None) -> Any:
     return tqdm(total=total, desc=desc, unit="ep", file=sys.stderr, leave=False)
 
 
-def run_episode(
-    env: CoverageEnv, policy: Policy, seed: int, kills: Sequence[Kill] = ()
-) -> dict[str, float]:
-    """One seeded episode; kills happen between steps, before step ``S`` runs."""
+def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]:
+    """One seeded episode; the scenario's events (``--kill`` included) fire from the env's queue."""
     obs, _ = env.reset(seed=seed)
     policy.reset(env, seed=seed)
     s = env.scenario
-    fail_steps = [k[0] for k in kills] + [e.step for e in s.events if e.step < s.max_steps]
+    fail_steps = [e.step for e in s.events if e.step < s.max_steps]
     first_fail = min(fail_steps) if fail_steps else None
-    before = math.nan
     collisions = 0
-    for t in range(s.max_steps):
-        if t == first_fail:
-            before = env.metrics()["connected_coverage"]
-        hit = [name for step, names in kills if step == t for name in names]
-        if hit:
-            for name in hit:
-                env.kill(name)
-            obs = env.observe_all()
+    for _ in range(s.max_steps):
         obs, *_ = env.step(policy.act(env, obs))
         collisions += env.metrics()["collisions"]
+    # history[t] is the state after t steps, before that step's events fired
+    before = env.history[first_fail]["connected_coverage"] if first_fail is not None else math.nan
     m = env.metrics()
     return {
         "coverage": m["connected_coverage"],
@@ -169,13 +163,16 @@ def evaluate(
     doomed = {n for _, names in kill_list for n in names} | {n for ev in scenario.events for n in ev.kill}
     if kill_list and len(doomed) >= scenario.count:
         raise UserError(f"--kill: would kill all {scenario.count} UAVs; leave at least one alive")
+    if kill_list:
+        added = tuple(Event(step=step, kill=names) for step, names in kill_list)
+        scenario = scenario.with_changes(events=tuple(sorted(scenario.events + added, key=lambda e: e.step)))
     env = CoverageEnv(scenario, reward_path=reward_path)
     policy = _build_policy(policy_name, env, actor, seed)
     rows = []
     bar = _progress(episodes, f"eval {policy_name}", progress)
     try:
         for e in range(episodes):
-            rows.append(run_episode(env, policy, seed + e, kill_list))
+            rows.append(run_episode(env, policy, seed + e))
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(coverage=f"{100 * np.mean([r['coverage'] for r in rows]):.1f}%")
@@ -187,7 +184,7 @@ def evaluate(
     def col(key: str) -> np.ndarray:
         return np.array([r[key] for r in rows], dtype=float)
 
-    dead = {n for _, names in kill_list for n in names} | {n for ev in scenario.events for n in ev.kill if ev.step < scenario.max_steps}
+    dead = {n for ev in scenario.events for n in ev.kill if ev.step < scenario.max_steps}
     limit = coverage_limit(scenario)
     final_limit = coverage_limit(scenario, scenario.count - len(dead))
     cov = col("coverage")
@@ -210,9 +207,7 @@ def evaluate(
     }
     if kill_list or dead:
         before = col("coverage_before_kill")
-        out["kills"] = [f"{step}:{','.join(names)}" for step, names in kill_list] + [
-            f"{ev.step}:{','.join(ev.kill)} (scenario event)" for ev in scenario.events if ev.step < scenario.max_steps
-        ]
+        out["kills"] = [f"{ev.step}:{','.join(ev.kill)}" for ev in scenario.events if ev.step < scenario.max_steps]
         out["coverage_before_kill_mean"] = float(before.mean())
         out["coverage_before_kill_std"] = float(before.std())
         out["before_kill_of_limit"] = float(before.mean()) / limit if limit > 0 else 0.0
@@ -253,7 +248,10 @@ def configure_eval(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, default=20, help="episodes to run (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode; episode e uses seed+e")
     p.add_argument(
-        "--kill", action="append", default=[], metavar="STEP:NAME,NAME",
+        "--kill",
+        action="append",
+        default=[],
+        metavar="STEP:NAME,NAME",
         help="kill these UAVs before step STEP runs (repeatable), e.g. 75:uav_2,uav_5",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")

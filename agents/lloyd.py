@@ -38,8 +38,8 @@ import numpy as np
 import shapely
 from shapely.ops import nearest_points
 
-from sandbox.env import CoverageEnv
-from sandbox.world import ACTION_VECTORS, MASS, RETENTION, STAY, SUBSTEPS, THRUST
+from sandbox.core.env import CoverageEnv
+from sandbox.core.world import ACTION_VECTORS, MASS, RETENTION, STAY, SUBSTEPS, THRUST
 
 
 def step_model(dt: float) -> tuple[float, float, float, float, float]:

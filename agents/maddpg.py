@@ -27,14 +27,14 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from sandbox.env import OBS_LAYOUT_ID, OBS_SIZE, CoverageEnv
-from sandbox.errors import UserError
+from sandbox.core.env import OBS_LAYOUT_ID, OBS_SIZE, CoverageEnv
+from sandbox.core.errors import UserError
+
+from .policies import DEFAULT_ACTOR
 
 ACTION_COUNT = 5
 CHECKPOINT_FORMAT = "ddmdac-actor"
 CHECKPOINT_VERSION = 1
-ASSETS = Path(__file__).resolve().parent.parent / "assets"
-DEFAULT_ACTOR = ASSETS / "default_actor.pt"
 
 
 def soft_to_thrust(p: np.ndarray) -> np.ndarray:
@@ -139,8 +139,13 @@ class ReplayBuffer:
         idx = rng.integers(0, self.size, size=batch_size)
         t = torch.from_numpy
         return Batch(
-            t(self.obs[idx]), t(self.act[idx]), t(self.rew[idx]), t(self.next_obs[idx]),
-            t(self.alive[idx]), t(self.next_alive[idx]), t(self.done[idx]),
+            t(self.obs[idx]),
+            t(self.act[idx]),
+            t(self.rew[idx]),
+            t(self.next_obs[idx]),
+            t(self.alive[idx]),
+            t(self.next_alive[idx]),
+            t(self.done[idx]),
         )
 
 
@@ -176,8 +181,11 @@ class MADDPG:
         torch call, and the noise comes from the trainer's own generator.
         """
         if self._np_actor is None:
-            self._np_actor = [(l.weight.detach().numpy().T.copy(), l.bias.detach().numpy().copy())
-                              for l in self.actor.net if isinstance(l, nn.Linear)]
+            self._np_actor = [
+                (layer.weight.detach().numpy().T.copy(), layer.bias.detach().numpy().copy())
+                for layer in self.actor.net
+                if isinstance(layer, nn.Linear)
+            ]
         h = obs
         for k, (w, b) in enumerate(self._np_actor):
             h = h @ w + b
@@ -251,9 +259,12 @@ class MADDPG:
     def state(self) -> dict[str, Any]:
         """Everything needed to resume training (tensors and plain values only)."""
         return {
-            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
-            "actor_t": self.actor_t.state_dict(), "critic_t": self.critic_t.state_dict(),
-            "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "actor_t": self.actor_t.state_dict(),
+            "critic_t": self.critic_t.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
         }
 
     def load_state(self, state: dict[str, Any]) -> None:
@@ -320,7 +331,9 @@ def safe_load(path: str | Path, what: str = "checkpoint") -> Any:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as exc:
-        raise UserError(f"{path}: refused to load: the file holds Python objects, not just tensors ({_first_line(exc)})") from None
+        raise UserError(
+            f"{path}: refused to load: the file holds Python objects, not just tensors ({_first_line(exc)})"
+        ) from None
     except (RuntimeError, EOFError, zipfile.BadZipFile, ValueError, OSError) as exc:
         raise UserError(f"{path}: truncated or not a torch {what} ({_first_line(exc)})") from None
 
@@ -358,7 +371,7 @@ class LearnedPolicy:
         self.actor, self.meta, self.source = actor, meta or {}, source
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path | None, env: CoverageEnv | None = None) -> "LearnedPolicy":
+    def from_checkpoint(cls, path: str | Path | None, env: CoverageEnv | None = None) -> LearnedPolicy:
         if path is None:
             path = DEFAULT_ACTOR
             if not Path(path).exists():

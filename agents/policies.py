@@ -6,12 +6,16 @@ A policy maps the env's current observations to one action per live agent.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
-from sandbox.env import CoverageEnv
-from sandbox.world import STAY
+from sandbox.core.env import CoverageEnv
+from sandbox.core.world import STAY
+
+#: The bundled actor that ``learned`` flies when no checkpoint is given.
+DEFAULT_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "default_actor.pt"
 
 POLICIES = ("learned", "lloyd", "lloyd-fine", "random", "idle")
 
@@ -56,9 +60,20 @@ class IdlePolicy:
         return {a: STAY for a in env.agents}
 
 
+def available_policies() -> list[str]:
+    """Policy names that can be built in this checkout, best first (``learned`` needs the bundled actor)."""
+    names = ["learned"] if DEFAULT_ACTOR.is_file() else []
+    return names + ["lloyd", "lloyd-fine", "random", "idle"]
+
+
+def default_policy() -> str:
+    """``learned`` with the bundled actor if it exists, else ``lloyd``."""
+    return available_policies()[0]
+
+
 def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int | None = None) -> Policy:
     """Build a policy by name; ``actor`` is a checkpoint path for ``learned``."""
-    from sandbox.errors import UserError
+    from sandbox.core.errors import UserError
 
     if name == "random":
         return RandomPolicy(seed)

@@ -22,9 +22,19 @@ from typing import Any
 
 import numpy as np
 
-from sandbox.errors import UserError
+from sandbox.core.errors import UserError
 
-LOG_FIELDS = ("episode", "scenario", "agents", "mean_reward", "final_coverage", "total_coverage", "collisions", "components", "seconds")
+LOG_FIELDS = (
+    "episode",
+    "scenario",
+    "agents",
+    "mean_reward",
+    "final_coverage",
+    "total_coverage",
+    "collisions",
+    "components",
+    "seconds",
+)
 
 
 @dataclass
@@ -231,8 +241,9 @@ def teacher_weights(actions: dict[str, Any], names: list[str]) -> np.ndarray:
     return np.stack(rows) if rows else np.zeros((0, 5), dtype=np.float32)
 
 
-def run_episode(env: Any, choose: Any, rng: np.random.Generator, m: int, failure_prob: float,
-                store: Any = None, on_step: Any = None) -> dict[str, Any]:
+def run_episode(
+    env: Any, choose: Any, rng: np.random.Generator, m: int, failure_prob: float, store: Any = None, on_step: Any = None
+) -> dict[str, Any]:
     """Roll out one episode; ``choose(obs_rows, env, obs_dict) -> (M_live, 5) weights``.
 
     Each joint transition goes to ``store(obs, weights, rew, next_obs, alive,
@@ -279,8 +290,13 @@ def run_episode(env: Any, choose: Any, rng: np.random.Generator, m: int, failure
         if on_step is not None:
             on_step()
     met = env.metrics()
-    return {"mean_reward": float(np.mean(rewards)), "final_coverage": met["connected_coverage"],
-            "total_coverage": met["total_coverage"], "collisions": collisions, "components": met["components"]}
+    return {
+        "mean_reward": float(np.mean(rewards)),
+        "final_coverage": met["connected_coverage"],
+        "total_coverage": met["total_coverage"],
+        "collisions": collisions,
+        "components": met["components"],
+    }
 
 
 def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> dict[str, Any]:
@@ -288,8 +304,8 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     import torch
     from tqdm import tqdm
 
-    from sandbox.commands import load
-    from sandbox.env import CoverageEnv
+    from sandbox.core.catalog import load
+    from sandbox.core.env import CoverageEnv
 
     from .maddpg import MADDPG, LearnedPolicy, ReplayBuffer, actor_checkpoint, atomic_torch_save, safe_load
 
@@ -298,7 +314,9 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     scenarios = [load(s) for s in cfg.scenarios]
     for s in scenarios:
         if s.count > cfg.max_agents:
-            raise UserError(f"{s.source}: agents.count: {s.count} UAVs, training supports at most {cfg.max_agents} (--max-agents)")
+            raise UserError(
+                f"{s.source}: agents.count: {s.count} UAVs, training supports at most {cfg.max_agents} (--max-agents)"
+            )
     out.mkdir(parents=True, exist_ok=True)
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
 
@@ -314,7 +332,9 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
         saved = json.loads(st["config"])
         for key in ("hidden", "max_agents"):
             if list(np.atleast_1d(saved[key])) != list(np.atleast_1d(getattr(cfg, key))):
-                raise UserError(f"{state_path}: {key}: saved run used {saved[key]}, this run asks for {getattr(cfg, key)}")
+                raise UserError(
+                    f"{state_path}: {key}: saved run used {saved[key]}, this run asks for {getattr(cfg, key)}"
+                )
         algo.load_state(st["learner"])
         rng.bit_generator.state = json.loads(st["numpy_rng"])
         torch.set_rng_state(st["torch_rng"])
@@ -350,14 +370,28 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             "cpu_seconds": cpu0 + time.process_time() - c0,
             "env_steps": total_steps,
         }
-        meta = {"scenarios": [Path(s.source).name for s in scenarios], "random_targets": cfg.random_targets,
-                "config": json.dumps(asdict(cfg)), "figures": figures}
+        meta = {
+            "scenarios": [Path(s.source).name for s in scenarios],
+            "random_targets": cfg.random_targets,
+            "config": json.dumps(asdict(cfg)),
+            "figures": figures,
+        }
         atomic_torch_save(actor_checkpoint(algo.actor, meta), actor_path)
-        atomic_torch_save({
-            "format": "ddmdac-train-state", "format_version": 1, "episode": episode, "total_steps": total_steps,
-            "elapsed": figures["wall_seconds"], "cpu": figures["cpu_seconds"], "config": json.dumps(asdict(cfg)), "learner": algo.state(),
-            "numpy_rng": json.dumps(rng.bit_generator.state), "torch_rng": torch.get_rng_state(),
-        }, state_path)
+        atomic_torch_save(
+            {
+                "format": "ddmdac-train-state",
+                "format_version": 1,
+                "episode": episode,
+                "total_steps": total_steps,
+                "elapsed": figures["wall_seconds"],
+                "cpu": figures["cpu_seconds"],
+                "config": json.dumps(asdict(cfg)),
+                "learner": algo.state(),
+                "numpy_rng": json.dumps(rng.bit_generator.state),
+                "torch_rng": torch.get_rng_state(),
+            },
+            state_path,
+        )
         write_log(log_path, rows)
         if rows:
             plot_curve(out / "learning_curve.png", rows, f"MADDPG on {len(scenarios)} scenario(s) + random targets")
@@ -381,8 +415,14 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
             env, _ = pick_env()
             teacher = make_policy(cfg.teacher, env)
             teacher.reset(env)
-            run_episode(env, lambda o, e, d: teacher_weights(teacher.act(e, d), [a for a in e.agents if a in d]),
-                        rng, m, cfg.failure_prob, store=add_both if start_episode == 0 else demos.add)
+            run_episode(
+                env,
+                lambda o, e, d: teacher_weights(teacher.act(e, d), [a for a in e.agents if a in d]),
+                rng,
+                m,
+                cfg.failure_prob,
+                store=add_both if start_episode == 0 else demos.add,
+            )
     if demos is not None and start_episode == 0:
         for g in algo.actor_opt.param_groups:
             g["lr"] = cfg.bc_lr
@@ -412,11 +452,21 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
                 algo.behaviour_clone(demos.sample(cfg.batch_size, rng))
         for _ in range(cfg.bc_steps):
             algo.update(buffer.sample(cfg.batch_size, rng), actor=False)
-        atomic_torch_save(actor_checkpoint(algo.actor, {"warm_start": True, "teacher": cfg.teacher,
-                                                        "demo_episodes": cfg.demo_episodes}),
-                          out / "actor_warmstart.pt")
-    bar = tqdm(range(start_episode, cfg.episodes), initial=start_episode, total=cfg.episodes,
-               disable=not progress, unit="ep", dynamic_ncols=True)
+        atomic_torch_save(
+            actor_checkpoint(
+                algo.actor, {"warm_start": True, "teacher": cfg.teacher, "demo_episodes": cfg.demo_episodes}
+            ),
+            out / "actor_warmstart.pt",
+        )
+    bar = tqdm(
+        range(start_episode, cfg.episodes),
+        initial=start_episode,
+        total=cfg.episodes,
+        disable=not progress,
+        unit="ep",
+        dynamic_ncols=True,
+    )
+
     def after_step() -> None:
         nonlocal total_steps
         total_steps += 1
@@ -433,17 +483,34 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
                     g["lr"] = cfg.lr + (cfg.lr_final - cfg.lr) * frac
             env, label = pick_env()
             ep_start = time.perf_counter()
-            res = run_episode(env, lambda o, e, d: algo.explore(o, rng), rng, m, cfg.failure_prob,
-                              store=buffer.add, on_step=after_step)
-            rows.append({
-                "episode": episode + 1, "scenario": label, "agents": len(env.possible_agents),
-                "mean_reward": round(res["mean_reward"], 4), "final_coverage": round(res["final_coverage"], 5),
-                "total_coverage": round(res["total_coverage"], 5), "collisions": res["collisions"],
-                "components": res["components"], "seconds": round(time.perf_counter() - ep_start, 3),
-            })
+            res = run_episode(
+                env,
+                lambda o, e, d: algo.explore(o, rng),
+                rng,
+                m,
+                cfg.failure_prob,
+                store=buffer.add,
+                on_step=after_step,
+            )
+            rows.append(
+                {
+                    "episode": episode + 1,
+                    "scenario": label,
+                    "agents": len(env.possible_agents),
+                    "mean_reward": round(res["mean_reward"], 4),
+                    "final_coverage": round(res["final_coverage"], 5),
+                    "total_coverage": round(res["total_coverage"], 5),
+                    "collisions": res["collisions"],
+                    "components": res["components"],
+                    "seconds": round(time.perf_counter() - ep_start, 3),
+                }
+            )
             recent = rows[-100:]
-            bar.set_postfix(cov=f"{100 * np.mean([float(r['final_coverage']) for r in recent]):.1f}%",
-                            rew=f"{np.mean([float(r['mean_reward']) for r in recent]):.1f}", refresh=False)
+            bar.set_postfix(
+                cov=f"{100 * np.mean([float(r['final_coverage']) for r in recent]):.1f}%",
+                rew=f"{np.mean([float(r['mean_reward']) for r in recent]):.1f}",
+                refresh=False,
+            )
             if (episode + 1) % cfg.checkpoint_every == 0 or (episode + 1) in cfg.snapshots:
                 save(episode + 1)
     except KeyboardInterrupt:
@@ -455,9 +522,17 @@ def train(cfg: TrainConfig, out: Path, resume: bool = False, progress: bool = Tr
     save(cfg.episodes)
     wall = elapsed0 + time.perf_counter() - t0
     cpu = cpu0 + time.process_time() - c0
-    summary = {"episodes": cfg.episodes, "wall_seconds": wall, "cpu_seconds": cpu, "env_steps": total_steps, "out": str(out)}
-    print(f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min wall, "
-          f"{cpu / 60:.1f} min CPU -> {actor_path}")
+    summary = {
+        "episodes": cfg.episodes,
+        "wall_seconds": wall,
+        "cpu_seconds": cpu,
+        "env_steps": total_steps,
+        "out": str(out),
+    }
+    print(
+        f"trained {cfg.episodes} episodes ({total_steps} env steps) in {wall / 60:.1f} min wall, "
+        f"{cpu / 60:.1f} min CPU -> {actor_path}"
+    )
     return summary
 
 
@@ -482,21 +557,41 @@ def configure_train(p: argparse.ArgumentParser) -> None:
     p.add_argument("--update-every", type=int, default=d.update_every, help="env steps between updates")
     p.add_argument("--updates", type=int, default=d.updates, help="gradient steps per update")
     p.add_argument("--reward-scale", type=float, default=d.reward_scale)
-    p.add_argument("--random-targets", type=float, default=d.random_targets,
-                   help="fraction of episodes on a random free-form target (default 0.5)")
-    p.add_argument("--failure-prob", type=float, default=d.failure_prob,
-                   help="fraction of episodes in which some UAVs are killed mid-run")
+    p.add_argument(
+        "--random-targets",
+        type=float,
+        default=d.random_targets,
+        help="fraction of episodes on a random free-form target (default 0.5)",
+    )
+    p.add_argument(
+        "--failure-prob",
+        type=float,
+        default=d.failure_prob,
+        help="fraction of episodes in which some UAVs are killed mid-run",
+    )
     p.add_argument("--max-agents", type=int, default=d.max_agents)
     p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every)
-    p.add_argument("--demo-episodes", type=int, default=d.demo_episodes,
-                   help="teacher episodes that seed the replay buffer (0: plain MADDPG)")
+    p.add_argument(
+        "--demo-episodes",
+        type=int,
+        default=d.demo_episodes,
+        help="teacher episodes that seed the replay buffer (0: plain MADDPG)",
+    )
     p.add_argument("--teacher", default=d.teacher, help="policy that plays the demonstrations (default lloyd)")
     p.add_argument("--bc-steps", type=int, default=d.bc_steps, help="behaviour-cloning warm-start steps")
-    p.add_argument("--bc-alpha", type=float, default=d.bc_alpha,
-                   help="weight of Q against the BC term in the actor loss (0: no BC term)")
+    p.add_argument(
+        "--bc-alpha",
+        type=float,
+        default=d.bc_alpha,
+        help="weight of Q against the BC term in the actor loss (0: no BC term)",
+    )
     p.add_argument("--bc-lr", type=float, default=d.bc_lr, help="learning rate of the warm start")
-    p.add_argument("--dagger-rounds", type=int, default=d.dagger_rounds,
-                   help="rounds in which the teacher labels the warm-started actor's own states")
+    p.add_argument(
+        "--dagger-rounds",
+        type=int,
+        default=d.dagger_rounds,
+        help="rounds in which the teacher labels the warm-started actor's own states",
+    )
     p.add_argument("--dagger-episodes", type=int, default=d.dagger_episodes, help="episodes per DAgger round")
     p.add_argument("--no-progress", action="store_true")
 

@@ -1,6 +1,6 @@
 """Regenerate docs/app-screenshot.png: drive the app headlessly with scripted events and press S.
 
-    SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy .venv/bin/python docs/make_screenshot.py
+SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy .venv/bin/python docs/make_screenshot.py
 """
 
 import os
@@ -16,8 +16,8 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-from sandbox.render import pygame  # noqa: E402
-from sandbox.app import App  # noqa: E402
+from sandbox.viewer.app import App  # noqa: E402
+from sandbox.viewer.render import pygame  # noqa: E402
 
 E = pygame.event.Event
 

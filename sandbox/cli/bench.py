@@ -1,0 +1,208 @@
+"""``bench``: env steps/s on both reward paths, large swarms, and mpe2 for scale.
+
+Speed is measured here and nowhere in the tests. Every figure comes from the
+same loop: random ``Discrete(5)`` actions for every live agent, drawn from a
+seeded generator, ``env.step`` until the episode ends, then ``reset``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core import kernel
+from ..core.catalog import load
+from ..core.errors import UserError
+from ..core.scenario import Scenario
+
+#: Scenario of the 8-agent figures (the paper's exp. 1 with 8 UAVs).
+BENCH_SCENARIO = "paper-exp1-n8"
+#: Scenario whose swarm density the large-N figures keep.
+DENSITY_SCENARIO = "default"
+
+
+def scaled_scenario(base: Scenario, n: int) -> Scenario:
+    """``base`` with ``n`` agents and its world and target scaled by ``sqrt(n / count)``.
+
+    Radii and ranges stay put, so agents per unit area (and target area per
+    agent) stay those of ``base``: only the swarm size changes.
+    """
+    k = math.sqrt(n / base.count)
+    return base.with_changes(
+        name=f"{base.name} scaled to {n} UAVs",
+        count=n,
+        bounds=tuple(b * k for b in base.bounds),
+        target=tuple((x * k, y * k) for x, y in base.target),
+        holes=tuple(tuple((x * k, y * k) for x, y in h) for h in base.holes),
+        spawn="random",
+        events=(),
+    )
+
+
+def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> tuple[float, float]:
+    """Wall-clock and CPU seconds per ``env.step`` for ``steps`` random-action steps.
+
+    CPU time (this process only) is printed too because the figure that
+    matters on a shared machine is the work done, not the time waited.
+    """
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+
+    def one() -> None:
+        if not env.agents:
+            env.reset()
+        agents = env.agents
+        env.step(dict(zip(agents, rng.integers(5, size=len(agents)).tolist())))
+
+    for _ in range(warmup):
+        one()
+    t0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(steps):
+        one()
+    return (time.perf_counter() - t0) / steps, (time.process_time() - c0) / steps
+
+
+def coverage_env(scenario: Scenario, path: str) -> Any:
+    from ..core.env import CoverageEnv
+
+    return CoverageEnv(scenario, reward_path=path)
+
+
+def mpe2_env(n: int) -> Any | None:
+    """``mpe2.simple_spread_v3.parallel_env(N=n)``, or None when mpe2 is not installed."""
+    try:
+        from mpe2 import simple_spread_v3
+    except Exception:  # ImportError, or a broken optional install
+        return None
+    return simple_spread_v3.parallel_env(N=n, max_cycles=150)
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="short run (a few seconds), rougher figures")
+    p.add_argument("--steps", type=int, default=None, help="env steps per 8-agent figure (default 4000, quick 400)")
+    p.add_argument("--seed", type=int, default=0)
+
+
+def run(args: argparse.Namespace) -> int:
+    steps = args.steps or (400 if args.quick else 4000)
+    if steps < 1:
+        raise UserError(f"--steps: must be at least 1, got {steps}")
+    print(
+        f"bench: Python {platform.python_version()}, {os.cpu_count()} CPUs, "
+        f"{'quick' if args.quick else 'full'} run, random Discrete(5) actions, seed {args.seed}"
+    )
+    s8 = load(BENCH_SCENARIO)
+    rows: list[tuple[str, tuple[float, float]]] = []
+
+    def report(label: str, make: Callable[[], Any], n_steps: int) -> tuple[float, float]:
+        wall, cpu = time_loop(make(), n_steps, seed=args.seed)
+        print(
+            f"  {label:<44s} {1.0 / wall:7.0f} steps/s {1e3 * wall:8.3f} ms/step"
+            f"   (CPU time: {1.0 / cpu:7.0f} steps/s {1e3 * cpu:8.3f} ms/step)"
+        )
+        rows.append((label, (wall, cpu)))
+        return wall, cpu
+
+    print(f"fast-path kernel: {kernel.status()}")
+    print(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
+    fast = report("ddmdac fast path (raster, training)", lambda: coverage_env(s8, "fast"), steps)
+    fast_np = None
+    if kernel.available():
+        with kernel.disabled():
+            fast_np = report("ddmdac fast path, numpy only (no C kernel)", lambda: coverage_env(s8, "fast"), steps)
+    exact = report("ddmdac exact path (shapely, eval/gif/play)", lambda: coverage_env(s8, "exact"), steps)
+    mpe = mpe2_env(s8.count)
+    mpe_sec = None
+    if mpe is not None:
+        mpe_sec = report(f"mpe2 simple_spread_v3 parallel_env N={s8.count}", lambda: mpe, steps)
+    else:
+        print("  mpe2 not installed: no comparison (pip install mpe2 into .venv to get one)")
+
+    base = load(DENSITY_SCENARIO)
+    density = base.count / ((base.bounds[2] - base.bounds[0]) * (base.bounds[3] - base.bounds[1]))
+    print(
+        f"large swarms: '{DENSITY_SCENARIO}' scaled (world and target x sqrt(N/{base.count})) so the density "
+        f"stays {density:g} UAVs per unit^2; r, comm range, body radius unchanged:"
+    )
+    for n, n_steps in ((100, 60 if args.quick else 300), (1000, 10 if args.quick else 40)):
+        sn = scaled_scenario(base, n)
+        w = sn.bounds[2] - sn.bounds[0]
+        report(f"N={n} fast path (world {w:.2f} x {w:.2f})", lambda sn=sn: coverage_env(sn, "fast"), n_steps)
+        if n == 100:
+            report(f"N={n} exact path", lambda sn=sn: coverage_env(sn, "exact"), max(10, n_steps // 3))
+
+    if mpe_sec is not None:
+        for kind, k in (("wall", 0), ("CPU", 1)):
+            print(
+                f"ratios vs mpe2 ({kind} time): fast {mpe_sec[k] / fast[k]:.1f}x (target >= 10x), "
+                f"exact {mpe_sec[k] / exact[k]:.1f}x (target >= 3x)"
+                + (f"; fast without the C kernel {mpe_sec[k] / fast_np[k]:.1f}x" if fast_np else "")
+            )
+    n1000 = [sec for label, sec in rows if label.startswith("N=1000")]
+    if n1000:
+        print(f"N=1000 step time {1e3 * n1000[0][0]:.2f} ms wall, {1e3 * n1000[0][1]:.2f} ms CPU (target < 20 ms)")
+
+    print("frame benchmarks (the app's own loop, off-screen):")
+    for label, value, unit in frame_benchmarks():
+        print(f"  {label:<44s} {value:9.1f} {unit}")
+    return 0
+
+
+def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
+    """(label, value, unit) rows: app frame rates and the export time of a GIF.
+
+    Frame rates are measured off-screen (800x800) with the app's own loop:
+    policy, physics, coverage, graph and a full redraw. "1 step/frame" runs
+    one env step every frame (the app at its most expensive); "real time"
+    is the app at 1x speed (10 steps/s, interpolated redraws in between),
+    i.e. what a user sees with the frame cap lifted. The export time covers
+    150 frames at 480x480 from a fresh Session to the GIF on disk.
+    """
+    from ..viewer.render import headless
+
+    headless()
+    from agents.policies import default_policy
+
+    from ..session import Session
+    from ..viewer.app import App
+    from ..viewer.media import DEFAULT_FPS, record, write_frames
+    from .args import policy_factory
+
+    rows: list[tuple[str, float, str]] = []
+    policy = default_policy()
+    base = load(None)
+
+    def fps(n: int, pol: str, per_frame: int | None) -> float:
+        scenario = base if n == base.count else base.with_changes(count=n, spawn="random", name=f"{n} UAVs")
+        session = Session(scenario, policy=policy_factory(pol, seed=0), seed=0)
+        app = App(session, size=(800, 800), window=False, realtime=per_frame is None, fps=0, steps_per_frame=per_frame)
+        app.run(frames=5)  # warm-up: caches, first policy call
+        frames, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            frames += app.run(frames=5)
+        rate = frames / (time.perf_counter() - t0)
+        app.close()
+        return rate
+
+    for n in (8, 100):
+        rows.append((f"N={n} {policy}, 1 step/frame", fps(n, policy, 1), "fps"))
+    for n in (8, 100):
+        rows.append((f"N={n} {policy}, real time 1x", fps(n, policy, None), "fps"))
+    if policy != "random":
+        rows.append(("N=100 random, 1 step/frame", fps(100, "random", 1), "fps"))
+    t0 = time.perf_counter()
+    sb = Session(base, policy=policy_factory(policy, seed=0), seed=0)
+    frames_out = record(sb, 149, size=(480, 480), progress=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        write_frames(Path(tmp) / "bench.gif", frames_out, DEFAULT_FPS)
+    rows.append((f"export 150 frames 480x480 GIF, N=8 {policy}", time.perf_counter() - t0, "s"))
+    return rows

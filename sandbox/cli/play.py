@@ -1,0 +1,100 @@
+"""``play``: the interactive sandbox; without a display, the demo is written as a GIF instead."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from ..core.catalog import load
+from ..core.errors import UserError
+from .args import add_policy_args, check_writable, parse_size, policy_factory, with_kills
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
+    add_policy_args(p)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--kill",
+        action="append",
+        default=[],
+        metavar="STEP:NAME,NAME",
+        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
+    )
+    p.add_argument("--size", default="800x800", metavar="WxH", help="initial window size (default 800x800)")
+    p.add_argument("--out-dir", default=".", metavar="DIR", help="where S and G save screenshots and GIFs")
+    p.add_argument(
+        "--demo-gif",
+        default="ddmdac-demo.gif",
+        metavar="FILE",
+        help="where to write the demo GIF when no display can be opened",
+    )
+
+
+def display_problem() -> str | None:
+    """Why no real window can be opened, or None if one can."""
+    if (
+        sys.platform.startswith("linux")
+        and not os.environ.get("SDL_VIDEODRIVER")
+        and not os.environ.get("DISPLAY")
+        and not os.environ.get("WAYLAND_DISPLAY")
+    ):
+        return "neither DISPLAY nor WAYLAND_DISPLAY is set"  # no need to let SDL probe (and complain)
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    try:
+        pygame.display.init()
+    except pygame.error as exc:
+        return str(exc) or "SDL could not start a video driver"
+    driver = pygame.display.get_driver()
+    if driver in ("dummy", "offscreen"):
+        pygame.display.quit()
+        return f"SDL video driver is {driver!r}"
+    return None
+
+
+def policy_menu(first: str, actor: str | None, seed: int) -> dict:
+    """What P cycles through: the chosen policy first, then every other available one."""
+    from agents.policies import available_policies
+
+    names = [first] + [n for n in available_policies() if n != first]
+    return {n: policy_factory(n, actor if n == "learned" else None, seed=seed) for n in names}
+
+
+def run(args: argparse.Namespace) -> int:
+    from agents.policies import default_policy
+
+    from ..session import Session
+
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    scenario = with_kills(load(args.scenario), args.kill)
+    size = parse_size(args.size)
+    out_dir = Path(args.out_dir)
+    if not out_dir.is_dir():
+        raise UserError(f"--out-dir: {str(out_dir)!r} is not a folder")
+    name = args.policy or default_policy()
+    first = policy_factory(name, args.actor, seed=args.seed)
+    problem = display_problem()
+    if problem is not None:
+        out = check_writable(args.demo_gif, "--demo-gif")
+        print(f"no display available ({problem}); writing the demo to {out} instead", flush=True)
+        from ..viewer.render import headless
+
+        headless()
+        from ..viewer.media import record, write_frames
+
+        sb = Session(scenario, policy=first, seed=args.seed)
+        write_frames(out, record(sb, scenario.max_steps, progress=False))
+        return 0
+    from ..viewer.app import App
+
+    session = Session(scenario, policy=first, seed=args.seed, reward_path="exact")
+    app = App(session, policies=policy_menu(name, args.actor, args.seed), size=size, out_dir=out_dir)
+    try:
+        app.run()
+    finally:
+        app.close()
+    return 0

@@ -1,0 +1,1 @@
+"""The pygame viewer: rendering, the HUD, the interactive app, media files. Imports no agents."""

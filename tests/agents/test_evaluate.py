@@ -1,0 +1,147 @@
+"""The eval command and evaluate(): figures, JSON output, kills and clear errors."""
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from agents.evaluate import configure_eval, coverage_limit, evaluate, parse_kill, run_eval
+from sandbox.core.catalog import load
+from sandbox.core.errors import UserError
+from tests.helpers import ROOT
+
+KEYS = {
+    "coverage_mean",
+    "coverage_std",
+    "total_coverage_mean",
+    "connected_fraction_mean",
+    "collisions_mean",
+    "episodes",
+    "policy",
+}
+
+
+def _args(*argv):
+    p = argparse.ArgumentParser()
+    configure_eval(p)
+    return p.parse_args(list(argv))
+
+
+def test_limit_matches_the_issue_figures():
+    assert [round(100 * coverage_limit(load(f"paper-exp1-n{n}")), 1) for n in (4, 6, 8)] == [36.2, 54.3, 72.4]
+    assert coverage_limit(load("default"), 6) == pytest.approx(coverage_limit(load("paper-exp1-n6")))
+
+
+def test_eval_json_has_the_keys_and_sane_values(capsys):
+    assert run_eval(_args("default", "--policy", "lloyd", "--episodes", "2", "--json", "--fast")) == 0
+    out = capsys.readouterr().out
+    data = json.loads(out)  # exactly one JSON object
+    assert KEYS <= set(data)
+    assert data["episodes"] == 2 and data["policy"] == "lloyd"
+    for k in ("coverage_mean", "total_coverage_mean", "connected_fraction_mean", "limit"):
+        assert 0.0 <= data[k] <= 1.0
+    assert data["coverage_mean"] <= data["total_coverage_mean"] + 1e-9
+    assert data["coverage_mean"] > 0.5 and data["connected_fraction_mean"] == 1.0
+    assert data["coverage_std"] >= 0 and data["collisions_mean"] >= 0
+    assert data["limit"] == pytest.approx(0.7238, abs=1e-4)
+
+
+def test_eval_json_with_kill(capsys):
+    run_eval(
+        _args(
+            "default",
+            "--policy",
+            "idle",
+            "--episodes",
+            "1",
+            "--json",
+            "--fast",
+            "--kill",
+            "3:uav_0,1",
+            "--kill",
+            "5:uav_7",
+        )
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert 0.0 <= data["coverage_before_kill_mean"] <= 1.0
+    assert data["final_limit"] == pytest.approx(coverage_limit(load("default"), 5))
+
+
+def test_human_table(capsys):
+    run_eval(_args("default", "--policy", "random", "--episodes", "1", "--fast"))
+    out = capsys.readouterr().out
+    assert "connected coverage" in out and "of limit" in out and "72.4%" in out
+
+
+def test_kill_between_steps_and_before_kill_figure():
+    base = evaluate("default", "lloyd", episodes=1, seed=4, reward_path="fast")
+    r = evaluate("default", "lloyd", episodes=1, seed=4, kills=[(100, ("uav_0", "uav_3"))], reward_path="fast")
+    # before step 100 the run is the same as without the kill, and lloyd has converged by then
+    assert r["coverage_before_kill_mean"] == pytest.approx(base["coverage_mean"], abs=0.03)
+    assert r["connected_fraction_mean"] == 1.0
+    assert r["coverage_mean"] < base["coverage_mean"]
+
+
+def test_scenario_events_count_as_failures():
+    r = evaluate("failure-drill", "idle", episodes=1, reward_path="fast")
+    assert "coverage_before_kill_mean" in r
+    assert r["final_limit"] == pytest.approx(coverage_limit(load("failure-drill"), 6))
+
+
+def test_evaluate_is_deterministic_for_a_seed():
+    a = evaluate("default", "random", episodes=2, seed=5, reward_path="fast")
+    b = evaluate("default", "random", episodes=2, seed=5, reward_path="fast")
+    c = evaluate("default", "random", episodes=2, seed=6, reward_path="fast")
+    assert a == b
+    assert a["coverage_mean"] != c["coverage_mean"] or a["total_coverage_mean"] != c["total_coverage_mean"]
+    la = evaluate("paper-exp1-n4", "lloyd", episodes=1, seed=5, reward_path="fast")
+    lb = evaluate("paper-exp1-n4", "lloyd", episodes=1, seed=5, reward_path="fast")
+    assert la == lb
+
+
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        (dict(episodes=0), "--episodes"),
+        (dict(kills=["75"]), "--kill"),
+        (dict(kills=["x:uav_1"]), "--kill"),
+        (dict(kills=["75:uav_9"]), "unknown agent 'uav_9'"),
+        (dict(kills=["150:uav_1"]), "0..149"),
+        (dict(kills=["1:" + ",".join(f"uav_{i}" for i in range(8))]), "all 8"),
+    ],
+)
+def test_bad_arguments_raise_user_errors(kwargs, needle):
+    with pytest.raises(UserError) as exc:
+        evaluate("default", "idle", **kwargs)
+    assert needle in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_parse_kill_accepts_numbers():
+    assert parse_kill(" 75:2, uav_5", load("default")) == (75, ("uav_2", "uav_5"))
+
+
+def test_bad_kill_spec_via_cli_is_one_line_exit_2():
+    proc = subprocess.run(
+        [sys.executable, "main.py", "eval", "default", "--policy", "idle", "--episodes", "1", "--kill", "75:uav_42"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: --kill:") and "uav_42" in lines[0]
+    assert proc.stdout == ""
+
+
+def test_learned_without_a_bundled_actor_is_one_clear_line():
+    try:
+        r = evaluate("default", "learned", episodes=1, reward_path="fast")
+    except UserError as exc:
+        assert "\n" not in str(exc)
+    else:  # a bundled actor exists: the figures must still be sane
+        assert 0.0 <= r["coverage_mean"] <= 1.0 and not math.isnan(r["coverage_std"])

@@ -1,0 +1,147 @@
+"""``main.py gif``: frames on disk, atomic writes, and one-line errors for bad input."""
+
+import os
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import main
+from sandbox.cli.args import parse_kill, parse_size
+from sandbox.core.catalog import load
+from sandbox.core.errors import UserError
+from sandbox.core.scenario import Event
+from sandbox.viewer.media import write_frames
+
+
+def test_gif_reads_back_with_expected_frames_and_size(tmp_path, capsys):
+    out = tmp_path / "lesson.gif"
+    plot = tmp_path / "coverage.png"
+    rc = main.main(
+        [
+            "gif",
+            "default",
+            "--out",
+            str(out),
+            "--steps",
+            "6",
+            "--policy",
+            "random",
+            "--seed",
+            "3",
+            "--size",
+            "200x160",
+            "--kill",
+            "2:uav_1,uav_4",
+            "--kill",
+            "4:uav_0",
+            "--plot",
+            str(plot),
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    frames = iio.imread(out, index=None)
+    assert frames.shape == (7, 160, 200, 3)  # the start + one per step
+    assert frames.dtype == np.uint8
+    assert not np.array_equal(frames[0], frames[-1])
+    meta = iio.immeta(out, index=0)
+    assert meta.get("duration") == 100 and meta.get("loop") == 0
+    png = iio.imread(plot)
+    assert png.ndim == 3 and png.shape[0] > 200
+    text = capsys.readouterr().out
+    assert "7 frames 200x160" in text and "5 alive" in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["coverage.png", "lesson.gif"]  # no temp files
+
+
+def test_same_seed_same_gif(tmp_path):
+    a, b = tmp_path / "a.gif", tmp_path / "b.gif"
+    for out in (a, b):
+        assert (
+            main.main(
+                [
+                    "gif",
+                    "default",
+                    "--out",
+                    str(out),
+                    "--steps",
+                    "4",
+                    "--policy",
+                    "random",
+                    "--seed",
+                    "5",
+                    "--size",
+                    "120x120",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
+    assert np.array_equal(iio.imread(a, index=None), iio.imread(b, index=None))
+
+
+@pytest.mark.parametrize(
+    "extra, arg",
+    [
+        (["--size", "big"], "--size"),
+        (["--size", "10x10"], "--size"),
+        (["--kill", "uav_1"], "--kill"),
+        (["--kill", "x:uav_1"], "--kill"),
+        (["--kill", "3:"], "--kill"),
+        (["--kill", "3:uav_99"], "--kill"),
+        (["--policy", "genius"], "--policy"),
+        (["--steps", "0"], "--steps"),
+        (["--fps", "0"], "--fps"),
+        (["--out", "/nonexistent-dir/x.gif"], "--out"),
+        (["--out", "x.webm"], "--out"),
+        (["--plot", "/nonexistent-dir/p.png"], "--plot"),
+    ],
+)
+def test_bad_input_is_one_line_naming_the_argument(extra, arg, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rc = main.main(["gif", "default", "--steps", "2", "--quiet", *extra])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and err.startswith(f"error: {arg}:")
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_needs_the_ffmpeg_plugin(tmp_path, capsys):
+    import importlib.util
+
+    rc = main.main(["gif", "default", "--out", str(tmp_path / "a.mp4"), "--steps", "2", "--size", "96x96", "--quiet"])
+    if importlib.util.find_spec("imageio_ffmpeg") is None:
+        assert rc == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "ffmpeg" in err and err.startswith("error: --out:")
+    else:
+        assert rc == 0 and (tmp_path / "a.mp4").stat().st_size > 0
+
+
+def test_unwritable_folder(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    os.chmod(ro, 0o500)
+    try:
+        if os.access(ro, os.W_OK):
+            pytest.skip("running as root: permissions are not enforced")
+        assert main.main(["gif", "default", "--out", str(ro / "a.gif"), "--steps", "2", "--quiet"]) == 2
+        assert "permission denied" in capsys.readouterr().err
+    finally:
+        os.chmod(ro, 0o700)
+
+
+def test_parsers():
+    assert parse_size("640x480") == (640, 480)
+    assert parse_kill("60:uav_1, uav_4", load("default")) == Event(60, ("uav_1", "uav_4"))
+    assert parse_kill("60:1,4", load("default")) == Event(60, ("uav_1", "uav_4"))
+    with pytest.raises(UserError, match="^--size"):
+        parse_size("640*480")
+
+
+def test_failed_write_leaves_nothing_behind(tmp_path):
+    out = tmp_path / "bad.gif"
+    with pytest.raises(ValueError):
+        write_frames(out, [np.zeros((10, 10, 3), np.uint8), np.zeros((12, 10, 3), np.uint8)])
+    assert list(tmp_path.iterdir()) == []

@@ -1,0 +1,450 @@
+"""Scenario files: every kind of bad input gets one clear line; fuzzing never crashes.
+
+Bad documents are built from a valid one (the default scenario) with one
+thing changed, written out with a small TOML emitter of our own.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import subprocess
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.validation import explain_validity
+
+from sandbox import Scenario, ScenarioError, load_scenario, parse_scenario
+from sandbox.core.scenario import scenario_from_dict
+from tests.helpers import ROOT, SCENARIOS
+
+BASE: dict[str, Any] = {
+    "name": "test",
+    "description": "a valid scenario",
+    "world": {"bounds": [-1.0, -1.0, 1.0, 1.0], "dt": 0.1},
+    "agents": {"count": 3, "coverage_radius": 0.12, "comm_range": 0.5, "body_radius": 0.03, "spawn": "random"},
+    "target": {"polygon": [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], "holes": [], "placement": "fixed"},
+    "reward": {"collision_discount": 0.99},
+    "episode": {"max_steps": 150},
+    "events": [{"step": 5, "kill": ["uav_1"]}],
+}
+
+
+def toml_value(v: Any) -> str:
+    """One TOML value (inline tables for dicts), enough for these tests."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(type(v))
+
+
+def toml_key(k: str) -> str:
+    return k if k and all(c.isalnum() or c in "_-" for c in k) else toml_value(k)
+
+
+def to_toml(doc: dict[str, Any]) -> str:
+    """A whole document: top-level keys with inline tables."""
+    return "\n".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items()) + "\n"
+
+
+def changed(edit: Callable[[dict[str, Any]], None]) -> dict[str, Any]:
+    doc = copy.deepcopy(BASE)
+    edit(doc)
+    return doc
+
+
+def error_for(doc: dict[str, Any], source: str = "bad.toml") -> str:
+    """The one-line message parse_scenario gives for ``doc`` (fails if it parses)."""
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(to_toml(doc), source)
+    msg = str(info.value)
+    assert "\n" not in msg
+    assert msg.startswith(f"{source}: ")
+    return msg
+
+
+def test_base_document_and_emitter_are_valid():
+    s = parse_scenario(to_toml(BASE), "base.toml")
+    assert s.count == 3 and s.coverage_radius == 0.12 and s.events[0].kill == ("uav_1",)
+    assert s.target_polygon().area == pytest.approx(0.5)
+    assert scenario_from_dict(copy.deepcopy(BASE)) == s
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_shipped_scenarios_are_valid(path):
+    s = load_scenario(path)
+    assert s.source == str(path)
+    assert s.count >= 1 and s.target_polygon().is_valid
+    assert s.summary().startswith(s.name)
+
+
+def _set(table: str | None, key: str, value: Any) -> Callable[[dict[str, Any]], None]:
+    def edit(doc: dict[str, Any]) -> None:
+        (doc if table is None else doc[table])[key] = value
+
+    return edit
+
+
+def _drop(table: str | None, key: str) -> Callable[[dict[str, Any]], None]:
+    def edit(doc: dict[str, Any]) -> None:
+        del (doc if table is None else doc[table])[key]
+
+    return edit
+
+
+BOWTIE = [[0.0, 0.0], [0.4, 0.4], [0.4, 0.0], [0.0, 0.4]]
+
+BAD_CASES: list[tuple[str, Callable[[dict[str, Any]], None], str, str]] = [
+    # unknown keys
+    ("unknown top-level key", _set(None, "colour", "red"), "colour", "unknown key (allowed here: agents, description"),
+    ("unknown key in a table", _set("agents", "speed", 2.0), "agents.speed", "unknown key (allowed here: body_radius"),
+    ("unknown key in an event", lambda d: d["events"][0].update(when=3), "events[0].when", "unknown key"),
+    # wrong types
+    ("count as a string", _set("agents", "count", "8"), "agents.count", "must be an integer, got string"),
+    ("count as a float", _set("agents", "count", 8.0), "agents.count", "must be an integer, got float"),
+    ("count as a boolean", _set("agents", "count", True), "agents.count", "must be an integer, got boolean"),
+    (
+        "radius as a string",
+        _set("agents", "coverage_radius", "big"),
+        "agents.coverage_radius",
+        "must be a number, got string",
+    ),
+    ("bounds as a number", _set("world", "bounds", 3), "world.bounds", "must be an array, got integer"),
+    ("bounds too short", _set("world", "bounds", [0, 0, 1]), "world.bounds", "must have 4 numbers, got 3"),
+    ("bounds nested wrong", _set("world", "bounds", [0, [0], 1, 1]), "world.bounds[1]", "must be a number, got array"),
+    ("name as a number", _set(None, "name", 5), "name", "must be a string, got integer"),
+    ("world as a number", _set(None, "world", 3), "world", "must be a table, got integer"),
+    ("events as a table", _set(None, "events", {"step": 1, "kill": []}), "events", "must be an array, got table"),
+    ("event as a number", _set(None, "events", [3]), "events[0]", "must be a table, got integer"),
+    (
+        "kill as a string",
+        lambda d: d["events"][0].update(kill="uav_1"),
+        "events[0].kill",
+        "must be an array, got string",
+    ),
+    (
+        "kill entry a number",
+        lambda d: d["events"][0].update(kill=[1]),
+        "events[0].kill[0]",
+        "must be a string, got integer",
+    ),
+    (
+        "polygon point a number",
+        _set("target", "polygon", [1, 2, 3]),
+        "target.polygon[0]",
+        "must be an array, got integer",
+    ),
+    (
+        "polygon coordinate a string",
+        _set("target", "polygon", [["a", 0], [1, 0], [0, 1]]),
+        "target.polygon[0][0]",
+        "must be a number",
+    ),
+    ("hole as a table", _set("target", "holes", {"a": 1}), "target.holes", "must be an array, got table"),
+    (
+        "placement unknown",
+        _set("target", "placement", "sometimes"),
+        "target.placement",
+        "must be one of 'fixed', 'random'",
+    ),
+    ("spawn unknown word", _set("agents", "spawn", "grid"), "agents.spawn", "must be one of 'random'"),
+    ("spawn a number", _set("agents", "spawn", 5), "agents.spawn", "must be an array, got integer"),
+    ("spawn point of 3", _set("agents", "spawn", [[0, 0, 0]] * 3), "agents.spawn[0]", "must have 2 numbers, got 3"),
+    # missing required keys
+    ("missing name", _drop(None, "name"), "name", "required key is missing"),
+    ("missing world", _drop(None, "world"), "world", "required key is missing"),
+    ("missing count", _drop("agents", "count"), "agents.count", "required key is missing"),
+    ("missing comm range", _drop("agents", "comm_range"), "agents.comm_range", "required key is missing"),
+    ("missing polygon", _drop("target", "polygon"), "target.polygon", "required key is missing"),
+    ("event without kill", lambda d: d["events"][0].pop("kill"), "events[0].kill", "required key is missing"),
+    # polygons
+    (
+        "zero-area polygon",
+        _set("target", "polygon", [[0, 0], [1e-5, 0], [0, 1e-5]]),
+        "target.polygon",
+        "polygon has zero area",
+    ),
+    (
+        "two-point polygon",
+        _set("target", "polygon", [[0, 0], [1, 0]]),
+        "target.polygon",
+        "needs at least 3 points, got 2",
+    ),
+    (
+        "hole outside the target",
+        _set("target", "holes", [[[0.8, 0.8], [0.9, 0.8], [0.9, 0.9]]]),
+        "target.holes[0]",
+        "hole is not strictly inside target.polygon",
+    ),
+    (
+        "target outside bounds",
+        _set("target", "polygon", [[0.5, 0], [1.5, 0], [1.5, 0.5], [0.5, 0.5]]),
+        "target.polygon",
+        "extends outside world.bounds [-1.0, -1.0, 1.0, 1.0]",
+    ),
+    (
+        "random target too big",
+        lambda d: d["target"].update(polygon=[[-1.5, 0], [1.5, 0], [0, 0.5]], placement="random"),
+        "target.polygon",
+        "larger than world.bounds",
+    ),
+    (
+        "polygon coordinate huge",
+        _set("target", "polygon", [[1e308, 0], [0, 0], [0, 1]]),
+        "target.polygon[0]",
+        "coordinates must lie within",
+    ),
+    # counts and numbers out of range
+    ("no agents", _set("agents", "count", 0), "agents.count", "must be at least 1, got 0"),
+    ("negative agents", _set("agents", "count", -4), "agents.count", "must be at least 1, got -4"),
+    ("too many agents", _set("agents", "count", 10**12), "agents.count", "at most 5000 supported"),
+    ("zero max steps", _set("episode", "max_steps", 0), "episode.max_steps", "must be at least 1, got 0"),
+    ("zero coverage radius", _set("agents", "coverage_radius", 0.0), "agents.coverage_radius", "must be > 0, got 0.0"),
+    ("negative comm range", _set("agents", "comm_range", -0.5), "agents.comm_range", "must be > 0, got -0.5"),
+    ("zero body radius", _set("agents", "body_radius", 0), "agents.body_radius", "must be > 0, got 0.0"),
+    ("NaN radius", _set("agents", "coverage_radius", math.nan), "agents.coverage_radius", "must be finite, got nan"),
+    ("infinite range", _set("agents", "comm_range", math.inf), "agents.comm_range", "must be finite, got inf"),
+    ("NaN bound", _set("world", "bounds", [math.nan, -1, 1, 1]), "world.bounds[0]", "must be finite, got nan"),
+    (
+        "huge bounds",
+        _set("world", "bounds", [-1e300, -1e300, 1e300, 1e300]),
+        "world.bounds",
+        "coordinates must lie within",
+    ),
+    ("reversed bounds", _set("world", "bounds", [1, -1, -1, 1]), "world.bounds", "need xmin < xmax"),
+    ("zero dt", _set("world", "dt", 0.0), "world.dt", "must be in (0, 1] seconds"),
+    ("huge dt", _set("world", "dt", 1e308), "world.dt", "must be in (0, 1] seconds"),
+    (
+        "huge coverage radius",
+        _set("agents", "coverage_radius", 1e308),
+        "agents.coverage_radius",
+        "larger than the world's diagonal",
+    ),
+    ("tiny coverage radius", _set("agents", "coverage_radius", 1e-5), "agents.coverage_radius", "raster cells"),
+    (
+        "tiny body radius",
+        _set("agents", "body_radius", 1e-300),
+        "agents.body_radius",
+        "too small for a world of this size",
+    ),
+    ("huge body radius", _set("agents", "body_radius", 1.5), "agents.body_radius", "does not fit inside the bounds"),
+    ("discount above 1", _set("reward", "collision_discount", 1.5), "reward.collision_discount", "must be in (0, 1]"),
+    # events and spawn
+    (
+        "event names unknown agent",
+        lambda d: d["events"][0].update(kill=["uav_9"]),
+        "events[0].kill",
+        "unknown agent 'uav_9' (agents are uav_0 .. uav_2)",
+    ),
+    ("event names junk", lambda d: d["events"][0].update(kill=["bob"]), "events[0].kill", "unknown agent 'bob'"),
+    ("negative event step", lambda d: d["events"][0].update(step=-1), "events[0].step", "must be >= 0, got -1"),
+    (
+        "spawn list too short",
+        _set("agents", "spawn", [[0, 0], [0.5, 0.5]]),
+        "agents.spawn",
+        "has 2 positions but agents.count is 3",
+    ),
+    (
+        "spawn outside bounds",
+        _set("agents", "spawn", [[0, 0], [0.5, 0.5], [3, 0]]),
+        "agents.spawn[2]",
+        "is outside world.bounds",
+    ),
+]
+
+
+@pytest.mark.parametrize("what,edit,key,problem", BAD_CASES, ids=[c[0] for c in BAD_CASES])
+def test_bad_scenario_gives_one_clear_line(what, edit, key, problem):
+    msg = error_for(changed(edit))
+    assert msg.startswith(f"bad.toml: {key}: "), msg
+    assert problem in msg, msg
+
+
+def test_self_intersecting_polygon_says_where():
+    doc = changed(_set("target", "polygon", BOWTIE))
+    msg = error_for(doc)
+    where = explain_validity(shapely.Polygon(BOWTIE))
+    assert where.startswith("Self-intersection")
+    assert msg == f"bad.toml: target.polygon: invalid polygon: {where}"
+    # collinear points: invalid too, with GEOS's reason
+    msg = error_for(changed(_set("target", "polygon", [[0, 0], [0.5, 0], [0.9, 0]])))
+    assert msg.startswith("bad.toml: target.polygon: invalid polygon: Self-intersection")
+
+
+def test_overlapping_holes_make_the_target_invalid():
+    sq = lambda x: [[x, -0.1], [x + 0.2, -0.1], [x + 0.2, 0.1], [x, 0.1]]  # noqa: E731
+    msg = error_for(changed(_set("target", "holes", [sq(-0.2), sq(-0.1)])))
+    assert msg.startswith("bad.toml: target.holes: holes make the target invalid (")
+
+
+def test_file_level_errors(tmp_path):
+    p = tmp_path / "x.toml"
+    p.write_bytes(b"name = \xff\xfe")
+    with pytest.raises(ScenarioError, match=r"x\.toml: not UTF-8 text \(byte 7\)"):
+        load_scenario(p)
+    p.write_text("name = [unclosed")
+    with pytest.raises(ScenarioError, match=r"x\.toml: invalid TOML \("):
+        load_scenario(p)
+    with pytest.raises(ScenarioError, match=r"missing\.toml: cannot read file"):
+        load_scenario(tmp_path / "missing.toml")
+
+
+def test_with_changes_revalidates():
+    s = parse_scenario(to_toml(BASE))
+    assert isinstance(s.with_changes(count=5), Scenario)
+    assert s.with_changes(count=5).count == 5
+    with pytest.raises(ScenarioError, match="agents.count: must be at least 1"):
+        s.with_changes(count=0)
+    with pytest.raises(ScenarioError, match="unknown agent 'uav_1'"):
+        s.with_changes(count=1)  # the event kills uav_1
+
+
+# -- fuzzing ---------------------------------------------------------------------
+
+FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+
+scalars = st.one_of(
+    st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0, 1, -1, 0.0, 0.5, 1e-300, 1e300, "random", "fixed", "uav_0", "uav_99", ""]),
+    st.text(max_size=8),
+    st.booleans(),
+)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=5),
+        st.dictionaries(st.sampled_from(["step", "kill", "count", "x", "polygon"]), inner, max_size=3),
+    ),
+    max_leaves=12,
+)
+#: Every key path of the base document (table, key).
+PATHS = [(None, k) for k in BASE] + [(t, k) for t, tab in BASE.items() if isinstance(tab, dict) for k in tab]
+
+
+@st.composite
+def mutated_documents(draw: st.DrawFn) -> dict[str, Any]:
+    """The base document with a few keys replaced, removed or added."""
+    doc = copy.deepcopy(BASE)
+    for _ in range(draw(st.integers(1, 4))):
+        table, key = draw(st.sampled_from(PATHS))
+        holder = doc if table is None else doc.get(table)
+        if not isinstance(holder, dict):
+            continue
+        action = draw(st.sampled_from(["replace", "replace", "drop", "add"]))
+        if action == "replace":
+            holder[key] = draw(values)
+        elif action == "drop":
+            holder.pop(key, None)
+        else:
+            holder[draw(st.text(min_size=1, max_size=6))] = draw(values)
+    return doc
+
+
+def _only_scenario_errors(call: Callable[[], Any]) -> None:
+    try:
+        call()
+    except ScenarioError as exc:
+        assert "\n" not in str(exc)
+
+
+@FUZZ
+@given(st.binary(max_size=300))
+def test_random_bytes_never_crash(tmp_path_factory, data):
+    p = tmp_path_factory.getbasetemp() / "fuzz.toml"
+    p.write_bytes(data)
+    _only_scenario_errors(lambda: load_scenario(p))
+
+
+@FUZZ
+@given(st.text(max_size=200))
+def test_random_text_never_crashes(text):
+    _only_scenario_errors(lambda: parse_scenario(text, "fuzz.toml"))
+
+
+@FUZZ
+@given(mutated_documents())
+def test_random_toml_documents_never_crash(doc):
+    text = to_toml(doc)
+    _only_scenario_errors(lambda: parse_scenario(text, "fuzz.toml"))
+
+
+@FUZZ
+@given(st.dictionaries(st.sampled_from(list(BASE) + ["junk"]), values, max_size=8))
+def test_random_dicts_never_crash(doc):
+    _only_scenario_errors(lambda: parse_scenario(to_toml(doc), "fuzz.toml"))
+
+
+# -- the command line -----------------------------------------------------------------
+
+
+def _main(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, str(ROOT / "main.py"), *args], capture_output=True, text=True, cwd=ROOT, timeout=120
+    )
+
+
+def test_check_command_ok_and_bad(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(to_toml(changed(_set("agents", "count", 0))))
+    ok = _main("check", "scenarios/default.toml", "paper-exp1-n8")
+    assert ok.returncode == 0, ok.stderr
+    lines = ok.stdout.splitlines()
+    assert len(lines) == 2 and all(line.startswith("ok   ") for line in lines)
+    assert "8 UAVs" in lines[0]
+    res = _main("check", str(bad))
+    assert res.returncode != 0
+    assert res.stdout.splitlines() == [f"FAIL {bad}: agents.count: must be at least 1, got 0"]
+    assert "Traceback" not in res.stdout + res.stderr
+    res = _main("check", "no-such-scenario")
+    assert res.returncode != 0 and len((res.stdout + res.stderr).strip().splitlines()) == 1
+    assert "Traceback" not in res.stdout + res.stderr
+
+
+def test_run_command_prints_coverage():
+    res = _main("run", "default", "--policy", "random", "--steps", "5")
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.splitlines()
+    assert lines[0].startswith("Default: 8 UAVs")
+    assert "connected coverage" in lines[-1] and lines[-1].startswith("step    5")
+    pct = float(lines[-1].split("connected coverage")[1].split("%")[0])
+    assert 0.0 <= pct <= 100.0
+
+
+def test_random_rotation_at_a_fixed_place_must_stay_inside_bounds(tmp_path):
+    from sandbox.core.scenario import ScenarioError, parse_scenario
+
+    doc = """
+name = "t"
+[world]
+bounds = [-1.0, -1.0, 1.0, 1.0]
+[agents]
+count = 2
+coverage_radius = 0.1
+comm_range = 0.5
+[target]
+polygon = [[-0.9, 0.8], [0.9, 0.8], [0.9, 0.95], [-0.9, 0.95]]
+placement = "fixed"
+rotation = "{rot}"
+"""
+    parse_scenario(doc.replace("{rot}", "fixed"), "ok.toml")
+    with pytest.raises(ScenarioError, match="target.rotation"):
+        parse_scenario(doc.replace("{rot}", "random"), "bad.toml")
