@@ -5,26 +5,28 @@ SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy .venv/bin/python docs/make_screensho
 
 import os
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
+from agents.policies import make_policy  # noqa: E402
+from sandbox.session import Session  # noqa: E402
 from sandbox.viewer.app import App  # noqa: E402
 from sandbox.viewer.render import pygame  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
 
 E = pygame.event.Event
 
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        app = App("freeform-ring-lake", policy="learned", seed=2, size=(900, 700), out_dir=tmp)
+        session = Session.from_scenario("freeform-ring-lake", policy=lambda env: make_policy("learned", env), seed=2)
+        app = App(session, size=(900, 700), out_dir=tmp)
         app.run(frames=360)  # about 6 s at 1x: the ring is covered
         pos = app.sb.positions()
 
