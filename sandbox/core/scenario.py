@@ -8,19 +8,47 @@ Unknown keys are errors, not warnings.
 from __future__ import annotations
 
 import math
-import tomllib
+import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
+import numpy as np
 import shapely
 from shapely.validation import explain_validity
 
-from .errors import UserError
 from .geometry import raster_shape
+from .scenario_fields import (
+    MAX_FILE_BYTES,
+    MAX_HOLES,
+    MAX_VERTICES,
+    Point,
+    Ring,
+    ScenarioError,
+    read_array,
+    read_choice,
+    read_holes,
+    read_int,
+    read_number,
+    read_numbers,
+    read_ring,
+    read_str,
+    read_text,
+    read_toml,
+    type_name,
+)
 
-Point = tuple[float, float]
-Ring = tuple[Point, ...]
+__all__ = [
+    "MAX_FILE_BYTES",
+    "MAX_HOLES",
+    "MAX_VERTICES",
+    "Event",
+    "Scenario",
+    "ScenarioError",
+    "load_scenario",
+    "parse_scenario",
+    "scenario_from_dict",
+    "validate",
+]
 
 #: Largest |coordinate| of world.bounds: beyond it pymunk and the distance
 #: computations lose precision or overflow.
@@ -29,15 +57,18 @@ MAX_COORD = 1e6
 MIN_RELATIVE_SIZE = 1e-6
 #: Most cells the fast reward path's raster of the target may need.
 MAX_RASTER_CELLS = 25_000_000
-
-
-class ScenarioError(UserError, ValueError):
-    """A scenario file is unreadable or invalid; ``str()`` is one line."""
-
-    def __init__(self, source: str, key: str, problem: str) -> None:
-        self.source, self.key, self.problem = source, key, problem
-        where = f"{source}: {key}: " if key else f"{source}: "
-        super().__init__(where + problem)
+#: Most ``[[events]]`` entries.
+MAX_EVENTS = 10_000
+#: Most UAVs in a swarm.
+MAX_AGENTS = 5_000
+#: Longest episode a scenario file may ask for (``episode.max_steps``).
+MAX_FILE_STEPS = 1_000_000
+#: Longest episode at all: a :class:`~sandbox.session.Session` runs up to 10**9 steps.
+MAX_STEPS = 10**9
+#: Time step range in seconds: below 1e-4 an episode barely moves; above 1 the physics tunnels.
+DT_RANGE = (1e-4, 1.0)
+#: Largest share of the world's area the UAV bodies may cover together, so they have room to move.
+MAX_BODY_SHARE = 0.30
 
 
 @dataclass(frozen=True)
@@ -120,26 +151,19 @@ _REQUIRED: dict[str, set[str]] = {
 }
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate one scenario file; raises :class:`ScenarioError`."""
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate one scenario file; raises :class:`ScenarioError`.
+
+    Only regular files up to :data:`MAX_FILE_BYTES` are read: a FIFO, a
+    device such as ``/dev/zero`` or a folder is refused without reading it.
+    """
     source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise ScenarioError(source, "", f"cannot read file ({exc.strerror or exc})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(source, "", f"not UTF-8 text (byte {exc.start})") from None
-    return parse_scenario(text, source)
+    return parse_scenario(read_text(path, source), source)
 
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Parse TOML text into a validated :class:`Scenario`."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "", f"invalid TOML ({exc})") from None
+    data = read_toml(text, source)
     return scenario_from_dict(data, source)
 
 
@@ -149,7 +173,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     for table in ("world", "agents", "target", "reward", "episode"):
         if table in data:
             if not isinstance(data[table], dict):
-                raise ScenarioError(source, table, f"must be a table, got {_tname(data[table])}")
+                raise ScenarioError(source, table, f"must be a table, got {type_name(data[table])}")
             _check_keys(data[table], table, source)
     world = data["world"]
     agents = data["agents"]
@@ -157,45 +181,48 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     reward = data.get("reward", {})
     episode = data.get("episode", {})
 
-    bounds = _floats(world["bounds"], "world.bounds", source, length=4)
-    count = _int(agents["count"], "agents.count", source)
+    bounds = read_numbers(world["bounds"], "world.bounds", source, length=4)
+    count = read_int(agents["count"], "agents.count", source)
     kwargs: dict[str, Any] = dict(
-        name=_str(data["name"], "name", source),
-        description=_str(data.get("description", ""), "description", source),
+        name=read_str(data["name"], "name", source),
+        description=read_str(data.get("description", ""), "description", source),
         bounds=tuple(bounds),
-        dt=_float(world.get("dt", 0.1), "world.dt", source),
+        dt=read_number(world.get("dt", 0.1), "world.dt", source),
         count=count,
-        coverage_radius=_float(agents["coverage_radius"], "agents.coverage_radius", source),
-        comm_range=_float(agents["comm_range"], "agents.comm_range", source),
-        body_radius=_float(agents.get("body_radius", 0.03), "agents.body_radius", source),
-        target=_ring(target["polygon"], "target.polygon", source),
-        holes=tuple(
-            _ring(h, f"target.holes[{i}]", source)
-            for i, h in enumerate(_list(target.get("holes", []), "target.holes", source))
-        ),
-        placement=_choice(target.get("placement", "fixed"), "target.placement", source, ("fixed", "random")),
-        rotation=_choice(target.get("rotation", "fixed"), "target.rotation", source, ("fixed", "random")),
-        collision_discount=_float(reward.get("collision_discount", 0.99), "reward.collision_discount", source),
-        max_steps=_int(episode.get("max_steps", 150), "episode.max_steps", source),
+        coverage_radius=read_number(agents["coverage_radius"], "agents.coverage_radius", source),
+        comm_range=read_number(agents["comm_range"], "agents.comm_range", source),
+        body_radius=read_number(agents.get("body_radius", 0.03), "agents.body_radius", source),
+        target=read_ring(target["polygon"], "target.polygon", source),
+        holes=read_holes(target.get("holes", []), target["polygon"], source),
+        placement=read_choice(target.get("placement", "fixed"), "target.placement", source, ("fixed", "random")),
+        rotation=read_choice(target.get("rotation", "fixed"), "target.rotation", source, ("fixed", "random")),
+        collision_discount=read_number(reward.get("collision_discount", 0.99), "reward.collision_discount", source),
+        max_steps=read_int(episode.get("max_steps", 150), "episode.max_steps", source),
         source=source,
     )
+    if kwargs["max_steps"] > MAX_FILE_STEPS:
+        raise ScenarioError(
+            source, "episode.max_steps", f"at most {MAX_FILE_STEPS} steps supported, got {kwargs['max_steps']}"
+        )
     spawn = agents.get("spawn", "random")
     if isinstance(spawn, str):
-        kwargs["spawn"] = _choice(spawn, "agents.spawn", source, ("random",))
+        kwargs["spawn"] = read_choice(spawn, "agents.spawn", source, ("random",))
     else:
-        pts = _list(spawn, "agents.spawn", source)
-        kwargs["spawn"] = tuple(tuple(_floats(p, f"agents.spawn[{i}]", source, length=2)) for i, p in enumerate(pts))
+        pts = read_array(spawn, "agents.spawn", source, most=MAX_AGENTS, what="positions")
+        kwargs["spawn"] = tuple(
+            tuple(read_numbers(p, f"agents.spawn[{i}]", source, length=2)) for i, p in enumerate(pts)
+        )
     events = []
-    for i, ev in enumerate(_list(data.get("events", []), "events", source)):
+    for i, ev in enumerate(read_array(data.get("events", []), "events", source, most=MAX_EVENTS, what="events")):
         key = f"events[{i}]"
         if not isinstance(ev, dict):
-            raise ScenarioError(source, key, f"must be a table, got {_tname(ev)}")
+            raise ScenarioError(source, key, f"must be a table, got {type_name(ev)}")
         _check_keys(ev, "events", source, shown=key)
-        names = _list(ev["kill"], f"{key}.kill", source)
+        names = read_array(ev["kill"], f"{key}.kill", source, most=MAX_AGENTS, what="names")
         events.append(
             Event(
-                step=_int(ev["step"], f"{key}.step", source),
-                kill=tuple(_str(n, f"{key}.kill[{j}]", source) for j, n in enumerate(names)),
+                step=read_int(ev["step"], f"{key}.step", source),
+                kill=tuple(read_str(n, f"{key}.kill[{j}]", source) for j, n in enumerate(names)),
             )
         )
     kwargs["events"] = tuple(events)
@@ -205,19 +232,26 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
 
 
 def validate(s: Scenario) -> None:
-    """Check the semantic rules a scenario must obey (types already checked)."""
+    """Check the semantic rules a scenario must obey (types already checked).
+
+    Linear in the number of vertices, agents and events (numpy and shapely
+    work on whole arrays), so a file at every size limit checks in well under
+    a second.
+    """
     src = s.source
     xmin, ymin, xmax, ymax = s.bounds
+    width, height = xmax - xmin, ymax - ymin
     if not (xmin < xmax and ymin < ymax):
         raise ScenarioError(src, "world.bounds", f"need xmin < xmax and ymin < ymax, got {list(s.bounds)}")
     if max(abs(b) for b in s.bounds) > MAX_COORD:
         raise ScenarioError(src, "world.bounds", f"coordinates must lie within +-{MAX_COORD:g}, got {list(s.bounds)}")
-    if not 0 < s.dt <= 1.0:
-        raise ScenarioError(src, "world.dt", f"must be in (0, 1] seconds, got {s.dt}")
+    lo, hi = DT_RANGE
+    if not lo <= s.dt <= hi:
+        raise ScenarioError(src, "world.dt", f"must be in [{lo:g}, {hi:g}] seconds, got {s.dt:g}")
     if s.count < 1:
         raise ScenarioError(src, "agents.count", f"must be at least 1, got {s.count}")
-    if s.count > 5000:
-        raise ScenarioError(src, "agents.count", f"at most 5000 supported, got {s.count}")
+    if s.count > MAX_AGENTS:
+        raise ScenarioError(src, "agents.count", f"at most {MAX_AGENTS} supported, got {s.count}")
     for key, value in (
         ("agents.coverage_radius", s.coverage_radius),
         ("agents.comm_range", s.comm_range),
@@ -225,20 +259,44 @@ def validate(s: Scenario) -> None:
     ):
         if not value > 0:
             raise ScenarioError(src, key, f"must be > 0, got {value}")
-        if value < MIN_RELATIVE_SIZE * min(xmax - xmin, ymax - ymin):
+        if value < MIN_RELATIVE_SIZE * min(width, height):
             raise ScenarioError(src, key, f"{value:g} is too small for a world of this size")
-    diagonal = math.hypot(xmax - xmin, ymax - ymin)
+    diagonal = math.hypot(width, height)
     if s.coverage_radius > diagonal:
         raise ScenarioError(
             src, "agents.coverage_radius", f"{s.coverage_radius:g} is larger than the world's diagonal {diagonal:g}"
         )
-    if 2 * s.body_radius >= min(xmax - xmin, ymax - ymin):
+    if 2 * s.body_radius >= min(width, height):
         raise ScenarioError(src, "agents.body_radius", "a UAV body does not fit inside the bounds")
+    share = s.count * math.pi * s.body_radius**2 / (width * height)
+    if share > MAX_BODY_SHARE:
+        raise ScenarioError(
+            src,
+            "agents.body_radius",
+            f"{s.count} bodies of radius {s.body_radius:g} cover {100 * share:.3g}% of the world; "
+            f"at most {100 * MAX_BODY_SHARE:g}% leaves them room to move",
+        )
     if not 0 < s.collision_discount <= 1:
         raise ScenarioError(src, "reward.collision_discount", f"must be in (0, 1], got {s.collision_discount}")
     if s.max_steps < 1:
         raise ScenarioError(src, "episode.max_steps", f"must be at least 1, got {s.max_steps}")
+    if s.max_steps > MAX_STEPS:
+        raise ScenarioError(src, "episode.max_steps", f"at most {MAX_STEPS} steps supported, got {s.max_steps}")
+    _check_target(s)
+    _check_spawn(s)
+    _check_events(s)
 
+
+def _check_target(s: Scenario) -> None:
+    src = s.source
+    xmin, ymin, xmax, ymax = s.bounds
+    vertices = len(s.target) + sum(len(h) for h in s.holes)
+    if vertices > MAX_VERTICES:
+        raise ScenarioError(
+            src, "target", f"has {vertices} vertices; at most {MAX_VERTICES} supported (polygon and holes together)"
+        )
+    if len(s.holes) > MAX_HOLES:
+        raise ScenarioError(src, "target.holes", f"has {len(s.holes)} holes; at most {MAX_HOLES} supported")
     poly = _check_polygon(s.target, "target.polygon", src)
     world = shapely.box(xmin, ymin, xmax, ymax)
     for i, ring in enumerate(s.holes):
@@ -262,7 +320,8 @@ def validate(s: Scenario) -> None:
             f"(at most {MAX_RASTER_CELLS:.3g})",
         )
     # how far the polygon reaches from its centroid: what a rotation about the centroid sweeps
-    reach = max(math.dist(poly.centroid.coords[0], c) for c in poly.exterior.coords)
+    centre = np.asarray(poly.centroid.coords[0])
+    reach = float(np.hypot(*(np.asarray(s.target, dtype=float) - centre).T).max())
     if s.placement == "random" and s.rotation == "random":
         if 2 * reach > min(xmax - xmin, ymax - ymin) + 1e-9:
             raise ScenarioError(
@@ -274,34 +333,59 @@ def validate(s: Scenario) -> None:
     elif not world.buffer(1e-9).contains(poly):
         raise ScenarioError(src, "target.polygon", f"extends outside world.bounds {list(s.bounds)}")
     elif s.rotation == "random":  # rotated about its centroid at a fixed place: the swept disk must fit
-        if not world.buffer(1e-9).contains(poly.centroid.buffer(reach, quad_segs=32)):
+        if not world.buffer(1e-9).contains(shapely.Point(centre).buffer(reach, quad_segs=32)):
             raise ScenarioError(src, "target.rotation", "a random rotation about the centroid would leave world.bounds")
 
-    if isinstance(s.spawn, tuple):
-        if len(s.spawn) != s.count:
-            raise ScenarioError(src, "agents.spawn", f"has {len(s.spawn)} positions but agents.count is {s.count}")
-        for i, (x, y) in enumerate(s.spawn):
-            r = s.body_radius
-            if not (xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r):
-                raise ScenarioError(src, f"agents.spawn[{i}]", f"({x}, {y}) is outside world.bounds")
+
+def _check_spawn(s: Scenario) -> None:
+    if not isinstance(s.spawn, tuple):
+        return
+    src = s.source
+    if len(s.spawn) != s.count:
+        raise ScenarioError(src, "agents.spawn", f"has {len(s.spawn)} positions but agents.count is {s.count}")
+    xmin, ymin, xmax, ymax = s.bounds
+    r = s.body_radius
+    pts = np.asarray(s.spawn, dtype=float).reshape(-1, 2)
+    inside = (pts[:, 0] >= xmin + r) & (pts[:, 0] <= xmax - r) & (pts[:, 1] >= ymin + r) & (pts[:, 1] <= ymax - r)
+    if not inside.all():
+        i = int(np.flatnonzero(~inside)[0])
+        x, y = s.spawn[i]
+        raise ScenarioError(src, f"agents.spawn[{i}]", f"({x}, {y}) is outside world.bounds")
+
+
+def _check_events(s: Scenario) -> None:
+    src = s.source
+    if len(s.events) > MAX_EVENTS:
+        raise ScenarioError(src, "events", f"has {len(s.events)} events; at most {MAX_EVENTS} supported")
     names = set(s.agent_names)
     for i, ev in enumerate(s.events):
         if ev.step < 0:
             raise ScenarioError(src, f"events[{i}].step", f"must be >= 0, got {ev.step}")
-        for name in ev.kill:
-            if name not in names:
-                raise ScenarioError(
-                    src, f"events[{i}].kill", f"unknown agent '{name}' (agents are uav_0 .. uav_{s.count - 1})"
-                )
+        if ev.step >= s.max_steps:
+            raise ScenarioError(
+                src,
+                f"events[{i}].step",
+                f"step {ev.step} is after the episode's last step (episode.max_steps is {s.max_steps}, "
+                f"so events may fire at steps 0..{s.max_steps - 1})",
+            )
+        unknown = set(ev.kill) - names
+        if unknown:
+            name = next(n for n in ev.kill if n in unknown)
+            raise ScenarioError(
+                src, f"events[{i}].kill", f"unknown agent '{name}' (agents are uav_0 .. uav_{s.count - 1})"
+            )
 
 
 def _check_polygon(ring: Ring, key: str, src: str) -> shapely.Polygon:
     if len(ring) < 3:
         raise ScenarioError(src, key, f"needs at least 3 points, got {len(ring)}")
-    for i, (x, y) in enumerate(ring):
-        if max(abs(x), abs(y)) > MAX_COORD:
-            raise ScenarioError(src, f"{key}[{i}]", f"coordinates must lie within +-{MAX_COORD:g}, got ({x}, {y})")
-    poly = shapely.Polygon(ring)
+    pts = np.asarray(ring, dtype=float)
+    far = np.abs(pts).max(axis=1) > MAX_COORD
+    if far.any():
+        i = int(np.flatnonzero(far)[0])
+        x, y = ring[i]
+        raise ScenarioError(src, f"{key}[{i}]", f"coordinates must lie within +-{MAX_COORD:g}, got ({x}, {y})")
+    poly = shapely.Polygon(pts)
     if not poly.is_valid:
         raise ScenarioError(src, key, f"invalid polygon: {explain_validity(poly)}")
     if poly.area <= 1e-9:
@@ -319,57 +403,3 @@ def _check_keys(table: dict[str, Any], schema: str, src: str, shown: str | None 
     missing = sorted(_REQUIRED.get(schema, set()) - set(table))
     if missing:
         raise ScenarioError(src, dot + missing[0], "required key is missing")
-
-
-def _tname(v: Any) -> str:
-    return {dict: "table", list: "array", str: "string", bool: "boolean", int: "integer", float: "float"}.get(
-        type(v), type(v).__name__
-    )
-
-
-def _str(v: Any, key: str, src: str) -> str:
-    if not isinstance(v, str):
-        raise ScenarioError(src, key, f"must be a string, got {_tname(v)}")
-    return v
-
-
-def _int(v: Any, key: str, src: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise ScenarioError(src, key, f"must be an integer, got {_tname(v)}")
-    return v
-
-
-def _float(v: Any, key: str, src: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ScenarioError(src, key, f"must be a number, got {_tname(v)}")
-    if not math.isfinite(v):
-        raise ScenarioError(src, key, f"must be finite, got {v}")
-    return float(v)
-
-
-def _list(v: Any, key: str, src: str) -> list[Any]:
-    if not isinstance(v, list):
-        raise ScenarioError(src, key, f"must be an array, got {_tname(v)}")
-    return v
-
-
-def _floats(v: Any, key: str, src: str, length: int) -> list[float]:
-    items = _list(v, key, src)
-    if len(items) != length:
-        raise ScenarioError(src, key, f"must have {length} numbers, got {len(items)}")
-    return [_float(x, f"{key}[{i}]", src) for i, x in enumerate(items)]
-
-
-def _ring(v: Any, key: str, src: str) -> Ring:
-    pts = _list(v, key, src)
-    ring = tuple(tuple(_floats(p, f"{key}[{i}]", src, length=2)) for i, p in enumerate(pts))
-    if len(ring) > 1 and ring[0] == ring[-1]:
-        ring = ring[:-1]
-    return ring  # type: ignore[return-value]
-
-
-def _choice(v: Any, key: str, src: str, options: tuple[str, ...]) -> str:
-    s = _str(v, key, src)
-    if s not in options:
-        raise ScenarioError(src, key, f"must be one of {', '.join(repr(o) for o in options)}, got {s!r}")
-    return s

@@ -230,8 +230,27 @@ BAD_CASES: list[tuple[str, Callable[[dict[str, Any]], None], str, str]] = [
         "coordinates must lie within",
     ),
     ("reversed bounds", _set("world", "bounds", [1, -1, -1, 1]), "world.bounds", "need xmin < xmax"),
-    ("zero dt", _set("world", "dt", 0.0), "world.dt", "must be in (0, 1] seconds"),
-    ("huge dt", _set("world", "dt", 1e308), "world.dt", "must be in (0, 1] seconds"),
+    ("zero dt", _set("world", "dt", 0.0), "world.dt", "must be in [0.0001, 1] seconds, got 0"),
+    ("tiny dt", _set("world", "dt", 1e-18), "world.dt", "must be in [0.0001, 1] seconds, got 1e-18"),
+    ("huge dt", _set("world", "dt", 1e308), "world.dt", "must be in [0.0001, 1] seconds"),
+    (
+        "max steps beyond the file limit",
+        _set("episode", "max_steps", 2**63 - 1),
+        "episode.max_steps",
+        "at most 1000000 steps supported, got 9223372036854775807",
+    ),
+    (
+        "bodies too big for the world",
+        lambda d: d["agents"].update(count=8, body_radius=0.9),
+        "agents.body_radius",
+        "8 bodies of radius 0.9 cover 509% of the world; at most 30% leaves them room to move",
+    ),
+    (
+        "crowded swarm",
+        lambda d: d["agents"].update(count=5000, body_radius=0.0299),
+        "agents.body_radius",
+        "5000 bodies of radius 0.0299 cover 351% of the world",
+    ),
     (
         "huge coverage radius",
         _set("agents", "coverage_radius", 1e308),
@@ -256,6 +275,12 @@ BAD_CASES: list[tuple[str, Callable[[dict[str, Any]], None], str, str]] = [
     ),
     ("event names junk", lambda d: d["events"][0].update(kill=["bob"]), "events[0].kill", "unknown agent 'bob'"),
     ("negative event step", lambda d: d["events"][0].update(step=-1), "events[0].step", "must be >= 0, got -1"),
+    (
+        "event after the last step",
+        lambda d: d["events"][0].update(step=150),
+        "events[0].step",
+        "step 150 is after the episode's last step (episode.max_steps is 150, so events may fire at steps 0..149)",
+    ),
     (
         "spawn list too short",
         _set("agents", "spawn", [[0, 0], [0.5, 0.5]]),
