@@ -95,7 +95,7 @@ class App:
         self.frame_count = 0
         self.fps = 0.0
         self._acc = 0.0
-        self._prev = self.sb.positions()
+        self._prev = self.sb.body_positions()
         self._cur = self._prev.copy()
         self._step_request = 0
 
@@ -284,7 +284,7 @@ class App:
         self.renderer.resize((w, h))
 
     def _sync_positions(self) -> None:
-        self._cur = self.sb.positions()
+        self._cur = self.sb.body_positions()
         self._prev = self._cur.copy()
 
     # -- update and draw ------------------------------------------------------------------
@@ -305,7 +305,7 @@ class App:
         for _ in range(steps):
             self._prev = self._cur  # _cur follows every step and every kill, add and reset
             self.sb.step()
-            self._cur = self.sb.positions()
+            self._cur = self.sb.body_positions()
             if self.recording is not None:
                 self.recording.append(self.sb.frame(RECORD_SIZE))
                 if len(self.recording) >= MAX_RECORDING:
