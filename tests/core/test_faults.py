@@ -120,6 +120,7 @@ def test_sensing_faults():
     live = np.array([0, 1])
     obs = np.arange(40, dtype=np.float32).reshape(2, 20)
     obs[:, 14] = 1.0  # first neighbour slot present (its mask column)
+    obs[:, 19] = 0.0  # second slot empty
     rng = np.random.default_rng(0)
     blind = FaultEffects([parse_fault_spec("blind:agents=uav_1", NAMES)], 1.0)
     out = blind.observe(0, live, obs, LAYOUT, np.ones(2), 2, rng)
