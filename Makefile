@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy
 
-.PHONY: demo test bench check kernel clean-venv
+.PHONY: demo test bench check kernel ray clean-venv
 
 $(STAMP): requirements.txt requirements-dev.txt pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -32,6 +32,10 @@ bench: kernel
 
 check: $(STAMP)
 	$(PY) main.py check scenarios/*.toml
+
+# the optional Ray engine of `main.py drill --engine ray`
+ray: $(STAMP)
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements-ray.txt
 
 clean-venv:
 	rm -rf $(VENV)
