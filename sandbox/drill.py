@@ -29,7 +29,7 @@ from .core.recovery import METRICS, algebraic_connectivity, coverage_limit, reco
 from .core.scenario import Scenario
 
 ENGINES = ("local", "ray")
-#: Trials handed to a worker at once (fewer round trips, still a smooth progress bar).
+#: Most trials handed to a worker at once (fewer round trips, still a smooth progress bar).
 CHUNK = 8
 
 
@@ -103,7 +103,8 @@ def run_trials(
     trials: Sequence[Trial], engine: str = "local", workers: int = 1, address: str | None = None
 ) -> Iterator[dict[str, Any]]:
     """Run the trials on an engine; yields each trial's row in the order of ``trials``."""
-    chunks = [list(trials[i : i + CHUNK]) for i in range(0, len(trials), CHUNK)]
+    size = max(1, min(CHUNK, math.ceil(len(trials) / (4 * max(1, workers)))))  # keep every worker busy
+    chunks = [list(trials[i : i + size]) for i in range(0, len(trials), size)]
     if engine == "ray":
         yield from _ray(chunks, address)
     elif workers <= 1:
