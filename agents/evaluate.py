@@ -1,10 +1,9 @@
-"""``eval``: run a policy over seeded episodes and report the paper's figures.
+"""Run a policy over seeded episodes and report the paper's figures (``python main.py eval``).
 
-``python main.py eval SCENARIO [--policy learned|lloyd|random|idle]
-[--actor PATH] [--episodes N] [--seed S] [--kill STEP:NAME,NAME] [--json]
-[--fast]``. Episode ``e`` uses seed ``S + e``; the exact (shapely) reward
-path is the default. :func:`evaluate` is the same thing as a function, for
-training code and tests.
+Episode ``e`` uses seed ``seed + e``; the exact (shapely) reward path is the
+default. Failures are the scenario's ``[[events]]``: the ``eval`` command adds
+its ``--kill`` options to them (``sandbox.cli.args.with_kills``), and the
+env's event queue fires them.
 
 Figures (means and standard deviations over episodes, coverage as
 fractions of the target area):
@@ -22,12 +21,9 @@ fractions of the target area):
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import os
 import sys
-from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -35,11 +31,12 @@ import numpy as np
 from sandbox.core.catalog import load, resolve_scenario
 from sandbox.core.env import REWARD_PATHS, CoverageEnv
 from sandbox.core.errors import UserError
-from sandbox.core.scenario import Event, Scenario
+from sandbox.core.scenario import Scenario
 
-from .policies import POLICIES, Policy, make_policy
+from .policies import Policy, make_policy
 
-Kill = tuple[int, tuple[str, ...]]
+#: the most episodes one evaluation may run
+MAX_EPISODES = 10_000
 
 
 def coverage_limit(scenario: Scenario, count: int | None = None) -> float:
@@ -49,55 +46,10 @@ def coverage_limit(scenario: Scenario, count: int | None = None) -> float:
     return min(1.0, n * math.pi * scenario.coverage_radius**2 / area)
 
 
-def parse_kill(spec: str, scenario: Scenario) -> Kill:
-    """``"75:uav_2,uav_5"`` (or ``"75:2,5"``) -> ``(75, ("uav_2", "uav_5"))``."""
-    step_text, sep, names_text = spec.partition(":")
-    if not sep or not names_text.strip():
-        raise UserError(f"--kill: expected STEP:NAME[,NAME...] such as 75:uav_2,uav_5, got {spec!r}")
-    try:
-        step = int(step_text)
-    except ValueError:
-        raise UserError(f"--kill: step must be an integer, got {step_text!r} in {spec!r}") from None
-    return validate_kill((step, tuple(n.strip() for n in names_text.split(","))), scenario, spec)
-
-
-def validate_kill(kill: Kill, scenario: Scenario, spec: str | None = None) -> Kill:
-    """Check a ``(step, names)`` pair against the scenario; bare numbers become ``uav_N``."""
-    step, names = kill
-    shown = repr(spec) if spec is not None else repr(f"{step}:{','.join(names)}")
-    if isinstance(step, bool) or not isinstance(step, (int, np.integer)):
-        raise UserError(f"--kill: step must be an integer, got {step!r}")
-    if not 0 <= step < scenario.max_steps:
-        raise UserError(
-            f"--kill: step must be in 0..{scenario.max_steps - 1} (the episode length), got {step} in {shown}"
-        )
-    known = set(scenario.agent_names)
-    out = []
-    for name in names:
-        full = f"uav_{name}" if name.isdigit() else name
-        if full not in known:
-            raise UserError(f"--kill: unknown agent {name!r} in {shown} (agents are uav_0 .. uav_{scenario.count - 1})")
-        out.append(full)
-    if not out:
-        raise UserError(f"--kill: no agent named in {shown}")
-    return int(step), tuple(out)
-
-
-def _shown_path(path: os.PathLike[str] | str) -> str:
+def shown_path(path: os.PathLike[str] | str) -> str:
     """``path`` relative to the working directory when it lies below it."""
     rel = os.path.relpath(path)
     return str(path) if rel.startswith("..") else rel
-
-
-def _build_policy(name: str, env: CoverageEnv, actor: str | None, seed: int) -> Policy:
-    try:
-        return make_policy(name, env, actor, seed=seed)
-    except ModuleNotFoundError as exc:
-        if name == "learned" and exc.name in ("agents.maddpg", "torch"):
-            raise UserError(
-                f"--policy learned: not available ({exc.name} cannot be imported); use lloyd, random or idle"
-            ) from None
-        raise
 
 
 def _progress(total: int, desc: str, enabled: bool | None) -> Any:
@@ -141,33 +93,32 @@ def evaluate(
     actor: str | None = None,
     episodes: int = 20,
     seed: int = 0,
-    kills: Iterable[Kill | str] = (),
     reward_path: str = "exact",
     progress: bool | None = None,
+    source: str | None = None,
 ) -> dict[str, Any]:
     """Mean/std figures of ``policy_name`` over ``episodes`` episodes seeded ``seed, seed+1, ...``.
 
-    ``scenario`` is a :class:`Scenario`, a path or a shipped name; ``kills`` are
-    ``(step, names)`` pairs or ``"STEP:NAME,NAME"`` strings. Coverage figures
-    are fractions in [0, 1]. Raises :class:`UserError` on bad arguments.
+    ``scenario`` is a :class:`Scenario` (its ``[[events]]`` are the failures),
+    a path or a shipped name; ``source`` is how the report names it. Coverage
+    figures are fractions in [0, 1]. Raises :class:`UserError` on bad arguments.
     """
-    source = None
     if not isinstance(scenario, Scenario):
-        source = _shown_path(resolve_scenario(scenario))
+        source = source or shown_path(resolve_scenario(scenario))
         scenario = load(scenario)
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise UserError(f"--episodes: must be at least 1, got {episodes}")
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or not 1 <= episodes <= MAX_EPISODES:
+        raise UserError(f"--episodes: must be an integer in 1..{MAX_EPISODES}, got {episodes!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= 2**31 - 1 - episodes:
+        raise UserError(
+            f"--seed: must be an integer in 0..{2**31 - 1 - episodes} (for {episodes} episodes), got {seed!r}"
+        )
     if reward_path not in REWARD_PATHS:
         raise UserError(f"reward_path: must be one of {', '.join(REWARD_PATHS)}, got {reward_path!r}")
-    kill_list = [parse_kill(k, scenario) if isinstance(k, str) else validate_kill(k, scenario) for k in kills]
-    doomed = {n for _, names in kill_list for n in names} | {n for ev in scenario.events for n in ev.kill}
-    if kill_list and len(doomed) >= scenario.count:
-        raise UserError(f"--kill: would kill all {scenario.count} UAVs; leave at least one alive")
-    if kill_list:
-        added = tuple(Event(step=step, kill=names) for step, names in kill_list)
-        scenario = scenario.with_changes(events=tuple(sorted(scenario.events + added, key=lambda e: e.step)))
+    doomed = {n for ev in scenario.events if ev.step < scenario.max_steps for n in ev.kill}
+    if len(doomed) >= scenario.count:
+        raise UserError(f"--kill: the failures would kill all {scenario.count} UAVs; leave at least one alive")
     env = CoverageEnv(scenario, reward_path=reward_path)
-    policy = _build_policy(policy_name, env, actor, seed)
+    policy = make_policy(policy_name, env, actor, seed=seed)
     rows = []
     bar = _progress(episodes, f"eval {policy_name}", progress)
     try:
@@ -184,7 +135,7 @@ def evaluate(
     def col(key: str) -> np.ndarray:
         return np.array([r[key] for r in rows], dtype=float)
 
-    dead = {n for ev in scenario.events for n in ev.kill if ev.step < scenario.max_steps}
+    dead = doomed
     limit = coverage_limit(scenario)
     final_limit = coverage_limit(scenario, scenario.count - len(dead))
     cov = col("coverage")
@@ -205,7 +156,7 @@ def evaluate(
         "final_limit": final_limit,
         "coverage_of_limit": float(cov.mean()) / final_limit if final_limit > 0 else 0.0,
     }
-    if kill_list or dead:
+    if dead:
         before = col("coverage_before_kill")
         out["kills"] = [f"{ev.step}:{','.join(ev.kill)}" for ev in scenario.events if ev.step < scenario.max_steps]
         out["coverage_before_kill_mean"] = float(before.mean())
@@ -239,37 +190,3 @@ def format_report(r: dict[str, Any]) -> str:
             f"{pct(r['coverage_before_kill_std']):>8s}{pct(r['before_kill_of_limit']):>10s}"
         )
     return "\n".join(lines)
-
-
-def configure_eval(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
-    p.add_argument("--policy", default="learned", help=f"{', '.join(POLICIES)} (default: learned)")
-    p.add_argument("--actor", default=None, help="checkpoint for --policy learned (default: the bundled actor)")
-    p.add_argument("--episodes", type=int, default=20, help="episodes to run (default: 20)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first episode; episode e uses seed+e")
-    p.add_argument(
-        "--kill",
-        action="append",
-        default=[],
-        metavar="STEP:NAME,NAME",
-        help="kill these UAVs before step STEP runs (repeatable), e.g. 75:uav_2,uav_5",
-    )
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
-    p.add_argument("--fast", action="store_true", help="use the raster reward path instead of the exact one")
-
-
-def run_eval(args: argparse.Namespace) -> int:
-    result = evaluate(
-        args.scenario if args.scenario is not None else "default",
-        args.policy,
-        actor=args.actor,
-        episodes=args.episodes,
-        seed=args.seed,
-        kills=list(args.kill),
-        reward_path="fast" if args.fast else "exact",
-    )
-    if args.json:
-        print(json.dumps(result))
-    else:
-        print(format_report(result))
-    return 0

@@ -6,16 +6,12 @@ A policy maps the env's current observations to one action per live agent.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
-
-#: The bundled actor that ``learned`` flies when no checkpoint is given.
-DEFAULT_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "default_actor.pt"
 
 POLICIES = ("learned", "lloyd", "lloyd-fine", "random", "idle")
 
@@ -61,20 +57,23 @@ class IdlePolicy:
 
 
 def available_policies() -> list[str]:
-    """Policy names that can be built in this checkout, best first (``learned`` needs the bundled actor)."""
-    names = ["learned"] if DEFAULT_ACTOR.is_file() else []
-    return names + ["lloyd", "lloyd-fine", "random", "idle"]
+    """Policy names, best first: the bundled actor (``learned``) ships with the package."""
+    return list(POLICIES)
 
 
 def default_policy() -> str:
-    """``learned`` with the bundled actor if it exists, else ``lloyd``."""
-    return available_policies()[0]
+    """``learned``: the bundled actor, a student of ``lloyd-fine`` fine-tuned with MADDPG."""
+    return POLICIES[0]
 
 
 def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int | None = None) -> Policy:
-    """Build a policy by name; ``actor`` is a checkpoint path for ``learned``."""
+    """Build a policy by name; ``actor`` is a checkpoint path for ``learned`` (refused for the others)."""
     from sandbox.core.errors import UserError
 
+    if name not in POLICIES:
+        raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
+    if actor is not None and name != "learned":
+        raise UserError(f"--actor: only used with --policy learned, not {name!r}")
     if name == "random":
         return RandomPolicy(seed)
     if name == "idle":
@@ -83,8 +82,6 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .lloyd import LloydPolicy
 
         return LloydPolicy(fine=name == "lloyd-fine")
-    if name == "learned":
-        from .maddpg import LearnedPolicy
+    from .learned import LearnedPolicy
 
-        return LearnedPolicy.from_checkpoint(actor, env)
-    raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
+    return LearnedPolicy.from_checkpoint(actor)

@@ -6,12 +6,44 @@ import argparse
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    from agents.evaluate import configure_eval
+    from agents.policies import POLICIES
 
-    configure_eval(p)
+    p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
+    p.add_argument("--policy", default="learned", help=f"{', '.join(POLICIES)} (default: learned)")
+    p.add_argument(
+        "--actor", default=None, metavar="PATH", help="checkpoint for --policy learned (default: the bundled actor)"
+    )
+    p.add_argument("--episodes", type=int, default=20, help="episodes to run, 1..10000 (default: 20)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode (>= 0); episode e uses seed+e")
+    p.add_argument(
+        "--kill",
+        action="append",
+        default=[],
+        metavar="STEP:NAME,NAME",
+        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--fast", action="store_true", help="use the raster reward path instead of the exact one")
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.evaluate import run_eval
+    import json
 
-    return run_eval(args)
+    from agents.evaluate import evaluate, format_report, shown_path
+
+    from ..core.catalog import load, resolve_scenario
+    from .args import with_kills
+
+    name = args.scenario if args.scenario is not None else "default"
+    scenario = with_kills(load(name), args.kill)
+    result = evaluate(
+        scenario,
+        args.policy,
+        actor=args.actor,
+        episodes=args.episodes,
+        seed=args.seed,
+        reward_path="fast" if args.fast else "exact",
+        source=shown_path(resolve_scenario(name)),
+    )
+    print(json.dumps(result) if args.json else format_report(result))
+    return 0

@@ -1,17 +1,92 @@
-"""``train``: train an actor on one or more scenarios (``agents.train``)."""
+"""``train``: train an actor on one or more scenarios (``agents.train.train``).
+
+Exit status 0 when the run is complete, 2 on a bad setting, a folder that
+holds another run, a damaged training state or a diverging loss, 130 or
+143 after SIGINT or SIGTERM (the run is saved and ``--resume`` continues it).
+"""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+RESUME_HELP = (
+    "continue the run in OUT from OUT/train_state.pt; with the same options the result equals an "
+    "uninterrupted run (networks, optimizers, replay buffers and random generators are saved; the log's "
+    "seconds column is wall time and differs)"
+)
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    from agents.train import configure_train
+    from agents.config import TrainConfig
 
-    configure_train(p)
+    d = TrainConfig()
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files or shipped names to mix")
+    p.add_argument("--episodes", type=int, default=d.episodes)
+    p.add_argument("--out", type=Path, required=True, help="output folder (train_state.pt, actor.pt, log.csv, curve)")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of the run (>= 0)")
+    p.add_argument("--resume", action="store_true", help=RESUME_HELP)
+    p.add_argument("--overwrite", action="store_true", help="replace the run OUT already holds")
+    p.add_argument("--batch-size", type=int, default=d.batch_size)
+    p.add_argument("--lr", type=float, default=d.lr, help="learning rate at the start (finite, > 0)")
+    p.add_argument("--lr-final", type=float, default=d.lr_final, help="learning rate at the end (linear decay)")
+    p.add_argument("--gamma", type=float, default=d.gamma, help="discount factor in [0, 1]")
+    p.add_argument("--hidden", type=int, nargs="+", default=list(d.hidden), help="hidden layer widths, 1..4096")
+    p.add_argument("--tau", type=float, default=d.tau, help="soft target update rate in (0, 1]")
+    p.add_argument("--buffer-size", type=int, default=d.buffer_size, help="replay buffer transitions (<= 10M)")
+    p.add_argument("--warmup", type=int, default=d.warmup, help="transitions collected before updates start")
+    p.add_argument("--update-every", type=int, default=d.update_every, help="env steps between updates")
+    p.add_argument("--updates", type=int, default=d.updates, help="gradient steps per update")
+    p.add_argument("--reward-scale", type=float, default=d.reward_scale)
+    p.add_argument(
+        "--random-targets",
+        type=float,
+        default=d.random_targets,
+        help="fraction of episodes on a random free-form target (default 0.5)",
+    )
+    p.add_argument(
+        "--failure-prob",
+        type=float,
+        default=d.failure_prob,
+        help="fraction of episodes in which some UAVs are killed mid-run",
+    )
+    p.add_argument("--max-agents", type=int, default=d.max_agents, help="UAV slots of the critic, 2..256")
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=d.checkpoint_every,
+        help="episodes between checkpoints (besides the end of every tenth of the run and SIGINT/SIGTERM)",
+    )
+    p.add_argument(
+        "--demo-episodes",
+        type=int,
+        default=d.demo_episodes,
+        help="teacher episodes that seed the replay buffer (0: plain MADDPG)",
+    )
+    p.add_argument("--teacher", default=d.teacher, help="policy that plays the demonstrations (default lloyd)")
+    p.add_argument("--bc-steps", type=int, default=d.bc_steps, help="behaviour-cloning warm-start steps")
+    p.add_argument(
+        "--bc-alpha",
+        type=float,
+        default=d.bc_alpha,
+        help="weight of Q against the BC term in the actor loss (0: no BC term)",
+    )
+    p.add_argument("--bc-lr", type=float, default=d.bc_lr, help="learning rate of the warm start")
+    p.add_argument(
+        "--dagger-rounds",
+        type=int,
+        default=d.dagger_rounds,
+        help="rounds in which the teacher labels the warm-started actor's own states",
+    )
+    p.add_argument("--dagger-episodes", type=int, default=d.dagger_episodes, help="episodes per DAgger round")
+    p.add_argument("--no-progress", action="store_true")
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.train import run_train
+    from agents.config import TrainConfig
+    from agents.train import train
 
-    return run_train(args)
+    opts = {name: getattr(args, name) for name in TrainConfig.option_names()}
+    cfg = TrainConfig(**{**opts, "scenarios": list(args.scenarios), "hidden": tuple(args.hidden)})
+    summary = train(cfg, args.out, resume=args.resume, overwrite=args.overwrite, progress=not args.no_progress)
+    return 128 + summary["signal"] if summary["signal"] else 0

@@ -1,14 +1,14 @@
 """The eval command and evaluate(): figures, JSON output, kills and clear errors."""
 
-import argparse
 import json
-import math
 import subprocess
 import sys
 
 import pytest
 
-from agents.evaluate import configure_eval, coverage_limit, evaluate, parse_kill, run_eval
+from agents.evaluate import coverage_limit, evaluate
+from sandbox.cli import main
+from sandbox.cli.args import with_kills
 from sandbox.core.catalog import load
 from sandbox.core.errors import UserError
 from tests.helpers import ROOT
@@ -24,10 +24,8 @@ KEYS = {
 }
 
 
-def _args(*argv):
-    p = argparse.ArgumentParser()
-    configure_eval(p)
-    return p.parse_args(list(argv))
+def run_eval(argv):
+    return main(["eval", *argv])
 
 
 def test_limit_matches_the_issue_figures():
@@ -36,7 +34,7 @@ def test_limit_matches_the_issue_figures():
 
 
 def test_eval_json_has_the_keys_and_sane_values(capsys):
-    assert run_eval(_args("default", "--policy", "lloyd", "--episodes", "2", "--json", "--fast")) == 0
+    assert run_eval(["default", "--policy", "lloyd", "--episodes", "2", "--json", "--fast"]) == 0
     out = capsys.readouterr().out
     data = json.loads(out)  # exactly one JSON object
     assert KEYS <= set(data)
@@ -51,7 +49,7 @@ def test_eval_json_has_the_keys_and_sane_values(capsys):
 
 def test_eval_json_with_kill(capsys):
     run_eval(
-        _args(
+        [
             "default",
             "--policy",
             "idle",
@@ -63,7 +61,7 @@ def test_eval_json_with_kill(capsys):
             "3:uav_0,1",
             "--kill",
             "5:uav_7",
-        )
+        ]
     )
     data = json.loads(capsys.readouterr().out)
     assert 0.0 <= data["coverage_before_kill_mean"] <= 1.0
@@ -71,14 +69,14 @@ def test_eval_json_with_kill(capsys):
 
 
 def test_human_table(capsys):
-    run_eval(_args("default", "--policy", "random", "--episodes", "1", "--fast"))
+    run_eval(["default", "--policy", "random", "--episodes", "1", "--fast"])
     out = capsys.readouterr().out
     assert "connected coverage" in out and "of limit" in out and "72.4%" in out
 
 
 def test_kill_between_steps_and_before_kill_figure():
     base = evaluate("default", "lloyd", episodes=1, seed=4, reward_path="fast")
-    r = evaluate("default", "lloyd", episodes=1, seed=4, kills=[(100, ("uav_0", "uav_3"))], reward_path="fast")
+    r = evaluate(with_kills(load("default"), ["100:uav_0,uav_3"]), "lloyd", episodes=1, seed=4, reward_path="fast")
     # before step 100 the run is the same as without the kill, and lloyd has converged by then
     assert r["coverage_before_kill_mean"] == pytest.approx(base["coverage_mean"], abs=0.03)
     assert r["connected_fraction_mean"] == 1.0
@@ -103,24 +101,33 @@ def test_evaluate_is_deterministic_for_a_seed():
 
 
 @pytest.mark.parametrize(
-    "kwargs, needle",
+    "argv, message",
     [
-        (dict(episodes=0), "--episodes"),
-        (dict(kills=["75"]), "--kill"),
-        (dict(kills=["x:uav_1"]), "--kill"),
-        (dict(kills=["75:uav_9"]), "unknown agent 'uav_9'"),
-        (dict(kills=["150:uav_1"]), "0..149"),
-        (dict(kills=["1:" + ",".join(f"uav_{i}" for i in range(8))]), "all 8"),
+        (["--episodes", "0"], "--episodes: must be an integer in 1..10000, got 0"),
+        (["--episodes", "100000"], "--episodes: must be an integer in 1..10000, got 100000"),
+        (["--seed", "-1"], "--seed: must be an integer in 0..2147483646 (for 1 episodes), got -1"),
+        (["--kill", "75"], "--kill: expected STEP:NAME[,NAME...] such as 75:uav_2,uav_5, got '75'"),
+        (["--kill", "x:uav_1"], "--kill: expected STEP:NAME[,NAME...]"),
+        (["--kill", "75:uav_9"], "--kill: unknown agent 'uav_9' in '75:uav_9' (agents are uav_0 .. uav_7)"),
+        (["--kill", "150:uav_1"], "--kill: step must be in 0..149 (the episode length), got 150 in '150:uav_1'"),
+        (["--kill", "1:" + ",".join(f"uav_{i}" for i in range(8))], "the failures would kill all 8 UAVs"),
+        (["--policy", "lloyd", "--actor", "assets/default_actor.pt"], "--actor: only used with --policy learned"),
+        (["--policy", "nobody"], "--policy: unknown policy 'nobody'"),
     ],
 )
-def test_bad_arguments_raise_user_errors(kwargs, needle):
-    with pytest.raises(UserError) as exc:
-        evaluate("default", "idle", **kwargs)
-    assert needle in str(exc.value) and "\n" not in str(exc.value)
+def test_bad_arguments_are_one_line_exit_2(capsys, argv, message):
+    rc = run_eval(["default", "--policy", "idle", "--episodes", "1", "--fast", *argv])
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
+    assert out.out == ""
 
 
-def test_parse_kill_accepts_numbers():
-    assert parse_kill(" 75:2, uav_5", load("default")) == (75, ("uav_2", "uav_5"))
+def test_evaluate_refuses_bad_counts_directly():
+    with pytest.raises(UserError, match="--episodes"):
+        evaluate("default", "idle", episodes=True)
+    with pytest.raises(UserError, match="reward_path"):
+        evaluate("default", "idle", episodes=1, reward_path="slow")
 
 
 def test_bad_kill_spec_via_cli_is_one_line_exit_2():
@@ -138,10 +145,7 @@ def test_bad_kill_spec_via_cli_is_one_line_exit_2():
     assert proc.stdout == ""
 
 
-def test_learned_without_a_bundled_actor_is_one_clear_line():
-    try:
-        r = evaluate("default", "learned", episodes=1, reward_path="fast")
-    except UserError as exc:
-        assert "\n" not in str(exc)
-    else:  # a bundled actor exists: the figures must still be sane
-        assert 0.0 <= r["coverage_mean"] <= 1.0 and not math.isnan(r["coverage_std"])
+def test_bundled_actor_beats_random_on_default():
+    learned = evaluate("default", "learned", episodes=3, reward_path="fast")
+    rand = evaluate("default", "random", episodes=3, reward_path="fast")
+    assert learned["coverage_mean"] > rand["coverage_mean"] + 0.15

@@ -1,0 +1,131 @@
+"""The settings of a training run and their limits, checked before anything is built or written."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field, fields
+
+from sandbox.core.errors import UserError
+
+from .checkpoint import MAX_EPISODES, MAX_LAYERS, MAX_WIDTH
+
+MAX_BUFFER = 10_000_000
+MAX_AGENTS = 256
+MAX_BATCH = 65_536
+MAX_COUNT = 1_000_000  # demonstration episodes, BC steps, DAgger rounds and episodes, updates per step
+#: the training envs' episode length, used to size the demonstration buffer
+DEMO_STEPS = 150
+
+
+@dataclass
+class TrainConfig:
+    """Every knob of a run; the paper's settings (Section 3.2) are the defaults.
+
+    Each field has a ``train`` option of the same name (``--lr-final`` for
+    ``lr_final``), except ``snapshots``: the episodes after which an extra
+    ``actor_epN.pt`` is kept.
+    """
+
+    scenarios: list[str] = field(default_factory=list)
+    episodes: int = 10000
+    seed: int = 0
+    hidden: tuple[int, ...] = (64, 64)
+    gamma: float = 0.95
+    lr: float = 0.01
+    batch_size: int = 1024
+    tau: float = 0.01
+    reward_scale: float = 0.01
+    buffer_size: int = 100_000
+    warmup: int = 10_000
+    update_every: int = 100
+    updates: int = 1
+    max_agents: int = 8
+    random_targets: float = 0.5
+    failure_prob: float = 0.2
+    checkpoint_every: int = 250
+    snapshots: tuple[int, ...] = (1000, 2000, 5000)
+    lr_final: float = 0.001
+    demo_episodes: int = 0
+    teacher: str = "lloyd"
+    bc_steps: int = 0
+    bc_alpha: float = 0.0
+    bc_lr: float = 0.003
+    dagger_rounds: int = 0
+    dagger_episodes: int = 30
+
+    def demo_capacity(self) -> int:
+        """Transitions the demonstration buffer holds (0: no imitation recipe)."""
+        if not self.demo_episodes:
+            return 0
+        return (self.demo_episodes + self.dagger_rounds * self.dagger_episodes) * DEMO_STEPS
+
+    def check(self) -> None:
+        """Raise a one-line UserError naming the option of the first setting out of range."""
+        from .maddpg import SLOT_FLOATS
+        from .policies import POLICIES
+
+        def opt(name: str) -> str:
+            return "--" + name.replace("_", "-")
+
+        ints = {
+            "episodes": (1, MAX_EPISODES),
+            "seed": (0, 2**32 - 1),
+            "batch_size": (1, MAX_BATCH),
+            "buffer_size": (1, MAX_BUFFER),
+            "warmup": (0, MAX_BUFFER),
+            "update_every": (1, MAX_COUNT),
+            "updates": (1, 1000),
+            "max_agents": (2, MAX_AGENTS),
+            "checkpoint_every": (1, MAX_EPISODES),
+            "demo_episodes": (0, MAX_COUNT),
+            "bc_steps": (0, MAX_COUNT),
+            "dagger_rounds": (0, MAX_COUNT),
+            "dagger_episodes": (0, MAX_COUNT),
+        }
+        for name, (lo, hi) in ints.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+                raise UserError(f"{opt(name)}: must be an integer in {lo}..{hi}, got {v!r}")
+        hidden = self.hidden
+        if not 1 <= len(hidden) <= MAX_LAYERS or any(not 1 <= h <= MAX_WIDTH for h in hidden):
+            raise UserError(f"--hidden: expected 1 to {MAX_LAYERS} layer widths in 1..{MAX_WIDTH}, got {list(hidden)}")
+        ranges = {
+            "gamma": (0.0, 1.0, True),
+            "tau": (0.0, 1.0, False),
+            "random_targets": (0.0, 1.0, True),
+            "failure_prob": (0.0, 1.0, True),
+        }
+        for name, (lo, hi, closed) in ranges.items():
+            v = getattr(self, name)
+            ok = math.isfinite(v) and (lo <= v if closed else lo < v) and v <= hi
+            if not ok:
+                shown = f"[{lo:g}, {hi:g}]" if closed else f"({lo:g}, {hi:g}]"
+                raise UserError(f"{opt(name)}: must be in {shown}, got {v}")
+        for name in ("lr", "lr_final", "bc_lr", "reward_scale"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise UserError(f"{opt(name)}: must be a finite number above 0, got {v}")
+        if not (math.isfinite(self.bc_alpha) and self.bc_alpha >= 0):
+            raise UserError(f"--bc-alpha: must be a finite number of at least 0, got {self.bc_alpha}")
+        if self.teacher not in POLICIES:
+            raise UserError(f"--teacher: unknown policy {self.teacher!r} (choose from {', '.join(POLICIES)})")
+        need = (self.buffer_size + self.demo_capacity()) * self.max_agents * SLOT_FLOATS * 4
+        have = _physical_memory()
+        if have is not None and need > have // 2:
+            raise UserError(
+                f"--buffer-size: {self.buffer_size} transitions of {self.max_agents} UAVs (plus the demonstrations) "
+                f"need {need / 2**30:.1f} GiB, more than half of this machine's {have / 2**30:.1f} GiB"
+            )
+
+    @classmethod
+    def option_names(cls) -> list[str]:
+        """The fields that are ``train`` options."""
+        return [f.name for f in fields(cls) if f.name not in ("scenarios", "snapshots")]
+
+
+def _physical_memory() -> int | None:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None

@@ -1,0 +1,54 @@
+"""The ``learned`` policy: a trained shared actor flown deterministically (its softmax, no noise)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from sandbox.core.env import CoverageEnv
+from sandbox.core.errors import UserError
+
+from .checkpoint import load_actor
+from .maddpg import Actor, soft_to_thrust
+
+#: The bundled actor that ``learned`` flies when no checkpoint is given: a behaviour-cloning and
+#: DAgger student of ``lloyd-fine``, fine-tuned with MADDPG and a BC term (docs/training.md).
+DEFAULT_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "default_actor.pt"
+
+
+class LearnedPolicy:
+    """Executes a trained shared actor: deterministic softmax weights -> thrust."""
+
+    name = "learned"
+
+    def __init__(self, actor: Actor, meta: dict[str, Any] | None = None, source: str = "") -> None:
+        self.actor, self.meta, self.source = actor, meta or {}, source
+
+    @classmethod
+    def from_checkpoint(cls, path: str | Path | None) -> LearnedPolicy:
+        """Load ``path``, or the bundled actor when None."""
+        path = DEFAULT_ACTOR if path is None else Path(path)
+        if not path.is_file():
+            raise UserError(f"{path}: actor checkpoint not found")
+        actor, meta = load_actor(path)
+        return cls(actor, meta, str(path))
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
+        pass
+
+    @torch.no_grad()
+    def weights(self, obs: np.ndarray) -> np.ndarray:
+        """Softmax weights over the five actions for each row of ``obs``."""
+        return F.softmax(self.actor(torch.from_numpy(np.asarray(obs, dtype=np.float32))), dim=-1).numpy()
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        names = [a for a in env.agents if a in obs]
+        if not names:
+            return {}
+        w = self.weights(np.stack([obs[a] for a in names]))
+        thrust = soft_to_thrust(w).astype(np.float32)
+        return {a: thrust[k] for k, a in enumerate(names)}

@@ -1,0 +1,106 @@
+"""One training episode in fixed agent slots, with random failures: what the trainers collect from.
+
+The env speaks dicts keyed by agent name; the learner wants arrays with UAV
+``uav_i`` in slot ``i`` of ``max_agents`` slots, zeros and ``alive = 0`` in
+the slots of dead or absent UAVs. :class:`Episode` does that translation and
+the failure injection of training (with probability ``failure_prob`` some
+UAVs are killed at a random step).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sandbox.core.env import CoverageEnv
+
+from .maddpg import ACTION_COUNT, soft_to_thrust
+
+
+class Episode:
+    """A reset env seen as slot arrays; :meth:`observe` then :meth:`step` until :attr:`done`."""
+
+    def __init__(self, env: CoverageEnv, rng: np.random.Generator, max_agents: int, failure_prob: float) -> None:
+        self.env, self.rng, self.m = env, rng, max_agents
+        n = len(env.possible_agents)
+        self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
+        self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
+        self.size = next(iter(self.obs_d.values())).shape[0]
+        self.t, self.rewards, self.collisions = 0, [], 0
+        self.names: list[str] = []
+        self.idx = np.zeros(0, dtype=np.int64)
+
+    @property
+    def done(self) -> bool:
+        return self.t >= self.env.scenario.max_steps
+
+    def observe(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(obs (M, O), alive (M,))`` before the next step, after this step's random failure if any."""
+        env, n = self.env, len(self.env.possible_agents)
+        if self.t == self.kill_step:
+            doomed = self.rng.choice(n, size=int(self.rng.integers(1, max(2, n // 3) + 1)), replace=False)
+            env.kill_agents([f"uav_{v}" for v in doomed])
+            self.obs_d = env.observe_all()
+        self.names = [a for a in env.agents if a in self.obs_d]
+        self.idx = np.array([int(a[4:]) for a in self.names], dtype=np.int64)
+        obs = np.zeros((self.m, self.size), dtype=np.float32)
+        alive = np.zeros(self.m, dtype=np.float32)
+        if len(self.idx):
+            obs[self.idx] = np.stack([self.obs_d[a] for a in self.names])
+            alive[self.idx] = 1.0
+        return obs, alive
+
+    def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
+        thrust = soft_to_thrust(weights)
+        next_d, rew_d, term_d, _, _ = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
+        next_obs = np.zeros((self.m, self.size), dtype=np.float32)
+        rew = np.zeros(self.m, dtype=np.float32)
+        next_alive = np.zeros(self.m, dtype=np.float32)
+        for i, a in zip(self.idx.tolist(), self.names):
+            rew[i] = rew_d[a]
+            if not term_d[a]:
+                next_obs[i], next_alive[i] = next_d[a], 1.0
+        self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
+        self.collisions += self.env.metrics()["collisions"]
+        self.obs_d = next_d
+        self.t += 1
+        return rew, next_obs, next_alive
+
+    def summary(self) -> dict[str, Any]:
+        """The episode's figures for the training log."""
+        met = self.env.metrics()
+        return {
+            "mean_reward": float(np.mean(self.rewards)) if self.rewards else 0.0,
+            "final_coverage": met["connected_coverage"],
+            "total_coverage": met["total_coverage"],
+            "collisions": self.collisions,
+            "components": met["components"],
+        }
+
+
+def thrust_to_weights(thrust: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`agents.maddpg.soft_to_thrust` for |x| + |y| <= 1:
+    five-way weights (north, west, south, east, stay) summing to 1."""
+    t = np.asarray(thrust, dtype=np.float32).reshape(-1, 2)
+    w = np.zeros((len(t), ACTION_COUNT), dtype=np.float32)
+    w[:, 0], w[:, 2] = np.maximum(t[:, 1], 0), np.maximum(-t[:, 1], 0)
+    w[:, 3], w[:, 1] = np.maximum(t[:, 0], 0), np.maximum(-t[:, 0], 0)
+    total = w[:, :4].sum(1)
+    over = total > 1
+    w[over, :4] /= total[over, None]
+    w[:, 4] = 1.0 - w[:, :4].sum(1)
+    return w
+
+
+def policy_weights(actions: dict[str, Any], names: list[str]) -> np.ndarray:
+    """A policy's actions (indices or thrust vectors) for ``names`` as five-way weights (len(names), 5)."""
+    rows = []
+    for a in names:
+        act = actions[a]
+        if np.ndim(act) == 0:
+            rows.append(np.eye(ACTION_COUNT, dtype=np.float32)[int(act)])
+        else:
+            rows.append(thrust_to_weights(act)[0])
+    return np.stack(rows) if rows else np.zeros((0, ACTION_COUNT), dtype=np.float32)

@@ -1,0 +1,99 @@
+"""Random free-form targets: the half of the training mix that is no shipped scenario.
+
+Star-shaped polygons and unions of 2-3 rectangles (L, T, U, Z shapes), some
+with a hole, scaled to 0.3-1.0 plane units^2 and centred, so that 4-8 UAVs
+face both targets they can fill and ones too large to fill.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sandbox.core.scenario import Scenario
+
+
+def random_target(rng: np.random.Generator) -> tuple[list[list[float]], list[list[list[float]]]]:
+    """A random free-form target: star-shaped or a union of rectangles, sometimes with a hole.
+
+    Area between 0.3 and 1.0 plane units^2, so 4-8 UAVs face both targets
+    they can fill and ones too large to fill. Centred on its centroid.
+    """
+    import shapely
+
+    for _ in range(100):
+        ring = _random_blocks(rng) if rng.random() < 0.5 else _random_star(rng)
+        if ring is None:
+            continue
+        poly = shapely.Polygon(ring)
+        area = rng.uniform(0.3, 1.0)
+        ring = ring * math.sqrt(area / poly.area)
+        poly = shapely.Polygon(ring)
+        c = np.array(poly.centroid.coords[0])
+        ring = ring - c
+        poly = shapely.Polygon(ring)
+        if 2 * np.max(np.hypot(*ring.T)) > 1.9:  # must fit the 2x2 world at any rotation
+            continue
+        holes: list[list[list[float]]] = []
+        if rng.random() < 0.25:
+            hr = rng.uniform(0.08, 0.18)
+            hole = hr * np.stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)], axis=1)
+            hole = hole + rng.uniform(-0.2, 0.2, size=2)
+            if poly.buffer(-0.02).contains(shapely.Polygon(hole)):
+                holes = [hole.round(4).tolist()]
+        out = ring.round(4).tolist()
+        if not shapely.Polygon(out, holes).is_valid:  # rounding can make a thin part self-intersect
+            continue
+        return out, holes
+    return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
+
+
+def _random_blocks(rng: np.random.Generator) -> np.ndarray | None:
+    """The union of 2-3 overlapping random rectangles: L, T, U and Z shapes."""
+    import shapely
+
+    boxes = []
+    x, y = 0.0, 0.0
+    for _ in range(int(rng.integers(2, 4))):
+        w, h = rng.uniform(0.2, 0.9, size=2)
+        boxes.append(shapely.box(x - w / 2, y - h / 2, x + w / 2, y + h / 2))
+        x, y = x + rng.uniform(-0.45, 0.45), y + rng.uniform(-0.45, 0.45)
+    shape = shapely.union_all(boxes)
+    if shape.geom_type != "Polygon" or len(shape.interiors) or shape.area < 1e-3:
+        return None
+    shape = shapely.simplify(shape, 0.0)
+    return np.array(shape.exterior.coords[:-1])
+
+
+def _random_star(rng: np.random.Generator) -> np.ndarray | None:
+    """A random star-shaped (often concave) polygon around the origin."""
+    import shapely
+
+    k = int(rng.integers(4, 11))
+    ang = np.sort(rng.uniform(0, 2 * np.pi, size=k))
+    if np.max(np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]]))) > 2.2:
+        return None
+    rad = rng.uniform(0.45, 1.0, size=k)
+    ring = np.stack([rad * np.cos(ang), rad * np.sin(ang)], axis=1)
+    poly = shapely.Polygon(ring)
+    if not poly.is_valid or poly.area < 1e-3:
+        return None
+    return ring
+
+
+def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
+    """``base`` with a random free-form target, 4..``max_agents`` UAVs, a random comm range, spawn and rotation."""
+    ring, holes = random_target(rng)
+    return base.with_changes(
+        name="random free-form target",
+        target=tuple(tuple(p) for p in ring),
+        holes=tuple(tuple(tuple(p) for p in h) for h in holes),
+        count=int(rng.integers(4, max_agents + 1)),
+        comm_range=float(rng.choice([0.35, 0.5, 0.5, 1.0])),
+        placement="random",
+        rotation="random",
+        spawn="random",
+        events=(),
+        source="<random target>",
+    )

@@ -1,0 +1,121 @@
+"""The actor checkpoint format: what loads, and the one-line refusal of every bad file."""
+
+import os
+import pickle
+import time
+
+import pytest
+import torch
+
+from agents.checkpoint import actor_checkpoint, load_actor, save
+from agents.learned import DEFAULT_ACTOR, LearnedPolicy
+from agents.maddpg import Actor
+from sandbox import CoverageEnv, load_scenario
+from sandbox.cli import main
+from sandbox.core.errors import UserError
+from tests.helpers import ROOT
+
+
+class _Evil:
+    def __reduce__(self):
+        return (os.system, ("echo pwned > /dev/null",))
+
+
+def _saved(tmp_path, name, data):
+    path = tmp_path / name
+    torch.save(data, path)
+    return path
+
+
+def test_bundled_actor_loads_and_drives_another_swarm_size():
+    actor, meta = load_actor(DEFAULT_ACTOR)
+    assert actor.hidden == (64, 64) and isinstance(meta, dict)
+    env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
+    obs, _ = env.reset(seed=0)
+    acts = LearnedPolicy(actor).act(env, obs)
+    assert set(acts) == set(env.agents) and all(a.shape == (2,) for a in acts.values())
+
+
+def test_save_is_atomic_and_round_trips(tmp_path):
+    path = tmp_path / "a.pt"
+    save(actor_checkpoint(Actor(hidden=(8,)), {"k": 1}), path)
+    actor, meta = load_actor(path)
+    assert meta == {"k": 1} and actor.hidden == (8,)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pt"]
+
+
+def test_pickled_code_is_refused(tmp_path):
+    with pytest.raises(UserError, match="refused"):
+        load_actor(_saved(tmp_path, "evil.pt", {"format": "ddmdac-actor", "payload": _Evil()}))
+    plain = tmp_path / "evil.pkl"
+    plain.write_bytes(pickle.dumps(_Evil()))
+    with pytest.raises(UserError):
+        load_actor(plain)
+
+
+def _bad(mutate):
+    ck = actor_checkpoint(Actor(hidden=(8, 8)), {})
+    mutate(ck)
+    return ck
+
+
+BAD = {
+    "nan weights": (lambda c: c["state_dict"]["net.2.weight"].fill_(float("nan")), "net.2.weight: holds NaN"),
+    "inf bias": (lambda c: c["state_dict"]["net.0.bias"].fill_(float("inf")), "net.0.bias: holds NaN or infinite"),
+    "meta not a dict": (lambda c: c.update(meta=[1, 2]), "meta: expected a dict, got list"),
+    "obs_size off": (lambda c: c.update(obs_size=81), "obs_size: 81 disagrees with the observation layout (80"),
+    "obs_size text": (lambda c: c.update(obs_size="80"), "obs_size: '80' disagrees"),
+    "huge hidden": (lambda c: c.update(hidden=[20000, 20000]), "hidden: layer widths must be integers in 1..4096"),
+    "hidden not a list": (lambda c: c.update(hidden=64), "hidden: expected 1 to 8 layer widths"),
+    "wrong shape": (lambda c: c["state_dict"].update({"net.0.weight": torch.zeros(3, 3)}), "net.0.weight: expected"),
+    "missing key": (lambda c: c["state_dict"].pop("net.4.bias"), "state_dict: keys"),
+    "version": (lambda c: c.update(format_version=9), "format_version: 9 is not supported"),
+    "layout": (lambda c: c.update(obs_layout="other"), "obs_layout"),
+    "actions": (lambda c: c.update(action_count=4), "action_count: 4"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_checkpoint_is_one_line_naming_file_and_field(tmp_path, case):
+    mutate, needle = BAD[case]
+    path = _saved(tmp_path, "bad.pt", _bad(mutate))
+    with pytest.raises(UserError) as exc:
+        load_actor(path)
+    msg = str(exc.value)
+    assert msg.startswith(f"{path}: ") and needle in msg and "\n" not in msg
+
+
+def test_oversize_hidden_is_refused_before_building(tmp_path):
+    ck = _bad(lambda c: None)
+    ck["hidden"] = [4096, 4096]  # in range, but the state dict is the small one
+    path = _saved(tmp_path, "big.pt", ck)
+    t0 = time.perf_counter()
+    with pytest.raises(UserError, match="expected a float tensor of shape"):
+        load_actor(path)
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_truncated_and_foreign_files(tmp_path):
+    good = tmp_path / "good.pt"
+    save(actor_checkpoint(Actor(), {}), good)
+    data = good.read_bytes()
+    (tmp_path / "trunc.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(UserError, match="truncated"):
+        load_actor(tmp_path / "trunc.pt")
+    with pytest.raises(UserError, match="format: not a DDMDAC actor"):
+        load_actor(_saved(tmp_path, "foreign.pt", {"weights": torch.zeros(3)}))
+    (tmp_path / "empty.pt").write_bytes(b"")
+    with pytest.raises(UserError, match="empty file"):
+        load_actor(tmp_path / "empty.pt")
+    with pytest.raises(UserError, match="not a regular file"):
+        load_actor(tmp_path)
+
+
+def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
+    bad = _saved(tmp_path, "nan.pt", _bad(lambda c: c["state_dict"]["net.0.weight"].fill_(float("nan"))))
+    before = sorted((p.name, p.read_bytes()) for p in tmp_path.iterdir())
+    rc = main(["eval", "default", "--policy", "learned", "--actor", str(bad), "--episodes", "1", "--fast"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1
+    assert err[0] == f"error: {bad}: state_dict: net.0.weight: holds NaN or infinite values"
+    assert sorted((p.name, p.read_bytes()) for p in tmp_path.iterdir()) == before
