@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sandbox import Event
-from sandbox.core import geometry
+from sandbox.core import graph
 from sandbox.core.catalog import load
 from tests.helpers import session
 
@@ -54,7 +54,7 @@ def _splitting_kill(sb, k=3):
     best = None
     for combo in itertools.combinations(live, k):
         keep = [i for i in live if i not in combo]
-        g = geometry.comm_graph(pos[keep], sb.scenario.comm_range)
+        g = graph.comm_graph(pos[keep], sb.scenario.comm_range)
         if best is None or g.count > best[0]:
             best = (g.count, combo)
     return [f"uav_{i}" for i in best[1]]

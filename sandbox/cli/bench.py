@@ -8,6 +8,7 @@ seeded generator, ``env.step`` until the episode ends, then ``reset``.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import platform
@@ -71,10 +72,10 @@ def time_loop(env: Any, steps: int, seed: int = 0, warmup: int = 5) -> tuple[flo
     return (time.perf_counter() - t0) / steps, (time.process_time() - c0) / steps
 
 
-def coverage_env(scenario: Scenario, path: str) -> Any:
+def coverage_env(scenario: Scenario, path: str, backend: str = "auto") -> Any:
     from ..core.env import CoverageEnv
 
-    return CoverageEnv(scenario, reward_path=path)
+    return CoverageEnv(scenario, reward_path=path, backend=backend)
 
 
 def mpe2_env(n: int) -> Any | None:
@@ -90,70 +91,97 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="short run (a few seconds), rougher figures")
     p.add_argument("--steps", type=int, default=None, help="env steps per 8-agent figure (default 4000, quick 400)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true", help="print the figures as one JSON object instead of the table")
+
+
+#: Floors the figures are held to (README): fast and exact path vs mpe2, N=1000 step time.
+FAST_VS_MPE2 = 10.0
+EXACT_VS_MPE2 = 4.0
+N1000_MS = 20.0
 
 
 def run(args: argparse.Namespace) -> int:
     steps = args.steps or (400 if args.quick else 4000)
     if steps < 1:
         raise UserError(f"--steps: must be at least 1, got {steps}")
-    print(
+    say = (lambda *a, **k: None) if args.json else print
+    say(
         f"bench: Python {platform.python_version()}, {os.cpu_count()} CPUs, "
         f"{'quick' if args.quick else 'full'} run, random Discrete(5) actions, seed {args.seed}"
     )
     s8 = load(BENCH_SCENARIO)
-    rows: list[tuple[str, tuple[float, float]]] = []
 
     def report(label: str, make: Callable[[], Any], n_steps: int) -> tuple[float, float]:
         wall, cpu = time_loop(make(), n_steps, seed=args.seed)
-        print(
+        say(
             f"  {label:<44s} {1.0 / wall:7.0f} steps/s {1e3 * wall:8.3f} ms/step"
             f"   (CPU time: {1.0 / cpu:7.0f} steps/s {1e3 * cpu:8.3f} ms/step)"
         )
-        rows.append((label, (wall, cpu)))
         return wall, cpu
 
-    print(f"fast-path kernel: {kernel.status()}")
-    print(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
+    say(f"backend 'auto': {kernel.status()}")
+    say(f"{s8.name} ({s8.count} UAVs), {steps} steps each:")
     fast = report("ddmdac fast path (raster, training)", lambda: coverage_env(s8, "fast"), steps)
     fast_np = None
     if kernel.available():
-        with kernel.disabled():
-            fast_np = report("ddmdac fast path, numpy only (no C kernel)", lambda: coverage_env(s8, "fast"), steps)
+        fast_np = report("ddmdac fast path, numpy backend", lambda: coverage_env(s8, "fast", "numpy"), steps)
     exact = report("ddmdac exact path (shapely, eval/gif/play)", lambda: coverage_env(s8, "exact"), steps)
     mpe = mpe2_env(s8.count)
-    mpe_sec = None
-    if mpe is not None:
-        mpe_sec = report(f"mpe2 simple_spread_v3 parallel_env N={s8.count}", lambda: mpe, steps)
-    else:
-        print("  mpe2 not installed: no comparison (pip install mpe2 into .venv to get one)")
+    mpe_sec = report(f"mpe2 simple_spread_v3 parallel_env N={s8.count}", lambda: mpe, steps) if mpe else None
+    if mpe is None:
+        say("  mpe2 not installed: no comparison (make bench installs requirements-bench.txt)")
 
     base = load(DENSITY_SCENARIO)
     density = base.count / ((base.bounds[2] - base.bounds[0]) * (base.bounds[3] - base.bounds[1]))
-    print(
+    say(
         f"large swarms: '{DENSITY_SCENARIO}' scaled (world and target x sqrt(N/{base.count})) so the density "
         f"stays {density:g} UAVs per unit^2; r, comm range, body radius unchanged:"
     )
+    large: dict[int, tuple[float, float]] = {}
     for n, n_steps in ((100, 60 if args.quick else 300), (1000, 10 if args.quick else 40)):
         sn = scaled_scenario(base, n)
         w = sn.bounds[2] - sn.bounds[0]
-        report(f"N={n} fast path (world {w:.2f} x {w:.2f})", lambda sn=sn: coverage_env(sn, "fast"), n_steps)
+        large[n] = report(f"N={n} fast path (world {w:.2f} x {w:.2f})", lambda sn=sn: coverage_env(sn, "fast"), n_steps)
         if n == 100:
             report(f"N={n} exact path", lambda sn=sn: coverage_env(sn, "exact"), max(10, n_steps // 3))
+        if n == 1000 and fast_np is not None:
+            report(f"N={n} fast path, numpy backend", lambda sn=sn: coverage_env(sn, "fast", "numpy"), n_steps)
 
     if mpe_sec is not None:
         for kind, k in (("wall", 0), ("CPU", 1)):
-            print(
-                f"ratios vs mpe2 ({kind} time): fast {mpe_sec[k] / fast[k]:.1f}x (target >= 10x), "
-                f"exact {mpe_sec[k] / exact[k]:.1f}x (target >= 3x)"
-                + (f"; fast without the C kernel {mpe_sec[k] / fast_np[k]:.1f}x" if fast_np else "")
+            say(
+                f"ratios vs mpe2 ({kind} time): fast {mpe_sec[k] / fast[k]:.1f}x (floor {FAST_VS_MPE2:g}x), "
+                f"exact {mpe_sec[k] / exact[k]:.1f}x (floor {EXACT_VS_MPE2:g}x)"
+                + (f"; fast on the numpy backend {mpe_sec[k] / fast_np[k]:.1f}x" if fast_np else "")
             )
-    n1000 = [sec for label, sec in rows if label.startswith("N=1000")]
-    if n1000:
-        print(f"N=1000 step time {1e3 * n1000[0][0]:.2f} ms wall, {1e3 * n1000[0][1]:.2f} ms CPU (target < 20 ms)")
+    if fast_np is not None:
+        say(f"C kernel vs numpy backend, fast path N={s8.count}: {fast_np[1] / fast[1]:.2f}x (CPU time)")
+    n1000 = large[1000]
+    say(f"N=1000 step time {1e3 * n1000[0]:.2f} ms wall, {1e3 * n1000[1]:.2f} ms CPU (floor < {N1000_MS:g} ms)")
 
-    print("frame benchmarks (the app's own loop, off-screen):")
-    for label, value, unit in frame_benchmarks():
-        print(f"  {label:<44s} {value:9.1f} {unit}")
+    say("frame benchmarks (the app's own loop, off-screen):")
+    frames = frame_benchmarks()
+    for label, value, unit in frames:
+        say(f"  {label:<44s} {value:9.1f} {unit}")
+    if args.json:
+        by_label = {label: value for label, value, _ in frames}
+        fps = {
+            n: next(v for k, v in by_label.items() if k.startswith(f"N={n} ") and k.endswith("1 step/frame"))
+            for n in (8, 100)
+        }
+        print(
+            json.dumps(
+                {
+                    "fast_steps_per_s": 1.0 / fast[0],
+                    "exact_steps_per_s": 1.0 / exact[0],
+                    "mpe2_steps_per_s": 1.0 / mpe_sec[0] if mpe_sec else None,
+                    "step_ms_n1000": 1e3 * n1000[0],
+                    "fps_n8": fps[8],
+                    "fps_n100": fps[100],
+                    "gif_150_frames_s": next(v for k, v in by_label.items() if k.startswith("export 150 frames")),
+                }
+            )
+        )
     return 0
 
 

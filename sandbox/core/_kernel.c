@@ -1,24 +1,21 @@
-/* The fast path's hot loops in C (see sandbox/kernel.py, which builds and loads this).
- *
- * Each function does what one Python function of the package does, with the
- * same floating-point operations in the same order (IEEE double, no FMA
- * contraction: built with -ffp-contract=off), so the numbers match:
- *   ddm_tables     env._small_tables_xy        bit for bit
- *   ddm_fill_obs   env._fill_observations      bit for bit
- *   ddm_raster     RasterCoverage.areas        the same covered cells; sums
- *                                              in another order (about 1e-15)
- *   ddm_sensor     shapely.contains_xy         the same answers, except in
- *                                              principle within rounding of an edge
+/* The fast path's hot loops in C, behind sandbox.core.backend.CBackend (sandbox/core/kernel.py
+ * builds and loads this file). Each function computes what one numpy function computes; the
+ * tests compare them with np.allclose:
+ *   ddm_tables     sandbox.core.graph.tables (every pair examined)
+ *   ddm_fill_obs   sandbox.core.observation.build_observations
+ *   ddm_raster     sandbox.core.raster.RasterCoverage.areas
+ *   ddm_sensor     sandbox.core.observation.target_sensor (shapely.contains_xy)
+ * The caller (CBackend) checks the size, dtype and contiguity of every buffer before a call.
  */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* Comm graph (Eq. 2), reachable sets (Algorithm 1), collision pairs (Eq. 7) and the
- * neighbour table for n agents; pv is (n, 4) rows of x, y, vx, vy. Returns the number
+/* Comm graph (Eq. 2), reachable sets (Algorithm 1), collision pairs (Eq. 8) and the
+ * neighbour table for n agents; pos is (n, 2) rows of x, y. Returns the number
  * of components, or -1 when out of memory. */
-int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double rr, int64_t k,
+int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, double rr, int64_t k,
                    int64_t *labels, int64_t *edges, int64_t *n_edges, int64_t *pairs,
                    int64_t *n_pairs, int64_t *near)
 {
@@ -32,11 +29,11 @@ int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double r
     int64_t *cand = parent + n;
     int64_t ne = 0, np_ = 0;
     for (int64_t i = 0; i < n; i++) {
-        double xi = pv[4 * i], yi = pv[4 * i + 1];
+        double xi = pos[2 * i], yi = pos[2 * i + 1];
         D[i * n + i] = 0.0;
         for (int64_t j = i + 1; j < n; j++) {
-            double dx = xi - pv[4 * j];
-            double dy = yi - pv[4 * j + 1];
+            double dx = xi - pos[2 * j];
+            double dy = yi - pos[2 * j + 1];
             double d = dx * dx + dy * dy;
             D[i * n + j] = d;
             D[j * n + i] = d;
@@ -52,7 +49,7 @@ int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double r
             }
         }
     }
-    /* geometry.components_list: union by lower root, labels in order of the roots */
+    /* union-find, the larger root hooked onto the smaller: labels in order of each component's lowest index */
     for (int64_t i = 0; i < n; i++)
         parent[i] = i;
     for (int64_t e = 0; e < ne; e++) {
@@ -101,23 +98,16 @@ int64_t ddm_tables(const double *pv, int64_t n, double cr2, double cb2, double r
     return count;
 }
 
-/* The per-agent rows of the observation (OBS_LAYOUT of sandbox/env.py), as float32.
- * head = shift[4], scale[4], target6[6]; sensor is (n, n_sensor) of 0/1 bytes;
- * comp[labels[i]] = area of agent i's reachable set, own[i] = area under its own disk.
- * Returns 0, or -1 when out of memory. */
-int ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
-                  const uint8_t *sensor, int64_t n_sensor, const double *own, double disk_area,
-                  const double *comp, const int64_t *labels, int64_t count, double t_area,
-                  const double *head, double radius, double comm_range, double vmax,
-                  int64_t obs_size, float *out)
+/* The observations (OBS_LAYOUT of sandbox/core/observation.py), as float32 rows of obs_size.
+ * head = shift[4], scale[4], target[6] (observation.Frame.flat); sensor is (n, n_sensor) 0/1 bytes;
+ * own_cov, group_cov and group_size are the three per-agent scalars; near is (n, k), -1 pads. */
+void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k, const uint8_t *sensor,
+                  int64_t n_sensor, const double *own_cov, const double *group_cov, const double *group_size,
+                  const double *head, double radius, double comm_range, double vmax, int64_t obs_size,
+                  float *out)
 {
     static const int xy3[6] = {0, 1, 0, 1, 0, 1};
-    int64_t *sizes = calloc((size_t)(count + 1), sizeof(int64_t));
-    if (!sizes)
-        return -1;
-    for (int64_t i = 0; i < n; i++)
-        sizes[labels[i]]++;
-    const double inf = INFINITY, div[4] = {1.0, 1.0, vmax, vmax};
+    const double div[4] = {1.0, 1.0, vmax, vmax};
     for (int64_t i = 0; i < n; i++) {
         const double *me = pv + 4 * i;
         float *o = out + i * obs_size;
@@ -128,25 +118,27 @@ int ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k,
             o[c++] = (float)(head[8 + q] - me[xy3[q]]);
         for (int64_t q = 0; q < n_sensor; q++)
             o[c++] = sensor[i * n_sensor + q] ? 1.0f : 0.0f;
-        o[c++] = (float)(own[i] / disk_area);
-        o[c++] = (float)(comp[labels[i]] / t_area);
-        o[c++] = (float)((double)(sizes[labels[i]] - 1) / (double)k);
+        o[c++] = (float)own_cov[i];
+        o[c++] = (float)group_cov[i];
+        o[c++] = (float)group_size[i];
         o[c++] = (float)radius;
         o[c++] = (float)comm_range;
         for (int64_t s = 0; s < k; s++) {
             int64_t j = near[i * k + s];
-            int present = j >= 0;
-            const double *other = pv + 4 * (present ? j : 0);
+            if (j < 0) {
+                for (int q = 0; q < 5; q++)
+                    o[c++] = 0.0f;
+                continue;
+            }
+            const double *other = pv + 4 * j;
             for (int q = 0; q < 4; q++)
-                o[c++] = (float)((other[q] - me[q]) / (present ? div[q] : inf));
-            o[c++] = present ? 1.0f : 0.0f;
+                o[c++] = (float)((other[q] - me[q]) / div[q]);
+            o[c++] = 1.0f;
         }
     }
-    free(sizes);
-    return 0;
 }
 
-/* A RasterCoverage, as areas() reads it (its attributes of the same names). */
+/* A RasterCoverage as areas() reads it (see CBackend.raster_handle for where each field comes from). */
 struct ddm_raster {
     double h, radius, origin_x, origin_y, u0, slack;
     int64_t rc, stop_x, stop_y, span_rows0, row_stride, n_xs, n_ys, n_prefix;
@@ -206,10 +198,10 @@ static double union_weight(const struct ddm_raster *R, const struct ddm_disk *di
 }
 
 /* RasterCoverage.areas for n disks at pos ((n, 2), the target's frame): component
- * areas into comp[count], own areas into own[n]; returns the total covered area when
- * want_total (0 otherwise), or -1 when out of memory. */
+ * areas into comp[count], own areas into own[n]; returns the total covered area,
+ * or -1 when out of memory. */
 double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
-                  int64_t count, int want_total, int separated, double *comp, double *own)
+                  int64_t count, double *comp, double *own)
 {
     const double *q = R->prefix;
     const int64_t S = 2 * R->rc + 1;
@@ -293,15 +285,10 @@ double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, cons
         else if (size[g] > 1)
             comp[g] = union_weight(R, disks, members + first[g], size[g], S, sa, ea);
     }
-    if (want_total) {
-        if (m == 1)
-            total = own[touch[0]];
-        else if (separated)
-            for (int64_t g = 0; g < count; g++)
-                total += comp[g];
-        else
-            total = union_weight(R, disks, touch, m, S, sa, ea);
-    }
+    if (count == 1)  /* one component: the total is its area */
+        total = comp[0];
+    else
+        total = union_weight(R, disks, touch, m, S, sa, ea);
 done:
     free(disks);
     free(runs);

@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from shapely.validation import explain_validity
 
-from .geometry import raster_shape
+from .raster import raster_shape
 from .scenario_fields import (
     MAX_FILE_BYTES,
     MAX_HOLES,

@@ -36,8 +36,6 @@ UAV_TYPE = 1
 WALL_TYPE = 2
 
 _FORCE = pmbatch.BodyFields.FORCE
-#: ACTION_VECTORS * THRUST: the forces World.step applies for each action
-_FORCE_VECTORS = ACTION_VECTORS * THRUST
 _STATE = pmbatch.BodyFields.POSITION | pmbatch.BodyFields.VELOCITY
 _IDS = pmbatch.BodyFields.BODY_ID
 
@@ -72,10 +70,9 @@ class World:
         # pymunk.batch reads and writes every body in the space's own order,
         # which changes when bodies come and go; _native maps it to our indices.
         self._native: np.ndarray | None = None
-        self._live: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._live: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._state_buf = pmbatch.Buffer()
         self._force_buf = pmbatch.Buffer()
-        self._force_step = _ForceStepper(self.space, self._force_buf)
         self._add_walls()
         self.space.on_collision(UAV_TYPE, UAV_TYPE, pre_solve=self._on_contact)
 
@@ -181,10 +178,10 @@ class World:
             self._native = np.array([where.get(int(k), -1) for k in ids], dtype=np.int64)
         return self._native
 
-    def _live_order(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def _live_order(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Index tables, rebuilt when bodies come or go: (live UAV indices ascending, their
-        records in pymunk's batch order, dead indices, records that are UAVs, those UAVs'
-        indices, the force records (also the force buffer's storage))."""
+        records in pymunk's batch order, records that are UAVs, those UAVs' indices, the
+        force records (the force buffer's storage))."""
         if self._live is None:
             native = self._native_order()
             uav = native >= 0
@@ -193,44 +190,29 @@ class World:
             live = np.flatnonzero(self.alive)
             records = np.zeros((len(native), 2))  # the static body and other non-UAVs keep 0
             self._force_buf.set_float_buf(records.ravel())
-            self._live = (live, rec_of[live], np.flatnonzero(~self.alive), np.flatnonzero(uav), native[uav], records)
+            self._live = (live, rec_of[live], np.flatnonzero(uav), native[uav], records)
         return self._live
 
     def step(self, thrust: np.ndarray) -> set[tuple[int, int]]:
         """Advance one env step with ``thrust`` ((N_total, 2), in units of THRUST).
 
-        Returns the UAV pairs that touched during the step (pymunk contacts).
+        pymunk clears a body's force after each ``space.step``, so the forces
+        are written again (one batch call) before each of the ``SUBSTEPS``.
+        A dead or grabbed UAV gets no thrust. Returns the UAV pairs that
+        touched during the step (pymunk contacts).
         """
         self._contacts = set()
         forces = np.asarray(thrust, dtype=float) * THRUST
-        _, _, dead, uav_rec, uav_idx, records = self._live_order()
-        if len(dead):
-            forces[dead] = 0.0
+        forces[~self.alive] = 0.0
         if self.grabbed is not None:
             forces[self.grabbed] = 0.0
+        _, _, uav_rec, uav_idx, records = self._live_order()
+        records[uav_rec] = forces[uav_idx]  # one record per body in pymunk's order
         pushed = bool(np.count_nonzero(forces))
-        if pushed:
-            # one record per body in pymunk's order, written into the buffer's own storage
-            records[uav_rec] = forces[uav_idx]
-        self._force_step(self.dt / SUBSTEPS, SUBSTEPS, pushed)
-        return self._contacts
-
-    def step_actions(self, acts: list[int]) -> set[tuple[int, int]] | None:
-        """``step(ACTION_VECTORS[acts])`` for discrete action indices, one per UAV ever created.
-
-        Only while every UAV is alive and none is grabbed (then the forces are
-        the same as ``step``'s); otherwise it does nothing and returns None.
-        """
-        if self.grabbed is not None or len(acts) != len(self.bodies):
-            return None
-        _, _, dead, uav_rec, uav_idx, records = self._live_order()
-        if len(dead):
-            return None
-        self._contacts = set()
-        pushed = any(a != STAY for a in acts)  # the only zero thrust vector
-        if pushed:
-            records[uav_rec] = _FORCE_VECTORS[[acts[i] for i in uav_idx.tolist()]]
-        self._force_step(self.dt / SUBSTEPS, SUBSTEPS, pushed)
+        for _ in range(SUBSTEPS):
+            if pushed:
+                pmbatch.set_space_bodies(self.space, _FORCE, self._force_buf)
+            self.space.step(self.dt / SUBSTEPS)
         return self._contacts
 
     # -- state ----------------------------------------------------------------
@@ -291,86 +273,3 @@ class World:
         d = np.hypot(*(self.positions()[live] - np.asarray(point, dtype=float)).T)
         k = int(np.argmin(d))
         return int(live[k]) if d[k] <= max_dist else None
-
-
-class _ForceStepper:
-    """``SUBSTEPS`` x (re-apply the batched forces, ``space.step``), with less Python per substep.
-
-    Does what ``pymunk.batch.set_space_bodies(space, FORCE, buf)`` and
-    ``space.step(h)`` do (same C calls, same order), but builds the batch
-    descriptor once and, while nothing waits in pymunk's deferred
-    add/remove/post-step queues, calls ``cpSpaceStep`` directly. Falls back to
-    the public calls whenever anything is queued or pymunk's internals differ.
-    """
-
-    def __init__(self, space: pymunk.Space, buf: pmbatch.Buffer) -> None:
-        self.space = space
-        self.buf = buf
-        try:
-            from pymunk._chipmunk import ffi, lib
-
-            data = ffi.new("pmBatchedData *")
-            data.fields = _FORCE.value
-            data.floatArray = buf._float_arr
-            data.intArray = buf._int_arr
-            self._fast = (lib, data, ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched"))
-            for attr in (
-                "_space",
-                "_locked",
-                "_bodies_to_check",
-                "_add_later",
-                "_remove_later",
-                "_post_step_callbacks",
-                "_removed_shapes",
-                "threaded",
-            ):
-                getattr(space, attr)
-        except Exception:  # another pymunk: the public calls only
-            self._fast = None
-
-    def __call__(self, h: float, substeps: int, pushed: bool) -> None:
-        space = self.space
-        fast = self._fast
-        for _ in range(substeps):
-            if (
-                fast is None
-                or space.threaded
-                or space._bodies_to_check
-                or space._add_later
-                or space._remove_later
-                or space._post_step_callbacks
-            ):
-                if pushed:
-                    pmbatch.set_space_bodies(space, _FORCE, self.buf)
-                space.step(h)
-                continue
-            lib, data, setter = fast
-            if pushed:  # set_space_bodies, with the descriptor built once
-                arr = self.buf._float_arr
-                num = arr.num
-                arr.num = 0
-                lib.cpSpaceEachBody(space._space, setter, data)
-                arr.num = num
-            try:  # Space.step with empty queues
-                space._locked = True
-                lib.cpSpaceStep(space._space, h)
-                space._removed_shapes.clear()
-            finally:
-                space._locked = False
-            if space._add_later or space._remove_later or space._post_step_callbacks:
-                self._flush(space)
-
-    @staticmethod
-    def _flush(space: pymunk.Space) -> None:
-        """The tail of ``Space.step``: what callbacks queued during the step."""
-        space.add(*space._add_later)
-        space._add_later.clear()
-        removed = set()
-        while space._remove_later:
-            to_remove, _ = space._remove_later.popitem()
-            if to_remove not in removed:
-                removed.add(to_remove)
-                space._remove(to_remove)
-        for key in space._post_step_callbacks:
-            space._post_step_callbacks[key](space)
-        space._post_step_callbacks.clear()

@@ -29,7 +29,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 import shapely  # noqa: E402
 
-from ..core import geometry  # noqa: E402
+from ..core import graph  # noqa: E402
 
 Color = tuple[int, int, int]
 
@@ -348,7 +348,7 @@ class Renderer:
         if not len(labels):
             return np.zeros(0, dtype=np.int64)
         count = int(labels.max()) + 1
-        return geometry.component_rank(labels, count, areas if areas is not None and len(areas) == count else None)
+        return graph.component_rank(labels, count, areas if areas is not None and len(areas) == count else None)
 
     def _draw_hud(
         self,

@@ -70,29 +70,3 @@ def test_infos_carry_coverage_components_collisions():
     assert infos["uav_0"]["component_size"] >= 2
     assert infos["uav_0"]["components"] == env.metrics()["components"]
     assert 0.0 < infos["uav_0"]["coverage"] <= 1.0
-
-
-def test_world_step_actions_matches_step_with_thrust():
-    from sandbox.core.world import ACTION_VECTORS, World
-
-    def world():
-        w = World((-1.0, -1.0, 1.0, 1.0), 0.05)
-        for p in [(-0.5, 0.0), (-0.44, 0.02), (0.3, 0.3), (0.9, -0.9)]:
-            w.add_agent(p)
-        return w
-
-    a, b = world(), world()
-    rng = np.random.default_rng(5)
-    for t in range(40):
-        acts = [STAY] * 4 if t % 7 == 3 else rng.integers(5, size=4).tolist()
-        ca = a.step(ACTION_VECTORS[acts])
-        cb = b.step_actions(acts)
-        assert ca == cb
-        for x, y in zip(a.state(), b.state()):
-            assert x.tobytes() == y.tobytes()
-    b.grab(0, (0.0, 0.0))
-    assert b.step_actions([STAY] * 4) is None
-    b.release()
-    b.kill(1)
-    assert b.step_actions([STAY] * 4) is None
-    assert b.step_actions([STAY] * 3) is None

@@ -1,0 +1,115 @@
+"""What a UAV observes: one fixed-length vector per live agent.
+
+Only what the paper lets a UAV know: its own state, where the target is
+(Assumption 1: the target's position is known), what its own coverage disk sees
+of the target, and the states of the agents it can reach through the comm
+graph (Section 2.4; Algorithm 1's ``G_i^C``), nearest first. The layout is
+:data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved actors.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import shapely
+
+#: Neighbour slots in an observation (nearest reachable agents first).
+NEIGHBOURS = 8
+#: Target sensor: the UAV's centre plus 8 directions at r/2, r and 2r.
+SENSOR_DIRS = 8
+SENSOR_RINGS = (0.5, 1.0, 2.0)
+OBS_LAYOUT: tuple[tuple[str, int], ...] = (
+    ("self_pos", 2),  # position, world centre = 0, half-extent = 1
+    ("self_vel", 2),  # velocity / top speed
+    ("target_centroid", 2),  # centroid of the target minus own position
+    ("target_box", 4),  # target's bounding box (xmin, ymin, xmax, ymax) minus own position
+    ("target_sensor", 1 + len(SENSOR_RINGS) * SENSOR_DIRS),  # 1 where a sample point around the UAV lies in the target
+    ("own_coverage", 1),  # mu(T & own disk) / disk area
+    ("group_coverage", 1),  # mu(z_i) / mu(T): the coverage of the reachable set
+    ("group_size", 1),  # (reachable agents - 1) / NEIGHBOURS
+    ("ranges", 2),  # coverage radius, comm range
+    ("neighbours", 5 * NEIGHBOURS),  # dx, dy, dvx / top speed, dvy / top speed, present; nearest first
+)
+OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+#: Column slice of each OBS_LAYOUT entry.
+OBS_SLICES: dict[str, slice] = {
+    key: slice(start, start + width)
+    for (key, width), start in zip(OBS_LAYOUT, np.cumsum([0] + [w for _, w in OBS_LAYOUT]).tolist())
+}
+
+
+class Frame(NamedTuple):
+    """The per-episode constants of the observation."""
+
+    shift: np.ndarray  # (4,): world centre x, y, then 0, 0 (subtracted from x, y, vx, vy)
+    scale: np.ndarray  # (4,): world half-extent x, y, then top speed twice
+    target: np.ndarray  # (6,): target centroid x, y, then its bounding box xmin, ymin, xmax, ymax
+    radius: float  # coverage radius
+    comm_range: float
+    vmax: float  # top speed
+    flat: np.ndarray  # (14,): shift, scale and target in one array (the C kernel's ``head``)
+
+
+def make_frame(
+    target: shapely.Geometry,
+    world_center: np.ndarray,
+    world_half: np.ndarray,
+    vmax: float,
+    radius: float,
+    comm_range: float,
+) -> Frame:
+    """The :class:`Frame` of an episode whose target (in world coordinates) is ``target``."""
+    shift = np.array([world_center[0], world_center[1], 0.0, 0.0])
+    scale = np.array([world_half[0], world_half[1], vmax, vmax])
+    place = np.concatenate([np.array(target.centroid.coords[0]), np.array(target.bounds)])
+    flat = np.concatenate([shift, scale, place])
+    return Frame(shift, scale, place, float(radius), float(comm_range), float(vmax), flat)
+
+
+def sensor_offsets(radius: float) -> np.ndarray:
+    """(1 + 8 * 3, 2) offsets of the target sensor's sample points around a UAV."""
+    ang = np.arange(SENSOR_DIRS) * 2 * math.pi / SENSOR_DIRS
+    ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    return np.concatenate([np.zeros((1, 2))] + [k * radius * ring for k in SENSOR_RINGS])
+
+
+def target_sensor(target: shapely.Geometry, pos: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """(n, points) bools: which sample points ``pos[i] + offsets`` lie inside ``target``."""
+    return shapely.contains_xy(target, pos[:, 0:1] + offsets[:, 0], pos[:, 1:2] + offsets[:, 1])
+
+
+def build_observations(
+    pv: np.ndarray,
+    near: np.ndarray,
+    sensor: np.ndarray,
+    own_cov: np.ndarray,
+    group_cov: np.ndarray,
+    group_size: np.ndarray,
+    frame: Frame,
+) -> np.ndarray:
+    """(n, OBS_SIZE) float32 observations of the live agents.
+
+    ``pv``: (n, 4) rows of x, y, vx, vy; ``near``: the neighbour table
+    (:func:`sandbox.core.graph.neighbour_table`, -1 pads); ``sensor``: (n, 25)
+    target-sensor bools; ``own_cov``, ``group_cov``, ``group_size``: the
+    values of those OBS_LAYOUT entries (see its comments).
+    """
+    n = len(pv)
+    out = np.empty((n, OBS_SIZE))
+    s = OBS_SLICES
+    out[:, s["self_pos"].start : s["self_vel"].stop] = (pv - frame.shift) / frame.scale
+    out[:, s["target_centroid"].start : s["target_box"].stop] = frame.target - pv[:, [0, 1, 0, 1, 0, 1]]
+    out[:, s["target_sensor"]] = sensor
+    out[:, s["own_coverage"].start] = own_cov
+    out[:, s["group_coverage"].start] = group_cov
+    out[:, s["group_size"].start] = group_size
+    out[:, s["ranges"]] = (frame.radius, frame.comm_range)
+    present = near >= 0
+    rel = pv[np.where(present, near, 0)] - pv[:, None, :]  # (n, k, 4): dx, dy, dvx, dvy
+    rel[:, :, 2:4] /= frame.vmax
+    rel[~present] = 0.0
+    out[:, s["neighbours"]] = np.concatenate([rel, present[:, :, None]], axis=2).reshape(n, -1)
+    return out.astype(np.float32)
