@@ -105,3 +105,37 @@ def recovery_plot(
     top.set_title(title, fontsize=9)
     fig.tight_layout()
     return atomic_write(Path(path), lambda tmp: fig.savefig(tmp, format="png"))
+
+
+def series_plot(
+    path: str | os.PathLike[str],
+    series: dict[str, Sequence[float]],
+    ylabel: str = "connected coverage (%)",
+    marks: Sequence[tuple[int, str]] = (),
+    title: str = "",
+    percent: bool = True,
+) -> Path:
+    """Several runs' values per step on one axis (coverage in percent by default), events marked."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 3.6), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    longest = 1
+    for label, values in series.items():
+        ys = [100 * v for v in values] if percent else list(values)
+        ax.plot(range(len(ys)), ys, lw=2.0, label=label)
+        longest = max(longest, len(ys) - 1)
+    for k, (s, label) in enumerate(marks):
+        ax.axvline(s, color="#d94848", ls="--", lw=1.2, label=(label or "event") if k == 0 else None)
+    ax.set_xlabel("step")
+    ax.set_ylabel(ylabel)
+    if percent:
+        ax.set_ylim(0, 100)
+    ax.set_xlim(0, longest)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return atomic_write(Path(path), lambda tmp: fig.savefig(tmp, format="png"))

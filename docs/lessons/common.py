@@ -1,0 +1,32 @@
+"""What the lesson scripts share: a session with a named policy, recording, writing next to the script."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+HERE = Path(__file__).resolve().parent
+SIZE = (480, 480)
+
+
+def session(scenario, policy="lloyd", seed=0, **changes):
+    """A Session on a shipped scenario (optionally changed), flying a named policy."""
+    from agents.policies import make_policy
+    from sandbox.core.catalog import load
+    from sandbox.session import Session
+
+    s = load(scenario)
+    if changes:
+        s = s.with_changes(**changes)
+    return Session(s, policy=lambda env: make_policy(policy, env, seed=seed), seed=seed)
+
+
+def save_gif(name, frames, fps=10.0):
+    from sandbox.viewer.media import write_frames
+
+    path = write_frames(HERE / name, frames, fps)
+    print(f"wrote {path.relative_to(HERE.parent.parent)} ({len(frames)} frames, {path.stat().st_size // 1024} KB)")
+    return path
