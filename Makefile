@@ -28,6 +28,7 @@ test: kernel
 	$(HEADLESS) $(PY) -m pytest -q
 
 bench: kernel
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements-bench.txt
 	$(HEADLESS) $(PY) main.py bench
 
 check: $(STAMP)

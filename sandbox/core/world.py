@@ -213,7 +213,22 @@ class World:
             if pushed:
                 pmbatch.set_space_bodies(self.space, _FORCE, self._force_buf)
             self.space.step(self.dt / SUBSTEPS)
+        self._keep_inside()
         return self._contacts
+
+    def _keep_inside(self) -> None:
+        """Put back inside the walls (stopped) any UAV whose centre a drag or a crowd pressed
+        past the bounds; a UAV resting against a wall (pymunk lets it sink up to the collision
+        slop, far less than its radius) is left alone."""
+        live, rec = self.live_records()
+        xmin, ymin, xmax, ymax = self.bounds
+        x, y = rec[:, 0], rec[:, 1]
+        out = (x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)
+        for idx in live[out].tolist():
+            body = self.bodies[idx]
+            body.position = self._clamp(tuple(body.position))
+            body.velocity = (0.0, 0.0)
+            self.space.reindex_shapes_for_body(body)
 
     # -- state ----------------------------------------------------------------
     @property
