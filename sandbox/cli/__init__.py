@@ -2,15 +2,22 @@
 
 Each command module has ``configure(parser)`` and ``run(args) -> int``;
 heavy packages (torch, pygame, shapely) load inside ``run``, so ``--help``
-is quick. A :class:`~sandbox.core.errors.UserError` becomes one line on
-stderr and exit status 2.
+is quick. A :class:`~sandbox.core.errors.UserError` or a malformed argument
+becomes one line on stderr and exit status 2. Ctrl-C exits with 130 and
+SIGTERM with 143, both as exceptions, so every ``atomic_write`` in progress
+removes its temporary file and the old target stays as it was.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
 
 #: command -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -24,8 +31,45 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C so cleanups run on the way out."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its errors as one line (``error: ...``) and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
+def _raise_terminated(signum: int, frame: FrameType | None) -> None:
+    raise Terminated()
+
+
+@contextmanager
+def sigterm_raises() -> Iterator[None]:
+    """While inside, SIGTERM raises :class:`Terminated` (main thread only; elsewhere nothing changes)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def check_common(args: argparse.Namespace) -> None:
+    """Checks every command shares: ``--seed`` (where the command has one) in 0..2**32-1."""
+    from .args import check_seed
+
+    seed = getattr(args, "seed", None)
+    if isinstance(seed, int):
+        check_seed(seed)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="main.py", description="DDMDAC multi-UAV coverage sandbox")
+    parser = OneLineParser(prog="main.py", description="DDMDAC multi-UAV coverage sandbox")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -41,16 +85,21 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv:
         argv = ["play"]
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 2
-    try:
-        return int(importlib.import_module(args._module).run(args) or 0)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    with sigterm_raises():
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if args.command is None:
+                parser.print_help()
+                return 2
+            check_common(args)
+            return int(importlib.import_module(args._module).run(args) or 0)
+        except UserError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        except Terminated:
+            print("terminated", file=sys.stderr)
+            return 143
+        except KeyboardInterrupt:
+            print("interrupted", file=sys.stderr)
+            return 130

@@ -12,6 +12,16 @@ from typing import Any
 from ..core.errors import UserError
 from ..core.scenario import Event, Scenario
 
+#: ``--seed`` range (numpy's and torch's generators both take it).
+MAX_SEED = 2**32 - 1
+
+
+def check_seed(seed: int, arg: str = "--seed") -> int:
+    """``seed`` if it is in 0..MAX_SEED; else a UserError naming ``arg``."""
+    if not 0 <= seed <= MAX_SEED:
+        raise UserError(f"{arg}: must be in 0..{MAX_SEED}, got {seed}")
+    return seed
+
 
 def parse_size(text: str, arg: str = "--size") -> tuple[int, int]:
     """``"480x360"`` -> ``(480, 360)``; anything else is a UserError naming ``arg``."""

@@ -84,10 +84,15 @@ def run(args: argparse.Namespace) -> int:
         from ..viewer.render import headless
 
         headless()
-        from ..viewer.media import record, write_frames
+        from ..viewer.media import DEFAULT_FPS, DEFAULT_SIZE, check_budget, iter_frames
+        from ..viewer.theme import theme_colours
+        from .gif import write_media
 
+        check_budget(scenario.max_steps + 1, DEFAULT_SIZE, "--demo-gif")
         sb = Session(scenario, policy=first, seed=args.seed)
-        write_frames(out, record(sb, scenario.max_steps, progress=False))
+        write_media(
+            out, iter_frames(sb, scenario.max_steps, progress=False), DEFAULT_FPS, theme_colours(), "--demo-gif"
+        )
         return 0
     from ..viewer.app import App
 

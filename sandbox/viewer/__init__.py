@@ -1,1 +1,6 @@
-"""The pygame viewer: rendering, the HUD, the interactive app, media files. Imports no agents."""
+"""The viewer: pygame drawing (render, hud, theme), the interactive app and media files."""
+
+import os
+
+# before any viewer module imports pygame: no greeting on stdout
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")

@@ -25,23 +25,26 @@ import numpy as np
 
 from ..core.errors import UserError
 from ..files import atomic_write
+from . import hud
 from .media import write_frames
+from .theme import theme_colours
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
-HELP = (
-    "left-drag     move a UAV (it still collides)",
-    "right-click   kill the UAV under the cursor",
-    "K             kill the UAV under the cursor",
-    "A             add a UAV at the cursor",
-    "R             reset the episode (same seed)",
-    "Space         pause / resume",
-    ".             single step while paused",
-    "+ / -         simulation speed",
-    "P             cycle the policy",
-    "S             save a PNG screenshot",
-    "G             start / stop recording a GIF",
-    "H or ?        this help",
-    "Esc or Q      quit",
+#: The help overlay: (keys, what they do), drawn in two aligned columns.
+HELP: tuple[tuple[str, str], ...] = (
+    ("left-drag", "move a UAV (it still collides)"),
+    ("right-click", "kill the UAV under the cursor"),
+    ("K", "kill the UAV under the cursor"),
+    ("A", "add a UAV at the cursor"),
+    ("R", "reset the episode (same seed)"),
+    ("Space", "pause / resume"),
+    (".", "single step while paused"),
+    ("+ / -", "simulation speed"),
+    ("P", "cycle the policy"),
+    ("S", "save a PNG screenshot"),
+    ("G", "start / stop recording a GIF"),
+    ("H or ?", "this help"),
+    ("Esc or Q", "quit"),
 )
 MAX_STEPS_PER_FRAME = 4
 MAX_RECORDING = 900
@@ -273,7 +276,7 @@ class App:
             return None
         try:
             path = self._next_free("ddmdac-recording", ".gif")
-            write_frames(path, frames, min(1.0 / self.scenario.dt, 50.0))  # real time
+            write_frames(path, frames, min(1.0 / self.scenario.dt, 50.0), theme_colours())  # real time
         except (OSError, UserError) as exc:
             self.say(f"recording failed: {exc}")
             return None
@@ -339,17 +342,15 @@ class App:
         if self.recording is not None:
             badges.append(f"REC {len(self.recording)}")
         if badges:
-            t = r.text("  ".join(badges), max(12, int(r.hud_height * 0.32)), (255, 120, 117), bold=True)
-            surf.blit(t, (r.size[0] - t.get_width() - 8, r.size[1] - t.get_height() - 4))
+            hud.draw_footer(r, surf, self.scenario.name, "  ".join(badges), (255, 120, 117))
         elif self.frame_count < 240 and not self.show_help:
-            t = r.text("H: help", max(11, int(r.hud_height * 0.29)), (140, 152, 170))
-            surf.blit(t, (r.size[0] - t.get_width() - 8, r.size[1] - t.get_height() - 4))
+            hud.draw_footer(r, surf, self.scenario.name, "H: help")
         if self.show_help:
-            r.draw_panel(surf, HELP, "DDMDAC sandbox")
+            hud.draw_help(r, surf, HELP, "DDMDAC sandbox")
         if self.toast is not None:
             msg, until = self.toast
             if self.frame_count < until:
-                r.draw_toast(surf, msg)
+                hud.draw_toast(r, surf, msg)
             else:
                 self.toast = None
         if self.window and pg.display.get_init() and pg.display.get_surface() is not None:

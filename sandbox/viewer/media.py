@@ -3,13 +3,21 @@
 Only ``pygame.display`` and ``pygame.font`` are ever initialised, with SDL's
 dummy drivers when headless; files are written to a temporary name beside
 the target and renamed into place.
+
+GIFs are streamed: frames are drawn one at a time while the encoder runs
+(imageio's pillow writer, handed a generator as pillow's ``append_images``),
+and each frame is mapped at once onto one palette shared by the whole file,
+so what stays in memory is pillow's one byte per pixel per frame, not the
+RGB frames. The shared palette, ``optimize`` (unchanged pixels become
+transparent) and ``disposal=1`` (each frame is drawn over the last) keep a
+lesson GIF small: only the pixels that change cost bytes.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +28,12 @@ from ..files import atomic_write
 
 DEFAULT_SIZE = (480, 480)
 DEFAULT_FPS = 10.0
+#: Colours of the shared GIF palette: 128 keeps the anti-aliased edges smooth
+#: (mean error about 0.25 of 255 per channel) and LZW codes a bit shorter than 256.
+GIF_COLOURS = 128
+#: Most pixels (frames x width x height) one recording may hold: the GIF
+#: encoder keeps about one byte per pixel until the file is written.
+MAX_PIXELS = 500_000_000
 
 
 def check_format(path: Path, arg: str = "--out") -> None:
@@ -36,32 +50,128 @@ def check_format(path: Path, arg: str = "--out") -> None:
     raise UserError(f"{arg}: unsupported file type {suffix or '(none)'!r}; use .gif (or .mp4 with imageio-ffmpeg)")
 
 
-def record(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True) -> list[np.ndarray]:
-    """Run ``steps`` steps of a :class:`~sandbox.session.Session`, one frame per state (``steps + 1`` frames)."""
+def check_budget(frames: int, size: tuple[int, int], arg: str = "--steps") -> None:
+    """A UserError naming ``arg`` if ``frames`` frames of ``size`` exceed :data:`MAX_PIXELS`."""
+    pixels = int(frames) * int(size[0]) * int(size[1])
+    if pixels > MAX_PIXELS:
+        most = MAX_PIXELS // (int(size[0]) * int(size[1]))
+        raise UserError(
+            f"{arg}: {frames} frames of {size[0]}x{size[1]} are {pixels / 1e6:.0f} M pixels, more than the "
+            f"{MAX_PIXELS / 1e6:.0f} M one recording may hold (at most {most} frames at this size)"
+        )
+
+
+def iter_frames(
+    session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True
+) -> Iterator[np.ndarray]:
+    """Frames of a :class:`~sandbox.session.Session` run for ``steps`` steps, drawn as they are asked for.
+
+    One frame per state: the current one, then one after every step (``steps + 1`` frames).
+    """
     from tqdm import tqdm
 
-    frames = [session.frame(size)]
+    yield session.frame(size)
     bar = tqdm(total=steps, desc="recording", unit="step", disable=not progress, leave=False)
     try:
         for _ in range(steps):
             session.step()
-            frames.append(session.frame(size))
+            yield session.frame(size)
             bar.update(1)
     finally:
         bar.close()
-    return frames
 
 
-def write_frames(path: str | os.PathLike[str], frames: Sequence[np.ndarray], fps: float = DEFAULT_FPS) -> Path:
-    """Write frames as a looping GIF (or MP4 by suffix), atomically."""
-    import imageio.v3 as iio
+def record(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True) -> list[np.ndarray]:
+    """:func:`iter_frames` as a list (for a few frames; :func:`write_frames` streams them instead)."""
+    return list(iter_frames(session, steps, size, progress))
 
+
+def write_frames(
+    path: str | os.PathLike[str], frames: Iterable[np.ndarray], fps: float = DEFAULT_FPS, extra_colours: Sequence = ()
+) -> Path:
+    """Write ``frames`` (``(H, W, 3)`` uint8 arrays) as a looping GIF, or an MP4 by suffix, atomically.
+
+    ``frames`` is consumed one frame at a time while the file is encoded; a
+    generator that draws them keeps memory flat. ``extra_colours`` (RGB
+    triples) join the GIF palette, for colours that appear only later in
+    the recording. A frame of another size than the first is a ValueError.
+    """
     path = Path(path)
     check_format(path)
-    stack = np.stack(frames)
     if path.suffix.lower() == ".mp4":
-        atomic_write(path, lambda tmp: iio.imwrite(tmp, stack, fps=fps, extension=".mp4", plugin="FFMPEG"))
+        atomic_write(path, lambda tmp: _write_mp4(tmp, frames, fps))
     else:
-        duration = int(round(1000.0 / fps))
-        atomic_write(path, lambda tmp: iio.imwrite(tmp, stack, duration=duration, loop=0, extension=".gif"))
+        atomic_write(path, lambda tmp: _write_gif(tmp, frames, fps, extra_colours))
     return path
+
+
+def _same_size(frames: Iterator[np.ndarray], shape: tuple[int, ...]) -> Iterator[np.ndarray]:
+    for k, frame in enumerate(frames, start=1):
+        frame = np.asarray(frame)
+        if frame.shape != shape:
+            raise ValueError(f"frame {k} has shape {frame.shape}, the first frame {shape}")
+        yield frame
+
+
+def shared_palette(first: np.ndarray, extra_colours: Sequence = (), colours: int = GIF_COLOURS) -> Any:
+    """A pillow "P" image whose palette (``colours`` entries) fits ``first`` and each of ``extra_colours``.
+
+    Each extra colour enters as a block as large as 1/512 of the frame, so
+    the quantizer gives it an entry of its own.
+    """
+    from PIL import Image
+
+    rgb = np.ascontiguousarray(first, dtype=np.uint8)
+    if len(extra_colours):
+        w = rgb.shape[1]
+        rows = max(2, rgb.shape[0] // 512)
+        swatch = np.repeat(np.asarray(extra_colours, dtype=np.uint8)[None, :, :], w // len(extra_colours) + 1, 0)
+        strip = np.repeat(swatch.transpose(1, 0, 2).reshape(1, -1, 3)[:, :w], rows * len(extra_colours), 0)
+        rgb = np.concatenate([rgb, strip], axis=0)
+    return Image.fromarray(rgb).quantize(colours, method=Image.Quantize.FASTOCTREE)
+
+
+def _write_gif(tmp: str, frames: Iterable[np.ndarray], fps: float, extra_colours: Sequence) -> None:
+    import imageio.v3 as iio
+    from PIL import Image
+
+    it = iter(frames)
+    try:
+        first = np.asarray(next(it))
+    except StopIteration:
+        raise ValueError("no frames to write") from None
+    palette = shared_palette(first, extra_colours)
+
+    def indexed(rgb: np.ndarray) -> Any:
+        return Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).quantize(
+            palette=palette, dither=Image.Dither.NONE
+        )
+
+    rest = (indexed(f) for f in _same_size(it, first.shape))
+    head = np.asarray(indexed(first))  # palette indices; the palette travels as pillow's ``palette`` option
+    with iio.imopen(tmp, "w", plugin="pillow", extension=".gif") as writer:
+        writer.write(
+            head,
+            is_batch=False,
+            save_all=True,
+            append_images=rest,
+            palette=bytes(palette.getpalette()[: 3 * GIF_COLOURS]),
+            duration=int(round(1000.0 / fps)),
+            loop=0,
+            optimize=True,
+            disposal=1,
+        )
+
+
+def _write_mp4(tmp: str, frames: Iterable[np.ndarray], fps: float) -> None:
+    import imageio.v2 as iio2
+
+    it = iter(frames)
+    first = np.asarray(next(it))
+    writer = iio2.get_writer(tmp, format="FFMPEG", mode="I", fps=fps)
+    try:
+        writer.append_data(first)
+        for frame in _same_size(it, first.shape):
+            writer.append_data(frame)
+    finally:
+        writer.close()

@@ -17,6 +17,7 @@ pygame is imported here only; the simulation modules never import it.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 from collections.abc import Sequence
@@ -30,50 +31,32 @@ import pygame  # noqa: E402
 import shapely  # noqa: E402
 
 from ..core import graph  # noqa: E402
-
-Color = tuple[int, int, int]
-
-BACKGROUND: Color = (17, 21, 29)
-WORLD: Color = (26, 32, 43)
-GRID: Color = (35, 43, 57)
-WORLD_EDGE: Color = (58, 70, 90)
-TARGET: Color = (44, 62, 80)
-TARGET_EDGE: Color = (124, 152, 182)
-HOLE: Color = (20, 38, 58)
-HOLE_EDGE: Color = (70, 110, 150)
-HUD_BG: Color = (12, 15, 21)
-TEXT: Color = (226, 232, 240)
-TEXT_DIM: Color = (140, 152, 170)
-WRECK: Color = (235, 87, 87)
-OUTLINE: Color = (10, 12, 16)
-#: Component colours; the largest component (the one "connected coverage"
-#: counts) always gets the first one.
-PALETTE: tuple[Color, ...] = (
-    (255, 196, 61),  # amber
-    (77, 171, 247),  # sky
-    (255, 120, 117),  # coral
-    (105, 219, 124),  # green
-    (204, 121, 232),  # violet
-    (56, 217, 200),  # teal
-    (255, 159, 67),  # orange
-    (240, 101, 149),  # pink
-    (170, 150, 250),  # lavender
-    (180, 220, 60),  # lime
+from .hud import draw_footer, draw_hud, layout  # noqa: E402
+from .theme import (  # noqa: E402
+    BACKGROUND,
+    GRID,
+    HOLE,
+    HOLE_EDGE,
+    LABEL,
+    LINKS,
+    OUTLINE,
+    PALETTE,
+    RINGS,
+    SHADES,
+    TARGET,
+    TARGET_EDGE,
+    TEXT,
+    TEXT_DIM,
+    WORLD,
+    WORLD_EDGE,
+    WRECK,
+    WRECK_DISK,
+    Color,
+    mix,
 )
-SHADE_MIX = 0.42  # how much of the component colour tints a covered pixel
+
 #: Above this many comm links they are drawn without anti-aliasing (speed).
 AA_LINK_LIMIT = 400
-
-
-def mix(a: Sequence[int], b: Sequence[int], t: float) -> Color:
-    """Linear blend ``a*(1-t) + b*t`` of two RGB colours."""
-    return tuple(int(round(x * (1 - t) + y * t)) for x, y in zip(a, b))  # type: ignore[return-value]
-
-
-SHADES = tuple(mix(TARGET, c, SHADE_MIX) for c in PALETTE)  # covered target, per component
-RINGS = tuple(mix(WORLD, c, 0.55) for c in PALETTE)  # coverage circle outlines
-LINKS = tuple(mix(WORLD, c, 0.7) for c in PALETTE)  # comm links
-LABEL = mix(TEXT, BACKGROUND, 0.15)
 
 
 def surface_to_array(surface: pygame.Surface) -> np.ndarray:
@@ -122,15 +105,19 @@ class Renderer:
         if (w, h) == self.size:
             return
         self.size = (w, h)
-        self.hud_height = max(34, int(round(min(w, h) * 0.085)))
+        self.hud = layout(self, (w, h))
         xmin, ymin, xmax, ymax = self.bounds
         pad = max(6, int(min(w, h) * 0.02))
-        avail_w, avail_h = w - 2 * pad, h - self.hud_height - 2 * pad
-        self.scale = max(1e-6, min(avail_w / (xmax - xmin), avail_h / (ymax - ymin)))
+        top, bottom = self.hud.top, self.hud.bottom
+        avail_w, avail_h = w - 2 * pad, h - top - bottom - 2 * pad
+        self.scale = max(1e-6, min(avail_w / (xmax - xmin), max(avail_h, 1) / (ymax - ymin)))
         self.origin = (
             (w - (xmax - xmin) * self.scale) / 2.0,
-            self.hud_height + (h - self.hud_height - (ymax - ymin) * self.scale) / 2.0,
+            top + (h - top - bottom - (ymax - ymin) * self.scale) / 2.0,
         )
+        (x0, y1), (x1, y0) = self.to_screen(np.array([[xmin, ymin], [xmax, ymax]]))
+        #: The world's bounds on screen: the HUD and footer never draw inside it.
+        self.field_rect = pygame.Rect(round(x0), round(y0), round(x1 - x0), round(y1 - y0))
         self._static_key = None
         if self.window:
             self._open_window()
@@ -162,7 +149,7 @@ class Renderer:
         key = (size, bold)
         f = self._fonts.get(key)
         if f is None:
-            path = _FONT_FILES[bold]
+            path = _font_files()[bold]
             f = self._fonts[key] = pygame.font.Font(path, size) if path else pygame.font.Font(None, int(size * 1.3))
         return f
 
@@ -193,7 +180,7 @@ class Renderer:
         s.fill(BACKGROUND)
         xmin, ymin, xmax, ymax = self.bounds
         (x0, y1), (x1, y0) = self.to_screen(np.array([[xmin, ymin], [xmax, ymax]]))
-        world_rect = pygame.Rect(round(x0), round(y0), round(x1 - x0), round(y1 - y0))
+        world_rect = self.field_rect
         s.fill(WORLD, world_rect)
         step = _grid_step(max(xmax - xmin, ymax - ymin))
         for gx in np.arange(np.ceil(xmin / step) * step, xmax + 1e-9, step):
@@ -304,7 +291,7 @@ class Renderer:
         arm = r_body * 1.1
         for i in np.flatnonzero(~alive).tolist():
             x, y = pts[i]
-            pygame.draw.aacircle(surface, (60, 30, 34), (x, y), arm * 1.25)
+            pygame.draw.aacircle(surface, WRECK_DISK, (x, y), arm * 1.25)
             pygame.draw.aaline(surface, WRECK, (x - arm, y - arm), (x + arm, y + arm), 2)
             pygame.draw.aaline(surface, WRECK, (x - arm, y + arm), (x + arm, y - arm), 2)
 
@@ -323,7 +310,8 @@ class Renderer:
                 lab = self.text(str(i), fs, TEXT_DIM if not alive[i] else LABEL)
                 surface.blit(lab, (px[i][0] + r_body + 2, px[i][1] - r_body - lab.get_height() + 4))
 
-        self._draw_hud(surface, state["metrics"], n_total, policy, fps, title)
+        draw_hud(self, surface, state["metrics"], n_total, policy, fps)
+        draw_footer(self, surface, title)
 
     def _body_sprite(self, colour: int, radius: float) -> pygame.Surface:
         """A UAV body (dark outline, coloured disk, light rim), supersampled then smoothed."""
@@ -350,95 +338,6 @@ class Renderer:
         count = int(labels.max()) + 1
         return graph.component_rank(labels, count, areas if areas is not None and len(areas) == count else None)
 
-    def _draw_hud(
-        self,
-        surface: pygame.Surface,
-        m: dict[str, float],
-        n_total: int,
-        policy: str | None,
-        fps: float | None,
-        title: str | None,
-    ) -> None:
-        w = self.size[0]
-        hh = self.hud_height
-        surface.fill(HUD_BG, (0, 0, w, hh))
-        pygame.draw.line(surface, WORLD_EDGE, (0, hh - 1), (w, hh - 1))
-        big = max(13, int(hh * 0.40))
-        small = max(11, int(hh * 0.29))
-        pad = max(6, hh // 5)
-        conn = 100.0 * float(m.get("connected_coverage", 0.0))
-        total = 100.0 * float(m.get("total_coverage", 0.0))
-        x = pad
-        t1 = self.text(f"connected {conn:5.1f}%", big, PALETTE[0], bold=True)
-        surface.blit(t1, (x, pad // 2 + 1))
-        bar_y = pad // 2 + t1.get_height() + 2
-        bar_w = t1.get_width()
-        pygame.draw.rect(surface, (40, 46, 58), (x, bar_y, bar_w, 4))
-        pygame.draw.rect(surface, PALETTE[0], (x, bar_y, int(bar_w * min(conn, 100.0) / 100.0), 4))
-        x += t1.get_width() + 2 * pad
-        t2 = self.text(f"total {total:5.1f}%", big, TEXT, bold=True)
-        surface.blit(t2, (x, pad // 2 + 1))
-        x += t2.get_width() + 2 * pad
-        parts = [
-            f"step {int(m.get('step', 0))}",
-            f"alive {int(m.get('alive', 0))}/{n_total}",
-            f"{int(m.get('components', 0))} comp.",
-        ]
-        if policy:
-            parts.append(policy)
-        if fps is not None:
-            parts.append(f"{fps:4.0f} fps")
-        line = "   ".join(parts)
-        t3 = self.text(line, small, TEXT_DIM)
-        room = w - pad - x
-        if t3.get_width() <= room:
-            surface.blit(t3, (w - pad - t3.get_width(), (hh - t3.get_height()) // 2))
-        else:  # two right-aligned rows, or below the band if even that does not fit
-            half = (len(parts) + 1) // 2
-            rows = [
-                self.text("   ".join(parts[:half]), small, TEXT_DIM),
-                self.text("   ".join(parts[half:]), small, TEXT_DIM),
-            ]
-            if max(r.get_width() for r in rows) <= room and sum(r.get_height() for r in rows) <= hh - 2:
-                y = (hh - sum(r.get_height() for r in rows)) // 2
-                for r in rows:
-                    surface.blit(r, (w - pad - r.get_width(), y))
-                    y += r.get_height()
-            else:
-                surface.blit(t3, (w - pad - t3.get_width(), hh + 3))
-        if title:
-            tt = self.text(title, max(11, small - 1), TEXT_DIM)
-            surface.blit(tt, (pad, self.size[1] - tt.get_height() - 3))
-
-    def draw_panel(self, surface: pygame.Surface, lines: Sequence[str], title: str = "") -> None:
-        """A centred, semi-transparent panel of text lines (help, messages)."""
-        fs = max(12, int(min(self.size) * 0.026))
-        rows = ([self.text(title, fs + 4, PALETTE[0], bold=True)] if title else []) + [
-            self.text(line, fs, TEXT) for line in lines
-        ]
-        width = max(r.get_width() for r in rows) + 2 * fs
-        height = sum(r.get_height() + 4 for r in rows) + 2 * fs
-        panel = pygame.Surface((width, height), pygame.SRCALPHA)
-        panel.fill((10, 13, 19, 225))
-        pygame.draw.rect(panel, (*WORLD_EDGE, 255), panel.get_rect(), 1, border_radius=6)
-        y = fs
-        for r in rows:
-            panel.blit(r, (fs, y))
-            y += r.get_height() + 4
-        sw, sh = surface.get_size()
-        surface.blit(panel, ((sw - width) // 2, max(self.hud_height + 4, (sh - height) // 2)))
-
-    def draw_toast(self, surface: pygame.Surface, message: str) -> None:
-        """A one-line message at the bottom of the frame."""
-        fs = max(12, int(min(self.size) * 0.026))
-        t = self.text(message, fs, TEXT)
-        w, h = t.get_width() + 16, t.get_height() + 10
-        box = pygame.Surface((w, h), pygame.SRCALPHA)
-        box.fill((10, 13, 19, 220))
-        box.blit(t, (8, 5))
-        sw, sh = surface.get_size()
-        surface.blit(box, ((sw - w) // 2, sh - h - 8))
-
     # -- env entry points -------------------------------------------------------
     def render_env(self, env: Any) -> np.ndarray:
         """Draw ``env``'s current state; returns it as an ``(H, W, 3)`` uint8 array.
@@ -458,7 +357,8 @@ class Renderer:
         self.screen = None
 
 
-def _find_fonts() -> dict[bool, str | None]:
+@functools.cache
+def _font_files() -> dict[bool, str | None]:
     """Paths of DejaVu Sans and DejaVu Sans Bold from matplotlib's data (same on every machine)."""
     spec = importlib.util.find_spec("matplotlib")
     out: dict[bool, str | None] = {False: None, True: None}
@@ -468,9 +368,6 @@ def _find_fonts() -> dict[bool, str | None]:
             if (ttf / name).is_file():
                 out[bold] = str(ttf / name)
     return out
-
-
-_FONT_FILES = _find_fonts()
 
 
 def _grid_step(extent: float) -> float:

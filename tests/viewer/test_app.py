@@ -139,7 +139,8 @@ def test_screenshot_recording_and_resize(app, tmp_path):
     scale = app.renderer.scale
     app.run(frames=1, script={0: [E(pygame.VIDEORESIZE, w=640, h=640, size=(640, 640))]})
     assert app.renderer.size == (640, 640)
-    assert app.renderer.scale == pytest.approx(2 * scale, rel=0.05)
+    # twice the window, at least twice the field: the HUD and footer are text, not a share of the window
+    assert 2 * scale <= app.renderer.scale <= 2.3 * scale
     assert list(tmp_path.glob(".*")) == []  # no temp files left behind
 
 

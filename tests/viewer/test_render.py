@@ -7,6 +7,7 @@ import pytest
 from sandbox import CoverageEnv, load_scenario
 from sandbox.core.world import STAY
 from sandbox.viewer import render as R
+from sandbox.viewer import theme as T
 from tests.helpers import ROOT
 
 DEFAULT = ROOT / "scenarios" / "default.toml"
@@ -40,17 +41,17 @@ def test_target_colour_inside_background_outside_and_hole():
     outside = frame[_px(env, (0.8, -0.8))]  # world, outside the target
     hole = frame[_px(env, (0.0, 0.0))]  # the lake
     border = frame[2, 2]  # the HUD band
-    assert tuple(inside) == R.TARGET
-    assert tuple(outside) in (R.WORLD, R.GRID)
-    assert tuple(hole) == R.HOLE
+    assert tuple(inside) == T.TARGET
+    assert tuple(outside) in (T.WORLD, T.GRID)
+    assert tuple(hole) == T.HOLE
     assert len({tuple(inside), tuple(outside), tuple(hole)}) == 3
-    assert tuple(border) == R.HUD_BG
+    assert tuple(border) == T.HUD_BG
     env.close()
 
 
 def _shaded(frame):
     """Pixels painted with one of the coverage shades."""
-    shades = np.array(R.SHADES, dtype=np.int16)
+    shades = np.array(T.SHADES, dtype=np.int16)
     f = frame.astype(np.int16)
     return (np.abs(f[:, :, None, :] - shades[None, None]).sum(axis=3) == 0).any(axis=2).sum()
 
@@ -64,7 +65,7 @@ def _covered_share(env, frame):
     core = inside.copy()  # erode by 2 px: the outline is drawn over the boundary
     for dy, dx in ((-2, 0), (2, 0), (0, -2), (0, 2)):
         core &= np.roll(inside, (dy, dx), axis=(0, 1))
-    bare = (frame == np.array(R.TARGET, dtype=np.uint8)).all(axis=2)
+    bare = (frame == np.array(T.TARGET, dtype=np.uint8)).all(axis=2)
     return 1.0 - (bare & core).sum() / core.sum()
 
 
@@ -94,8 +95,8 @@ def test_components_get_distinct_colours_largest_first():
     lone = tuple(frame[_px(env, pos[3])])
     assert big != lone
     # the two 4-/3-UAV groups: the largest (4 UAVs, bottom-left) is drawn in the first palette colour
-    assert tuple(frame[_px(env, pos[4])]) == R.PALETTE[0]
-    assert big in R.PALETTE and lone in R.PALETTE
+    assert tuple(frame[_px(env, pos[4])]) == T.PALETTE[0]
+    assert big in T.PALETTE and lone in T.PALETTE
     env.close()
 
 
@@ -118,7 +119,7 @@ def test_fixed_camera_and_resize():
     assert np.allclose(r.to_world(r.to_screen(p)), p)
     s1 = r.scale
     r.resize((800, 600))
-    assert r.scale == pytest.approx(2 * s1, rel=0.05)
+    assert 2 * s1 <= r.scale <= 2.3 * s1  # the HUD and footer are text: the field gets the rest
     assert r.surface.get_size() == (800, 600)
     # any surface of the renderer's size can be drawn on, and the camera never moves
     env = _env()
