@@ -55,8 +55,9 @@ __all__ = [
 MAX_COORD = 1e6
 #: Smallest radius / range, relative to the world's shorter side.
 MIN_RELATIVE_SIZE = 1e-6
-#: Most cells the fast reward path's raster of the target may need.
-MAX_RASTER_CELLS = 25_000_000
+#: Most cells the fast reward path's raster of the target may need: 4 M cells
+#: take about 2 s and 400 MB to build (a 1000-UAV swarm at the paper's density needs 2.5 M).
+MAX_RASTER_CELLS = 4_000_000
 #: Most ``[[events]]`` entries.
 MAX_EVENTS = 10_000
 #: Most UAVs in a swarm.
