@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -64,7 +64,6 @@ def run(args: argparse.Namespace) -> int:
     headless()
     from ..session import Session
     from ..viewer.media import check_budget, check_format, iter_frames
-    from ..viewer.theme import theme_colours
 
     scenario = with_kills(load(args.scenario), args.kill)
     size = parse_size(args.size)
@@ -82,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--plot: expected a .png file name, got {str(plot)!r}")
     sb = Session(scenario, policy=policy_factory(args.policy, args.actor, seed=args.seed), seed=args.seed)
     t0 = time.perf_counter()
-    written = write_media(out, iter_frames(sb, steps, size, progress=not args.quiet), args.fps, theme_colours())
+    written = write_media(out, iter_frames(sb, steps, size, progress=not args.quiet), args.fps)
     took = time.perf_counter() - t0
     m = sb.metrics()
     print(
@@ -103,7 +102,6 @@ def write_media(
     out: Path,
     frames: Iterable[Any],
     fps: float,
-    extra_colours: Sequence[tuple[int, int, int]] = (),
     arg: str = "--out",
 ) -> int:
     """Stream ``frames`` into ``out``; returns how many were written.
@@ -122,7 +120,7 @@ def write_media(
             yield frame
 
     try:
-        write_frames(out, counted(), fps, extra_colours)
+        write_frames(out, counted(), fps)
     except OSError as exc:
         raise UserError(f"{arg}: cannot write {str(out)!r}: {exc.strerror or exc}") from None
     return count

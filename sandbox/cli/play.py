@@ -85,14 +85,11 @@ def run(args: argparse.Namespace) -> int:
 
         headless()
         from ..viewer.media import DEFAULT_FPS, DEFAULT_SIZE, check_budget, iter_frames
-        from ..viewer.theme import theme_colours
         from .gif import write_media
 
         check_budget(scenario.max_steps + 1, DEFAULT_SIZE, "--demo-gif")
         sb = Session(scenario, policy=first, seed=args.seed)
-        write_media(
-            out, iter_frames(sb, scenario.max_steps, progress=False), DEFAULT_FPS, theme_colours(), "--demo-gif"
-        )
+        write_media(out, iter_frames(sb, scenario.max_steps, progress=False), DEFAULT_FPS, "--demo-gif")
         return 0
     from ..viewer.app import App
 

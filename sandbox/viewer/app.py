@@ -27,7 +27,6 @@ from ..core.errors import UserError
 from ..files import atomic_write
 from . import hud
 from .media import write_frames
-from .theme import theme_colours
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 #: The help overlay: (keys, what they do), drawn in two aligned columns.
@@ -276,7 +275,7 @@ class App:
             return None
         try:
             path = self._next_free("ddmdac-recording", ".gif")
-            write_frames(path, frames, min(1.0 / self.scenario.dt, 50.0), theme_colours())  # real time
+            write_frames(path, frames, min(1.0 / self.scenario.dt, 50.0))  # real time
         except (OSError, UserError) as exc:
             self.say(f"recording failed: {exc}")
             return None

@@ -87,17 +87,25 @@ def record(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progr
 
 
 def write_frames(
-    path: str | os.PathLike[str], frames: Iterable[np.ndarray], fps: float = DEFAULT_FPS, extra_colours: Sequence = ()
+    path: str | os.PathLike[str],
+    frames: Iterable[np.ndarray],
+    fps: float = DEFAULT_FPS,
+    extra_colours: Sequence[tuple[int, int, int]] | None = None,
 ) -> Path:
     """Write ``frames`` (``(H, W, 3)`` uint8 arrays) as a looping GIF, or an MP4 by suffix, atomically.
 
     ``frames`` is consumed one frame at a time while the file is encoded; a
     generator that draws them keeps memory flat. ``extra_colours`` (RGB
-    triples) join the GIF palette, for colours that appear only later in
-    the recording. A frame of another size than the first is a ValueError.
+    triples; default: the viewer theme's) join the GIF palette, for colours
+    that appear only later in the recording (wrecks, more components). A
+    frame of another size than the first is a ValueError.
     """
+    from .theme import theme_colours
+
     path = Path(path)
     check_format(path)
+    if extra_colours is None:
+        extra_colours = theme_colours()
     if path.suffix.lower() == ".mp4":
         atomic_write(path, lambda tmp: _write_mp4(tmp, frames, fps))
     else:

@@ -145,3 +145,59 @@ def test_failed_write_leaves_nothing_behind(tmp_path):
     with pytest.raises(ValueError):
         write_frames(out, [np.zeros((10, 10, 3), np.uint8), np.zeros((12, 10, 3), np.uint8)])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_lesson_gif_is_small_and_close_to_the_drawn_frames(tmp_path):
+    """150 frames at 480x480 of ``failure-drill``: at most 600 KB (1.2 MB with one palette per frame)."""
+    from sandbox.cli.args import policy_factory
+    from sandbox.session import Session
+
+    out = tmp_path / "drill.gif"
+    assert main.main(["gif", "failure-drill", "--steps", "149", "--size", "480x480", "--out", str(out), "--quiet"]) == 0
+    assert out.stat().st_size <= 600_000, out.stat().st_size
+    frames = iio.imread(out, index=None, mode="RGB")
+    assert frames.shape == (150, 480, 480, 3)
+    sb = Session(load("failure-drill"), policy=policy_factory(None, seed=0), seed=0)
+    drawn = [sb.frame((480, 480))] + [(sb.run(1), sb.frame((480, 480)))[1] for _ in range(100)]
+    for k in (0, 50, 100):  # before the failure, just before it, after it (wrecks drawn)
+        err = np.abs(frames[k].astype(int) - drawn[k].astype(int))
+        assert err.mean() < 1.0 and np.percentile(err, 99.9) < 60, (k, err.mean())
+
+
+def test_write_frames_streams_a_generator_and_keeps_one_palette(tmp_path):
+    made = []
+
+    def frames():
+        for k in range(5):
+            made.append(k)
+            f = np.full((40, 60, 3), 20, np.uint8)
+            f[10:20, 5 + 8 * k : 15 + 8 * k] = (255, 196, 61)  # a moving amber block
+            yield f
+
+    out = write_frames(tmp_path / "moving.gif", frames(), 10.0)
+    assert made == [0, 1, 2, 3, 4]
+    back = iio.imread(out, index=None, mode="RGB")
+    assert back.shape == (5, 40, 60, 3)
+    near = lambda px, rgb: np.abs(px.astype(int) - rgb).max() <= 3  # noqa: E731 - one shared 128-colour palette
+    assert near(back[4, 15, 40], (255, 196, 61)) and near(back[4, 15, 6], (20, 20, 20))
+    assert near(back[0, 15, 6], (255, 196, 61)) and near(back[0, 15, 40], (20, 20, 20))
+
+
+def test_frames_are_not_held_while_the_gif_is_written(tmp_path):
+    """300 RGB frames of 320x320 are 92 MB; streamed, only a few exist at any time."""
+    import tracemalloc
+
+    def frames():
+        for k in range(300):
+            f = np.full((320, 320, 3), 30, np.uint8)
+            f[k % 300 : k % 300 + 20, :40] = (77, 171, 247)
+            yield f
+
+    tracemalloc.start()
+    try:
+        write_frames(tmp_path / "long.gif", frames(), 10.0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 20e6, f"{peak / 1e6:.0f} MB of numpy/Python memory at the peak"
+    assert iio.improps(tmp_path / "long.gif", index=None).shape[0] == 300
