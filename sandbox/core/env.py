@@ -24,9 +24,10 @@ from pettingzoo import ParallelEnv
 
 from .backend import make_backend
 from .coverage import ExactCoverage
-from .graph import Graph, component_key
+from .env_events import EventsAndFaults
+from .graph import Graph, component_key, without_links
 from .inputs import N_ACTIONS, action_thrust, check_point, check_points, check_seed
-from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, make_frame, sensor_offsets
+from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, OBS_SLICES, make_frame, sensor_offsets
 from .placement import place_target, random_spawn, rotated
 from .raster import RasterCoverage
 from .reward import collision_penalty, coverage_reward
@@ -38,7 +39,7 @@ __all__ = ["CoverageEnv", "OBS_LAYOUT", "OBS_LAYOUT_ID", "OBS_SIZE", "REWARD_PAT
 REWARD_PATHS = ("fast", "exact")
 
 
-class CoverageEnv(ParallelEnv):
+class CoverageEnv(EventsAndFaults, ParallelEnv):
     """N UAVs covering a target polygon (DDMDAC, PettingZoo parallel API).
 
     Actions: ``Discrete(5)`` = north, west, south, east, stay (or, with
@@ -123,8 +124,7 @@ class CoverageEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self.t = 0
         self._pending_dead = []
-        self._events = sorted(s.events, key=lambda e: e.step)
-        self.event_log = []
+        self._start_faults()
         self.history = []
         self._evaluate(set())
         if self._fire_due():
@@ -137,15 +137,16 @@ class CoverageEnv(ParallelEnv):
         assert self.world is not None, "call reset() first"
         dead_before, self._pending_dead = self._pending_dead, []
         thrust = self._thrust(actions)  # actions
+        if self._faults.has_thrust:  # actuator faults and wind
+            thrust = self._faults.thrust(self.t, thrust, self.world.positions)
         contacts = self.world.step(thrust)  # physics
         self.t += 1
         self._evaluate(contacts)  # comm graph, coverage, reward, observations
         step_rewards, step_infos = self._rewards, self._infos
-        fired = self._fire_due()  # the scheduled events of this step
-        if fired:  # the step's rewards stand for the killed; observations show the survivors
-            self._evaluate_quiet()
+        if self._fire_due():  # the scheduled events of this step
+            self._evaluate_quiet()  # the step's rewards stand for the killed; observations show the survivors
             self._pending_dead = []
-        return self._step_result(dead_before, fired, step_rewards, step_infos)
+        return self._step_result(dead_before, self._fired_now, step_rewards, step_infos)
 
     def _step_result(
         self, dead_before: list[str], fired: list[str], step_rewards: dict, step_infos: dict
@@ -206,6 +207,12 @@ class CoverageEnv(ParallelEnv):
         pos, n = pv[:, 0:2], len(live)
         local = pos - self.target_offset  # the coverage objects work in the target's frame
         tab = b.tables(pos, s.comm_range, s.body_radius, NEIGHBOURS)  # Eq. 2, Algorithm 1, Eq. 8's test
+        self.failed_links = np.zeros((0, 2), dtype=np.int64)
+        if self._faults.has_links:  # failed links leave the one comm graph before the reachable sets are found
+            failed = self._faults.failed_links(self.t, live, pos, tab.graph.edges, self._fault_rng)
+            if failed.any():
+                self.failed_links = live[tab.graph.edges[failed]]
+                tab = without_links(tab, pos, failed, s.comm_range, s.body_radius, NEIGHBOURS)
         labels, count = tab.graph.labels, tab.graph.count
         pairs = self._with_contacts(tab.pairs, live, contacts)
         comp, own, total = b.areas(self._coverage, local, labels, count)  # Eqs. 3-6
@@ -224,6 +231,8 @@ class CoverageEnv(ParallelEnv):
             (member_sizes - 1) / NEIGHBOURS,
             self._frame,
         )
+        if self._faults.has_sensing:  # what the UAVs observe, not what is
+            obs = self._faults.observe(self.t, live, obs, OBS_SLICES, self.world_half, NEIGHBOURS, self._fault_rng)
         hits = np.bincount(pairs.ravel(), minlength=n)
         big = int(np.argmax(component_key(sizes, comp))) if count else -1  # as graph.largest_component
         self.graph, self.live_index, self.component_areas = tab.graph, live, comp
@@ -287,35 +296,6 @@ class CoverageEnv(ParallelEnv):
             self.target, self.world_center, self.world_half, self.vmax, s.coverage_radius, s.comm_range
         )
 
-    # -- events ---------------------------------------------------------------
-    def _fire_due(self) -> list[str]:
-        """Fire the scheduled events of step ``t`` (the one moment events happen).
-
-        An event with ``step = s`` fires once ``s`` steps have been taken: at the
-        end of the step that brings ``t`` to ``s`` (in ``reset`` for ``s = 0``),
-        after that step's rewards and before the next actions are chosen. This
-        is also when a kill made between steps (:meth:`kill_agents`) happens.
-        Returns the UAVs killed; the caller re-evaluates once if any were.
-        """
-        return self._kill([n for ev in self._events if ev.step == self.t for n in ev.kill])
-
-    def _kill(self, names: list[str]) -> list[str]:
-        """Remove these UAVs from the physics and ``agents`` (no evaluation); returns the live ones."""
-        assert self.world is not None
-        killed = []
-        for name in names:
-            idx = self._index(name)
-            if idx is None:
-                raise KeyError(f"unknown agent {name!r}")
-            if name in self.agents and name not in killed:
-                self.world.kill(idx)
-                self.agents.remove(name)
-                killed.append(name)
-        if killed:
-            self._pending_dead.extend(killed)
-            self.event_log.append((self.t, tuple(killed)))
-        return killed
-
     # -- interaction between steps -----------------------------------------
     def kill(self, agent: str) -> None:
         """Fail a UAV now: it leaves ``agents`` and is reported terminated at the next step."""
@@ -337,13 +317,18 @@ class CoverageEnv(ParallelEnv):
     def add_agent(self, pos: tuple[float, float]) -> str:
         """Launch a new UAV at ``pos`` (clamped inside the walls); returns its name (``uav_<next index>``)."""
         assert self.world is not None, "call reset() first"
-        idx = self.world.add_agent(check_point("pos", pos))
+        name = self._add(check_point("pos", pos))
+        self._evaluate_quiet()
+        return name
+
+    def _add(self, pos: tuple[float, float]) -> str:
+        assert self.world is not None
+        idx = self.world.add_agent(pos)
         name = f"uav_{idx}"
         self._index_of[name] = idx
         if name not in self.possible_agents:
             self.possible_agents.append(name)
         self.agents.append(name)
-        self._evaluate_quiet()
         return name
 
     def move_agent(self, agent: str, pos: tuple[float, float]) -> None:

@@ -79,7 +79,7 @@ EVENT_KEYS = ("step", "when", "kill", "kill_random", "kill_where", "count", "rev
 def event_from_table(table: Any, where: str, agent_names: Sequence[str], max_steps: int) -> Event:
     """An :class:`Event` from an ``[[events]]`` table; every problem is a UserError naming the field."""
     if not isinstance(table, Mapping):
-        raise UserError(f"{where}: must be a table")
+        raise UserError(f"{where}: must be a table, got {_tname(table)}")
     for key in table:
         if key not in EVENT_KEYS:
             raise UserError(f"{where}.{key}: unknown key (allowed: {', '.join(EVENT_KEYS)})")
@@ -87,7 +87,7 @@ def event_from_table(table: Any, where: str, agent_names: Sequence[str], max_ste
         raise UserError(f"{where}: give exactly one of 'step' and 'when'")
     kw: dict[str, Any] = {}
     if "step" in table:
-        kw["step"] = _whole(table["step"], f"{where}.step", 0, max_steps - 1)
+        kw["step"] = _whole(table["step"], f"{where}.step", -(10**18), 10**18)
     else:
         parse_condition(table["when"], f"{where}.when")
         kw["when"] = table["when"].strip()
@@ -117,9 +117,36 @@ def event_from_table(table: Any, where: str, agent_names: Sequence[str], max_ste
                 raise UserError(f"{where}.add[{k}]: must be a finite [x, y]")
             out.append((float(p[0]), float(p[1])))
         kw["add"] = tuple(out)
-    if not any(k in table for k in ("kill", "kill_random", "kill_where", "revive", "add")):
+    event = Event(**kw)
+    check_event(event, where, agent_names, max_steps)
+    return event
+
+
+def check_event(ev: Event, where: str, agent_names: Sequence[str], max_steps: int) -> None:
+    """The rules an event obeys whoever built it (a file, ``--kill``, Python); UserError naming the field."""
+    if (ev.step is None) == (ev.when is None):
+        raise UserError(f"{where}: give exactly one of 'step' and 'when'")
+    if ev.step is not None and not 0 <= ev.step < max_steps:
+        raise UserError(
+            f"{where}.step: step {ev.step} is after the episode's last step (episode.max_steps is {max_steps}, "
+            f"so events may fire at steps 0..{max_steps - 1})"
+            if ev.step >= max_steps
+            else f"{where}.step: must be >= 0, got {ev.step}"
+        )
+    if ev.when is not None:
+        parse_condition(ev.when, f"{where}.when")
+    known = set(agent_names)
+    for key in ("kill", "revive"):
+        for name in getattr(ev, key):
+            if name not in known:
+                shown = f"{agent_names[0]} .. {agent_names[-1]}" if agent_names else "none"
+                raise UserError(f"{where}.{key}: unknown agent {name!r} (agents are {shown})")
+    if not 0 <= ev.kill_random <= len(agent_names):
+        raise UserError(f"{where}.kill_random: must be in 1..{len(agent_names)} (the swarm), got {ev.kill_random}")
+    if ev.kill_where is not None and ev.kill_where not in WHERE:
+        raise UserError(f"{where}.kill_where: must be one of {', '.join(WHERE)}, got {ev.kill_where!r}")
+    if not (ev.kill or ev.kill_random or ev.kill_where or ev.revive or ev.add):
         raise UserError(f"{where}: does nothing (give kill, kill_random, kill_where, revive or add)")
-    return Event(**kw)
 
 
 def _whole(v: Any, where: str, lo: int, hi: int) -> int:
@@ -129,13 +156,22 @@ def _whole(v: Any, where: str, lo: int, hi: int) -> int:
 
 
 def _names(v: Any, where: str, agent_names: Sequence[str]) -> list[str]:
-    if not isinstance(v, list) or not v:
-        raise UserError(f"{where}: must be a non-empty list of agent names")
+    if not isinstance(v, list):
+        raise UserError(f"{where}: must be an array, got {_tname(v)}")
+    if not v:
+        raise UserError(f"{where}: names no agent")
     for k, name in enumerate(v):
-        if not isinstance(name, str) or name not in agent_names:
-            shown = f"{agent_names[0]} .. {agent_names[-1]}" if agent_names else "none"
-            raise UserError(f"{where}[{k}]: unknown agent {name!r} (agents are {shown})")
+        if not isinstance(name, str):
+            raise UserError(f"{where}[{k}]: must be a string, got {_tname(name)}")
     return list(v)
+
+
+def _tname(v: Any) -> str:
+    """The TOML name of a value's type, for messages."""
+    for kind, name in ((bool, "boolean"), (int, "integer"), (float, "float"), (str, "string")):
+        if isinstance(v, kind):
+            return name
+    return "array" if isinstance(v, list) else "table" if isinstance(v, Mapping) else type(v).__name__
 
 
 def parse_condition(text: Any, where: str) -> tuple[str, str, float]:

@@ -10,7 +10,7 @@ in declaration order, and within a fault the links in the order given.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -36,7 +36,7 @@ class FaultEffects:
             k: set() for k, f in enumerate(self.faults) if f.kind == "link_burst"
         }
         depth = max((f.params["delay"] for f in self.faults if f.kind == "stale_obs"), default=0)
-        self._past: deque[dict[int, np.ndarray]] = deque(maxlen=depth + 1)
+        self._past: deque[tuple[int, dict[int, np.ndarray]]] = deque(maxlen=depth + 1)
 
     def active(self, t: int) -> list[Fault]:
         return [f for f in self.faults if f.active(t)]
@@ -97,8 +97,17 @@ class FaultEffects:
         return out
 
     # -- actuators -------------------------------------------------------------------------------
-    def thrust(self, t: int, thrust: np.ndarray, pos: np.ndarray) -> np.ndarray:
-        """The thrust ((N_total, 2), units of full thrust) after the actuator faults and wind."""
+    @property
+    def has_sensing(self) -> bool:
+        return any(f.kind in OBS_KINDS for f in self.faults)
+
+    @property
+    def has_thrust(self) -> bool:
+        return any(f.kind in THRUST_KINDS for f in self.faults)
+
+    def thrust(self, t: int, thrust: np.ndarray, positions: Callable[[], np.ndarray]) -> np.ndarray:
+        """The thrust ((N_total, 2), units of full thrust) after the actuator faults and wind;
+        ``positions()`` gives every body's position (read only when a wind zone needs it)."""
         out = thrust
         for k, f in enumerate(self.faults):
             if f.kind not in THRUST_KINDS or not f.active(t):
@@ -114,7 +123,7 @@ class FaultEffects:
                 out[rows] = ACTION_VECTORS[f.params["action"]]
             else:  # wind
                 if k in self._zones:
-                    rows = rows[self._zones[k](pos[rows])]
+                    rows = rows[self._zones[k](positions()[rows])]
                 out[rows] += np.asarray(f.params["force"])
         return out
 
@@ -153,11 +162,15 @@ class FaultEffects:
         return self._stale(t, live, out)
 
     def _stale(self, t: int, live: np.ndarray, obs: np.ndarray) -> np.ndarray:
-        self._past.append({int(g): row.copy() for g, row in zip(live.tolist(), obs, strict=True)})
+        now = {int(g): row.copy() for g, row in zip(live.tolist(), obs, strict=True)}
+        if self._past and self._past[-1][0] == t:  # evaluated again between steps: the same moment
+            self._past[-1] = (t, now)
+        else:
+            self._past.append((t, now))
         for k, f in enumerate(self.faults):
             if f.kind != "stale_obs" or not f.active(t) or f.params["delay"] == 0:
                 continue
-            old = self._past[max(0, len(self._past) - 1 - f.params["delay"])]
+            old = self._past[max(0, len(self._past) - 1 - f.params["delay"])][1]
             for r in self._rows(k, live).tolist():
                 g = int(live[r])
                 if g in old:

@@ -56,6 +56,8 @@ KINDS: dict[str, dict[str, bool]] = {
     "stuck_action": {"action": True},
     "wind": {"force": True, "polygon": False},
 }
+#: Kinds that draw random numbers every step.
+RANDOM_KINDS = ("link_dropout", "link_burst", "link_distance", "position_noise")
 LINK_KINDS = ("link_dropout", "link_burst", "link_distance", "jam_zone", "link_cut")
 OBS_KINDS = ("position_noise", "blind", "stale_obs")
 THRUST_KINDS = ("weak_thrust", "stuck_action", "wind")

@@ -137,6 +137,11 @@ def neighbour_table(n: int, i: np.ndarray, j: np.ndarray, d2: np.ndarray, labels
     return out
 
 
+def _candidate_radius(n: int, comm_range: float, body_radius: float) -> float:
+    """How far :func:`tables` looks for pairs: everywhere for a small swarm, else twice the longer range."""
+    return np.inf if n <= DENSE_LIMIT else 2.0 * max(comm_range, body_radius)
+
+
 def tables(pos: np.ndarray, comm_range: float, body_radius: float, k: int) -> Tables:
     """Comm graph (Eq. 2, Algorithm 1), collision pairs (Eq. 8) and neighbour table, from one pair search.
 
@@ -145,14 +150,25 @@ def tables(pos: np.ndarray, comm_range: float, body_radius: float, k: int) -> Ta
     """
     pos = np.asarray(pos, dtype=float)
     n = len(pos)
-    reach = np.inf if n <= DENSE_LIMIT else 2.0 * max(comm_range, body_radius)
-    i, j, d2 = close_pairs(pos, reach)
+    i, j, d2 = close_pairs(pos, _candidate_radius(n, comm_range, body_radius))
     linked = d2 <= comm_range * comm_range
     edges = np.stack([i[linked], j[linked]], axis=1)
     labels, count = components(n, edges)
     hit = 2.0 * body_radius > np.sqrt(d2)
     pairs = np.stack([i[hit], j[hit]], axis=1)
     return Tables(Graph(edges, labels, count), pairs, neighbour_table(n, i, j, d2, labels, k))
+
+
+def without_links(
+    tab: Tables, pos: np.ndarray, failed: np.ndarray, comm_range: float, body_radius: float, k: int
+) -> Tables:
+    """``tab`` with the comm links ``failed`` (a mask over ``tab.graph.edges``) removed: the reachable
+    sets (Algorithm 1) and the neighbour table follow the graph that is left; collisions do not change."""
+    edges = tab.graph.edges[~failed]
+    n = len(pos)
+    labels, count = components(n, edges)
+    i, j, d2 = close_pairs(pos, _candidate_radius(n, comm_range, body_radius))
+    return Tables(Graph(edges, labels, count), tab.pairs, neighbour_table(n, i, j, d2, labels, k))
 
 
 def component_key(sizes: np.ndarray, areas: np.ndarray | None = None) -> np.ndarray:

@@ -16,6 +16,9 @@ import numpy as np
 import shapely
 from shapely.validation import explain_validity
 
+from .errors import UserError
+from .events import Event, check_event, event_from_table
+from .faults import Fault, fault_from_table
 from .raster import raster_shape
 from .scenario_fields import (
     MAX_FILE_BYTES,
@@ -58,8 +61,9 @@ MIN_RELATIVE_SIZE = 1e-6
 #: Most cells the fast reward path's raster of the target may need: 4 M cells
 #: take about 2 s and 400 MB to build (a 1000-UAV swarm at the paper's density needs 2.5 M).
 MAX_RASTER_CELLS = 4_000_000
-#: Most ``[[events]]`` entries.
+#: Most ``[[events]]`` entries, and most ``[[faults]]``.
 MAX_EVENTS = 10_000
+MAX_FAULTS = 100
 #: Most UAVs in a swarm.
 MAX_AGENTS = 5_000
 #: Longest episode a scenario file may ask for (``episode.max_steps``).
@@ -70,14 +74,6 @@ MAX_STEPS = 10**9
 DT_RANGE = (1e-4, 1.0)
 #: Largest share of the world's area the UAV bodies may cover together, so they have room to move.
 MAX_BODY_SHARE = 0.30
-
-
-@dataclass(frozen=True)
-class Event:
-    """Scripted failure injection: kill these agents before the given step."""
-
-    step: int
-    kill: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -104,6 +100,7 @@ class Scenario:
     collision_discount: float = 0.99
     max_steps: int = 150
     events: tuple[Event, ...] = ()
+    faults: tuple[Fault, ...] = ()
     source: str = field(default="<memory>", compare=False)
 
     @property
@@ -130,25 +127,23 @@ class Scenario:
             f"{self.name}: {self.count} UAVs, r={self.coverage_radius:g}, "
             f"comm={self.comm_range:g}, target area {poly.area:.3f} "
             f"({len(self.holes)} holes, {self.placement}), world {w:g}x{h:g}, "
-            f"{self.max_steps} steps, {len(self.events)} events"
+            f"{self.max_steps} steps, {len(self.events)} events, {len(self.faults)} faults"
         )
 
 
 _SCHEMA: dict[str, set[str]] = {
-    "": {"name", "description", "world", "agents", "target", "reward", "episode", "events"},
+    "": {"name", "description", "world", "agents", "target", "reward", "episode", "events", "faults"},
     "world": {"bounds", "dt"},
     "agents": {"count", "coverage_radius", "comm_range", "body_radius", "spawn"},
     "target": {"polygon", "holes", "placement", "rotation"},
     "reward": {"collision_discount"},
     "episode": {"max_steps"},
-    "events": {"step", "kill"},
 }
 _REQUIRED: dict[str, set[str]] = {
     "": {"name", "world", "agents", "target"},
     "world": {"bounds"},
     "agents": {"count", "coverage_radius", "comm_range"},
     "target": {"polygon"},
-    "events": {"step", "kill"},
 }
 
 
@@ -213,21 +208,17 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
         kwargs["spawn"] = tuple(
             tuple(read_numbers(p, f"agents.spawn[{i}]", source, length=2)) for i, p in enumerate(pts)
         )
-    events = []
-    for i, ev in enumerate(read_array(data.get("events", []), "events", source, most=MAX_EVENTS, what="events")):
-        key = f"events[{i}]"
-        if not isinstance(ev, dict):
-            raise ScenarioError(source, key, f"must be a table, got {type_name(ev)}")
-        _check_keys(ev, "events", source, shown=key)
-        names = read_array(ev["kill"], f"{key}.kill", source, most=MAX_AGENTS, what="names")
-        events.append(
-            Event(
-                step=read_int(ev["step"], f"{key}.step", source),
-                kill=tuple(read_str(n, f"{key}.kill[{j}]", source) for j, n in enumerate(names)),
-            )
-        )
-    kwargs["events"] = tuple(events)
-    scenario = Scenario(**kwargs)
+    tables = read_array(data.get("events", []), "events", source, most=MAX_EVENTS, what="events")
+    faults = read_array(data.get("faults", []), "faults", source, most=MAX_FAULTS, what="faults")
+    base = Scenario(**kwargs)
+    validate(base)  # the swarm and the episode first: events and faults are checked against them
+    names, steps = base.agent_names, base.max_steps
+    try:
+        events = tuple(event_from_table(ev, f"{source}: events[{i}]", names, steps) for i, ev in enumerate(tables))
+        faults = tuple(fault_from_table(f, f"{source}: faults[{i}]", names) for i, f in enumerate(faults))
+    except UserError as exc:
+        raise ScenarioError(source, "", str(exc).removeprefix(f"{source}: ")) from None
+    scenario = Scenario(**{**kwargs, "events": events, "faults": faults})
     validate(scenario)
     return scenario
 
@@ -358,23 +349,18 @@ def _check_events(s: Scenario) -> None:
     src = s.source
     if len(s.events) > MAX_EVENTS:
         raise ScenarioError(src, "events", f"has {len(s.events)} events; at most {MAX_EVENTS} supported")
-    names = set(s.agent_names)
-    for i, ev in enumerate(s.events):
-        if ev.step < 0:
-            raise ScenarioError(src, f"events[{i}].step", f"must be >= 0, got {ev.step}")
-        if ev.step >= s.max_steps:
-            raise ScenarioError(
-                src,
-                f"events[{i}].step",
-                f"step {ev.step} is after the episode's last step (episode.max_steps is {s.max_steps}, "
-                f"so events may fire at steps 0..{s.max_steps - 1})",
-            )
-        unknown = set(ev.kill) - names
-        if unknown:
-            name = next(n for n in ev.kill if n in unknown)
-            raise ScenarioError(
-                src, f"events[{i}].kill", f"unknown agent '{name}' (agents are uav_0 .. uav_{s.count - 1})"
-            )
+    if len(s.faults) > MAX_FAULTS:
+        raise ScenarioError(src, "faults", f"has {len(s.faults)} faults; at most {MAX_FAULTS} supported")
+    names = s.agent_names
+    try:
+        for i, ev in enumerate(s.events):
+            check_event(ev, f"{src}: events[{i}]", names, s.max_steps)
+        for i, f in enumerate(s.faults):
+            if f.agents is not None and not set(f.agents) <= set(names):
+                bad = next(a for a in f.agents if a not in names)
+                raise UserError(f"{src}: faults[{i}].agents: unknown agent {bad!r}")
+    except UserError as exc:
+        raise ScenarioError(src, "", str(exc).removeprefix(f"{src}: ")) from None
 
 
 def _check_polygon(ring: Ring, key: str, src: str) -> shapely.Polygon:

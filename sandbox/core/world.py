@@ -120,6 +120,19 @@ class World:
         self._native = None
         self._live = None
 
+    def revive(self, idx: int) -> bool:
+        """Bring a dead UAV back at its wreck, at rest; False if it was alive."""
+        if self.alive[idx]:
+            return False
+        body = self.bodies[idx]
+        body.position = self._clamp(self._wrecks.pop(idx))
+        body.velocity = (0.0, 0.0)
+        self.space.add(body, self.shapes[idx])
+        self.alive[idx] = True
+        self._native = None
+        self._live = None
+        return True
+
     def move_agent(self, idx: int, pos: tuple[float, float]) -> None:
         """Teleport a live UAV and stop it."""
         if not self.alive[idx]:

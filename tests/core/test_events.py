@@ -39,7 +39,7 @@ def test_tables_become_events():
         ({"step": 5, "kill_random": 9}, "kill_random"),
         ({"step": 5, "kill_where": "tallest"}, "kill_where"),
         ({"step": 5, "count": 2}, "count"),
-        ({"step": 5, "kill": ["uav_8"]}, "kill[0]"),
+        ({"step": 5, "kill": ["uav_8"]}, "events[0].kill: unknown agent"),
         ({"when": "coverage >= 0.6", "kill": ["uav_1"]}, "unknown metric"),
         ({"when": "connected_coverage >> 0.6", "kill": ["uav_1"]}, "METRIC OP NUMBER"),
         ({"step": 5, "add": [[0, float("nan")]]}, "add[0]"),

@@ -108,12 +108,12 @@ def test_thrust_faults():
     th = np.ones((3, 2))
     pos = np.array([[0.0, 0.0], [0.5, 0.5], [-0.5, -0.5]])
     weak = FaultEffects([parse_fault_spec("weak_thrust:factor=0.25,agents=uav_1", NAMES)], 1.0)
-    assert weak.thrust(0, th, pos).tolist() == [[1, 1], [0.25, 0.25], [1, 1]]
+    assert weak.thrust(0, th, lambda: pos).tolist() == [[1, 1], [0.25, 0.25], [1, 1]]
     assert th.tolist() == [[1, 1]] * 3  # not modified in place
     stuck = FaultEffects([parse_fault_spec("stuck_action:action=4", NAMES)], 1.0)
-    assert not stuck.thrust(0, th, pos).any()
+    assert not stuck.thrust(0, th, lambda: pos).any()
     wind = FaultEffects([parse_fault_spec("wind:force=0.5;0,polygon=0;0/1;0/1;1/0;1", NAMES)], 1.0)
-    assert wind.thrust(0, th, pos)[:, 0].tolist() == [1.0, 1.5, 1.0]
+    assert wind.thrust(0, th, lambda: pos)[:, 0].tolist() == [1.0, 1.5, 1.0]
 
 
 def test_sensing_faults():

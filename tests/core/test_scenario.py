@@ -116,7 +116,7 @@ BAD_CASES: list[tuple[str, Callable[[dict[str, Any]], None], str, str]] = [
     # unknown keys
     ("unknown top-level key", _set(None, "colour", "red"), "colour", "unknown key (allowed here: agents, description"),
     ("unknown key in a table", _set("agents", "speed", 2.0), "agents.speed", "unknown key (allowed here: body_radius"),
-    ("unknown key in an event", lambda d: d["events"][0].update(when=3), "events[0].when", "unknown key"),
+    ("unknown key in an event", lambda d: d["events"][0].update(boom=3), "events[0].boom", "unknown key"),
     # wrong types
     ("count as a string", _set("agents", "count", "8"), "agents.count", "must be an integer, got string"),
     ("count as a float", _set("agents", "count", 8.0), "agents.count", "must be an integer, got float"),
@@ -174,7 +174,7 @@ BAD_CASES: list[tuple[str, Callable[[dict[str, Any]], None], str, str]] = [
     ("missing count", _drop("agents", "count"), "agents.count", "required key is missing"),
     ("missing comm range", _drop("agents", "comm_range"), "agents.comm_range", "required key is missing"),
     ("missing polygon", _drop("target", "polygon"), "target.polygon", "required key is missing"),
-    ("event without kill", lambda d: d["events"][0].pop("kill"), "events[0].kill", "required key is missing"),
+    ("event without an action", lambda d: d["events"][0].pop("kill"), "events[0]", "does nothing"),
     # polygons
     (
         "zero-area polygon",
