@@ -15,7 +15,7 @@ import importlib
 import signal
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from types import FrameType
 
@@ -68,12 +68,19 @@ def check_common(args: argparse.Namespace) -> None:
         check_seed(seed)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(configure: Iterable[str] | None = None) -> argparse.ArgumentParser:
+    """The parser of every command; only the commands in ``configure`` (default: all) get their options.
+
+    ``main`` configures just the command it runs, so one command's imports
+    (torch for ``train``) never slow another (``check``) down.
+    """
+    wanted = set(COMMANDS if configure is None else configure)
     parser = OneLineParser(prog="main.py", description="DDMDAC multi-UAV coverage sandbox")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        importlib.import_module(module).configure(p)
+        if name in wanted:
+            importlib.import_module(module).configure(p)
         p.set_defaults(_module=module)
     return parser
 
@@ -87,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         argv = ["play"]
     with sigterm_raises():
         try:
-            parser = build_parser()
+            parser = build_parser(configure=argv[:1])
             args = parser.parse_args(argv)
             if args.command is None:
                 parser.print_help()
