@@ -188,6 +188,8 @@ STATE_FORMAT = "ddmdac-train-state"
 STATE_VERSION = 2
 #: what the state's ``learner`` entry holds: the plain MADDPG learner of agents/maddpg.py
 LEARNER_KIND = "maddpg-shared-deepsets-critic"
+#: the MAPPO learner of agents/mappo.py (shared actor, DeepSets value, value normalisation)
+MAPPO_KIND = "mappo-shared-deepsets-value"
 #: the columns of ``log.csv``, one row per episode; the rows live in the training state too
 LOG_FIELDS = (
     "episode",
@@ -204,7 +206,7 @@ LOG_FIELDS = (
 MAX_EPISODES = 10_000_000
 
 
-def read_train_state(path: str | os.PathLike[str]) -> dict[str, Any]:
+def read_train_state(path: str | os.PathLike[str], learner_kind: str = LEARNER_KIND) -> dict[str, Any]:
     """Load ``train_state.pt`` and check its structure; one UserError line per problem.
 
     Checked here: format and version, the learner kind, the episode counter
@@ -224,11 +226,12 @@ def read_train_state(path: str | os.PathLike[str]) -> dict[str, Any]:
             f"{where}: format_version: {st.get('format_version')!r} is not supported (this build reads "
             f"{STATE_VERSION}); start a new run with --overwrite"
         )
-    for key in ("config", "learner", "learner_kind", "episode", "log", "numpy_rng", "torch_rng", "buffer"):
+    needed = ("config", "learner", "learner_kind", "episode", "log", "numpy_rng", "torch_rng")
+    for key in needed + (("buffer",) if learner_kind == LEARNER_KIND else ()):
         if key not in st:
             raise UserError(f"{where}: {key}: missing")
-    if st["learner_kind"] != LEARNER_KIND or not isinstance(st["learner"], dict):
-        raise UserError(f"{where}: learner: {str(st['learner_kind'])[:60]!r} is not this trainer's {LEARNER_KIND!r}")
+    if st["learner_kind"] != learner_kind or not isinstance(st["learner"], dict):
+        raise UserError(f"{where}: learner: {str(st['learner_kind'])[:60]!r} is not this trainer's {learner_kind!r}")
     try:
         config = json.loads(st["config"])
     except (TypeError, ValueError) as exc:

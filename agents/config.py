@@ -16,6 +16,15 @@ MAX_BATCH = 65_536
 MAX_COUNT = 1_000_000  # demonstration episodes, BC steps, DAgger rounds and episodes, updates per step
 #: the training envs' episode length, used to size the demonstration buffer
 DEMO_STEPS = 150
+#: the learners ``train --algo`` selects
+ALGOS = ("maddpg", "mappo")
+#: the random-target part of the mix: ``paper`` 4..max_agents UAVs of r 0.12; ``wide`` 2-32 UAVs, r 0.05-0.15
+RANDOM_MIXES = ("paper", "wide")
+#: per-learner defaults that differ from the paper's MADDPG settings
+ALGO_DEFAULTS: dict[str, dict[str, object]] = {
+    "maddpg": {},
+    "mappo": {"lr": 5e-4, "lr_final": 1e-4, "gamma": 0.99},
+}
 
 
 @dataclass
@@ -53,6 +62,29 @@ class TrainConfig:
     bc_lr: float = 0.003
     dagger_rounds: int = 0
     dagger_episodes: int = 30
+    algo: str = "maddpg"
+    random_mix: str = "paper"
+    envs: int = 8
+    epochs: int = 4
+    minibatches: int = 4
+    clip: float = 0.2
+    gae_lambda: float = 0.95
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    eval_every: int = 0
+    eval_episodes: int = 4
+    reward: str = "eq9"
+
+    @classmethod
+    def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
+        """A config with ``algo``'s defaults for the options not given (``None`` counts as not given).
+
+        MADDPG keeps the paper's settings; MAPPO takes PPO's usual learning
+        rate (5e-4 decayed to 1e-4) and a longer horizon (gamma 0.99).
+        """
+        given = {k: v for k, v in kw.items() if v is not None}
+        base = ALGO_DEFAULTS.get(algo, {})
+        return cls(**{**base, **given, "algo": algo})  # type: ignore[arg-type]
 
     def demo_capacity(self) -> int:
         """Transitions the demonstration buffer holds (0: no imitation recipe)."""
@@ -82,6 +114,11 @@ class TrainConfig:
             "bc_steps": (0, MAX_COUNT),
             "dagger_rounds": (0, MAX_COUNT),
             "dagger_episodes": (0, MAX_COUNT),
+            "envs": (1, 1024),
+            "epochs": (1, 100),
+            "minibatches": (1, 4096),
+            "eval_every": (0, MAX_EPISODES),
+            "eval_episodes": (1, 1000),
         }
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
@@ -95,6 +132,8 @@ class TrainConfig:
             "tau": (0.0, 1.0, False),
             "random_targets": (0.0, 1.0, True),
             "failure_prob": (0.0, 1.0, True),
+            "clip": (0.0, 1.0, False),
+            "gae_lambda": (0.0, 1.0, True),
         }
         for name, (lo, hi, closed) in ranges.items():
             v = getattr(self, name)
@@ -106,6 +145,24 @@ class TrainConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise UserError(f"{opt(name)}: must be a finite number above 0, got {v}")
+        for name in ("ent_coef", "vf_coef"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise UserError(f"{opt(name)}: must be a finite number of at least 0, got {v}")
+        if self.algo not in ALGOS:
+            raise UserError(f"--algo: unknown learner {self.algo!r} (choose from {', '.join(ALGOS)})")
+        from .rewards import REWARDS
+
+        if self.reward not in REWARDS:
+            raise UserError(f"--reward: unknown reward {self.reward!r} (choose from {', '.join(REWARDS)})")
+        if self.algo != "mappo" and self.reward != "eq9":
+            raise UserError("--reward: the reward options are MAPPO's (--algo mappo); MADDPG trains on Eq. 9")
+        if self.random_mix not in RANDOM_MIXES:
+            raise UserError(f"--random-mix: unknown mix {self.random_mix!r} (choose from {', '.join(RANDOM_MIXES)})")
+        if self.algo != "mappo" and self.eval_every:
+            raise UserError("--eval-every: the periodic evaluation is MAPPO's (--algo mappo)")
+        if self.algo == "mappo" and self.demo_episodes:
+            raise UserError("--demo-episodes: the imitation recipe is MADDPG's; MAPPO learns from scratch only")
         if not (math.isfinite(self.bc_alpha) and self.bc_alpha >= 0):
             raise UserError(f"--bc-alpha: must be a finite number of at least 0, got {self.bc_alpha}")
         if self.teacher not in POLICIES:

@@ -21,7 +21,10 @@ from .maddpg import ACTION_COUNT, soft_to_thrust
 class Episode:
     """A reset env seen as slot arrays; :meth:`observe` then :meth:`step` until :attr:`done`."""
 
-    def __init__(self, env: CoverageEnv, rng: np.random.Generator, max_agents: int, failure_prob: float) -> None:
+    def __init__(
+        self, env: CoverageEnv, rng: np.random.Generator, max_agents: int, failure_prob: float, reward: str = "eq9"
+    ) -> None:
+        """``reward``: ``eq9`` (the env's reward) or ``difference`` (:mod:`agents.rewards`) as the training reward."""
         self.env, self.rng, self.m = env, rng, max_agents
         n = len(env.possible_agents)
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
@@ -30,6 +33,11 @@ class Episode:
         self.t, self.rewards, self.collisions = 0, [], 0
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
+        self.reward = reward
+        if reward == "difference":
+            from .rewards import target_points
+
+            self.points = target_points(env)
 
     @property
     def done(self) -> bool:
@@ -54,7 +62,7 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        next_d, rew_d, term_d, _, _ = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
+        next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
         next_alive = np.zeros(self.m, dtype=np.float32)
@@ -63,10 +71,30 @@ class Episode:
             if not term_d[a]:
                 next_obs[i], next_alive[i] = next_d[a], 1.0
         self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
+        if self.reward == "difference" and len(self.idx):
+            rew[self.idx] = self._difference(rew_d, info_d)
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
         self.t += 1
         return rew, next_obs, next_alive
+
+    def _difference(self, rew_d: dict[str, float], infos: dict[str, dict]) -> np.ndarray:
+        """The difference reward of the slots in ``self.idx`` after this step (Eq. 7's penalty kept).
+
+        Eq. 7's penalty ``p_i`` is read back from Eq. 9: ``r_i / (100 mu(z_i) / mu(T))``.
+        """
+        from .rewards import difference_rewards
+
+        env = self.env
+        live = env.state_arrays()["live_index"].tolist()
+        pen = np.ones(len(live))
+        for k, g in enumerate(live):
+            a = f"uav_{g}"
+            cov = infos.get(a, {}).get("coverage", 0.0)
+            if cov > 0 and a in rew_d:
+                pen[k] = min(1.0, rew_d[a] / (100.0 * cov))
+        diff = dict(zip(live, difference_rewards(env, self.points, pen)))
+        return np.array([diff.get(i, 0.0) for i in self.idx.tolist()], dtype=np.float32)
 
     def summary(self) -> dict[str, Any]:
         """The episode's figures for the training log."""

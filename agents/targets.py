@@ -97,3 +97,40 @@ def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -
         events=(),
         source="<random target>",
     )
+
+
+def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32) -> Scenario:
+    """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0.
+
+    The target is a random free-form shape (:func:`random_target`) rescaled so
+    that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``),
+    as far as the 2 x 2 world allows; rotation, placement and spawn are random.
+    """
+    count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
+    radius = float(rng.uniform(0.05, 0.15))
+    comm = float(rng.uniform(2 * radius, 1.0))
+    ring, holes = random_target(rng)
+    pts = np.array(ring)
+    import shapely
+
+    area = shapely.Polygon(ring, holes).area
+    want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
+    scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
+    scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
+    ring = (pts * scale).round(4).tolist()
+    holes = [(np.array(h) * scale).round(4).tolist() for h in holes]
+    if not shapely.Polygon(ring, holes).is_valid:
+        holes = []
+    return base.with_changes(
+        name="random wide-mix target",
+        target=tuple(tuple(p) for p in ring),
+        holes=tuple(tuple(tuple(p) for p in h) for h in holes),
+        count=count,
+        coverage_radius=round(radius, 4),
+        comm_range=round(comm, 4),
+        placement="random",
+        rotation="random",
+        spawn="random",
+        events=(),
+        source="<random wide target>",
+    )

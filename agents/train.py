@@ -44,18 +44,22 @@ from .config import TrainConfig
 RUN_FILES = ("train_state.pt", "actor.pt", "log.csv", "learning_curve.png", "actor_warmstart.pt")
 
 
-def write_log(path: Path, rows: list[dict[str, Any]]) -> None:
+def write_log(path: Path, rows: list[dict[str, Any]], fields: tuple[str, ...] = LOG_FIELDS) -> None:
     from sandbox.files import atomic_write_bytes
 
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=LOG_FIELDS)
+    w = csv.DictWriter(buf, fieldnames=fields)
     w.writeheader()
     w.writerows(rows)
     atomic_write_bytes(path, buf.getvalue().encode())
 
 
-def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
-    """Learning curve: final connected coverage and mean reward per episode (smoothed)."""
+def plot_curve(path: Path, rows: list[dict[str, Any]], title: str, evals: list[dict[str, Any]] | None = None) -> None:
+    """Learning curve: final connected coverage and mean reward per episode (smoothed).
+
+    ``evals`` (rows of ``agents.curve_eval``) add the deterministic actor's
+    coverage per evaluation scenario as markers.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -74,6 +78,9 @@ def plot_curve(path: Path, rows: list[dict[str, Any]], title: str) -> None:
     if len(rows) >= win:
         ax.plot(ep[win - 1 :], np.convolve(cov, kernel, "valid"), color="#1f5fa8", lw=2, label=f"mean over {win}")
         ax2.plot(ep[win - 1 :], np.convolve(rew, kernel, "valid"), color="#d9822b", lw=1.5, label="mean reward (Eq. 9)")
+    for label in sorted({r["scenario"] for r in evals or []}):
+        pts = [(r["episode"], 100 * float(r["coverage"])) for r in evals or [] if r["scenario"] == label]
+        ax.plot(*zip(*pts), marker="o", ms=3, lw=1, label=f"eval {label} (deterministic)")
     ax.set_xlabel("episode")
     ax.set_ylabel("connected coverage of the target (%)")
     ax2.set_ylabel("mean reward per UAV-step")

@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("sandbox.cli.train", "train a MADDPG actor on one or more scenarios"),
     "eval": ("sandbox.cli.eval", "evaluate a policy over episodes and print coverage figures"),
     "bench": ("sandbox.cli.bench", "print speed benchmarks (env steps/s, frame rates)"),
+    "reproduce": ("sandbox.cli.reproduce", "train and evaluate the paper's experiments 1-3 from scratch"),
 }
 
 

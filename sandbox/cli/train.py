@@ -18,19 +18,25 @@ RESUME_HELP = (
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    from agents.config import TrainConfig
+    from agents.config import ALGOS, RANDOM_MIXES, TrainConfig
 
     d = TrainConfig()
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files or shipped names to mix")
     p.add_argument("--episodes", type=int, default=d.episodes)
-    p.add_argument("--out", type=Path, required=True, help="output folder (train_state.pt, actor.pt, log.csv, curve)")
+    p.add_argument("--out", type=Path, default=None, help="output folder (train_state.pt, actor.pt, log.csv, curve)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of the run (>= 0)")
     p.add_argument("--resume", action="store_true", help=RESUME_HELP)
     p.add_argument("--overwrite", action="store_true", help="replace the run OUT already holds")
     p.add_argument("--batch-size", type=int, default=d.batch_size)
-    p.add_argument("--lr", type=float, default=d.lr, help="learning rate at the start (finite, > 0)")
-    p.add_argument("--lr-final", type=float, default=d.lr_final, help="learning rate at the end (linear decay)")
-    p.add_argument("--gamma", type=float, default=d.gamma, help="discount factor in [0, 1]")
+    p.add_argument(
+        "--algo",
+        choices=ALGOS,
+        default=d.algo,
+        help="learner: maddpg (the paper's, default) or mappo (on-policy, from scratch; --resume works for both)",
+    )
+    p.add_argument("--lr", type=float, default=None, help="learning rate at the start (maddpg 0.01, mappo 5e-4)")
+    p.add_argument("--lr-final", type=float, default=None, help="learning rate at the end (maddpg 0.001, mappo 1e-4)")
+    p.add_argument("--gamma", type=float, default=None, help="discount factor in [0, 1] (maddpg 0.95, mappo 0.99)")
     p.add_argument("--hidden", type=int, nargs="+", default=list(d.hidden), help="hidden layer widths, 1..4096")
     p.add_argument("--tau", type=float, default=d.tau, help="soft target update rate in (0, 1]")
     p.add_argument("--buffer-size", type=int, default=d.buffer_size, help="replay buffer transitions (<= 10M)")
@@ -79,14 +85,76 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="rounds in which the teacher labels the warm-started actor's own states",
     )
     p.add_argument("--dagger-episodes", type=int, default=d.dagger_episodes, help="episodes per DAgger round")
+    g = p.add_argument_group("MAPPO (--algo mappo)")
+    g.add_argument("--envs", type=int, default=d.envs, help="episodes stepped in lockstep per rollout (default 8)")
+    g.add_argument("--epochs", type=int, default=d.epochs, help="passes over each rollout (default 4)")
+    g.add_argument("--minibatches", type=int, default=d.minibatches, help="minibatches per pass (default 4)")
+    g.add_argument("--clip", type=float, default=d.clip, help="PPO ratio and value clip (default 0.2)")
+    g.add_argument("--gae-lambda", type=float, default=d.gae_lambda, help="GAE lambda (default 0.95)")
+    g.add_argument("--ent-coef", type=float, default=d.ent_coef, help="entropy bonus weight (default 0.01)")
+    g.add_argument(
+        "--reward",
+        choices=("eq9", "difference"),
+        default=d.reward,
+        help="training reward: eq9 (the paper's, default) or difference (each UAV's marginal contribution to the "
+        "best connected component's coverage); eval always reports Eq. 9",
+    )
+    g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
+    p.add_argument(
+        "--random-mix",
+        choices=RANDOM_MIXES,
+        default=d.random_mix,
+        help="random targets: paper (4..--max-agents UAVs, r 0.12) or wide (2-32 UAVs, r 0.05-0.15, comm 2r-1.0)",
+    )
+    p.add_argument(
+        "--snapshots",
+        type=_episodes,
+        default=None,
+        metavar="E,E,...",
+        help="episodes after which actor_epE.pt is kept (default 1000,2000,5000; 0 is the untrained actor)",
+    )
+    p.add_argument(
+        "--eval-every",
+        type=int,
+        default=d.eval_every,
+        help="evaluate the deterministic actor on the training scenarios every K episodes (MAPPO; 0: never)",
+    )
+    p.add_argument("--eval-episodes", type=int, default=d.eval_episodes, help="seeded episodes per evaluation")
+    p.add_argument(
+        "--bench",
+        action="store_true",
+        help="instead of training, print each learner's updates/s and its rollout's env-steps/s (a short run)",
+    )
     p.add_argument("--no-progress", action="store_true")
+
+
+def _episodes(text: str) -> tuple[int, ...]:
+    try:
+        values = tuple(sorted({int(v) for v in text.split(",") if v.strip()}))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected episode numbers separated by commas, got {text!r}") from None
+    if any(v < 0 for v in values):
+        raise argparse.ArgumentTypeError(f"episode numbers must be >= 0, got {text!r}")
+    return values
 
 
 def run(args: argparse.Namespace) -> int:
     from agents.config import TrainConfig
-    from agents.train import train
+    from sandbox.core.errors import UserError
 
     opts = {name: getattr(args, name) for name in TrainConfig.option_names()}
-    cfg = TrainConfig(**{**opts, "scenarios": list(args.scenarios), "hidden": tuple(args.hidden)})
-    summary = train(cfg, args.out, resume=args.resume, overwrite=args.overwrite, progress=not args.no_progress)
+    opts |= {"scenarios": list(args.scenarios), "hidden": tuple(args.hidden), "snapshots": args.snapshots}
+    cfg = TrainConfig.for_algo(opts.pop("algo"), **opts)
+    if args.bench:
+        from agents.bench import bench_learners
+
+        bench_learners(cfg)
+        return 0
+    if args.out is None:
+        raise UserError("--out: required (the folder the run is written to)")
+    if cfg.algo == "mappo":
+        from agents.train_mappo import train_mappo as trainer
+    else:
+        from agents.train import train as trainer
+    summary = trainer(cfg, args.out, resume=args.resume, overwrite=args.overwrite, progress=not args.no_progress)
     return 128 + summary["signal"] if summary["signal"] else 0

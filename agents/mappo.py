@@ -1,0 +1,214 @@
+"""MAPPO for DDMDAC: the shared actor, a centralised value for any swarm size, GAE and the clipped losses.
+
+* The actor is :class:`agents.maddpg.Actor` (80 local observation numbers ->
+  logits over the five actions), read here as a categorical policy: during
+  training a UAV flies the sampled action, and the saved actor file is the
+  same format MADDPG writes, so ``learned``, eval and the app fly it
+  unchanged (its softmax read as a thrust vector).
+* :class:`CentralValue` is ``V(o_i, {o_j : j live})``: UAV i's own observation
+  plus the mean of one encoder over every live UAV's observation (DeepSets)
+  and the log of the live count. It has no slot cap: it takes (B, M, O)
+  frames for any M, and dead or absent slots (alive = 0) drop out.
+* :class:`ValueNorm` keeps a running mean and variance of the value targets
+  (MAPPO's value normalisation); the value net predicts normalised returns.
+* :func:`gae` computes advantages and returns over a lockstep rollout;
+  :func:`ppo_loss` is the clipped surrogate, the value loss and the entropy.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from sandbox.core.env import OBS_SIZE
+
+from .maddpg import ACTION_COUNT, Actor, mlp
+
+
+class CentralValue(nn.Module):
+    """``V_i``: own observation + mean-pooled encoding of all live UAVs' observations + log(live count)."""
+
+    def __init__(self, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64)) -> None:
+        super().__init__()
+        self.obs_size, self.hidden = obs_size, tuple(hidden)
+        width = hidden[0]
+        self.encode = nn.Sequential(nn.Linear(obs_size, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU())
+        self.net = mlp(obs_size + width + 1, self.hidden, 1)
+
+    def forward(self, obs: torch.Tensor, alive: torch.Tensor) -> torch.Tensor:
+        """obs (B, M, O), alive (B, M) 0/1 -> normalised values (B, M); any M."""
+        mask = alive.unsqueeze(-1)
+        n = alive.sum(1, keepdim=True)  # (B, 1)
+        pooled = (self.encode(obs) * mask).sum(1, keepdim=True) / n.clamp(min=1.0).unsqueeze(-1)
+        count = torch.log1p(n).unsqueeze(-1).expand(-1, obs.shape[1], 1)
+        own = torch.cat([obs, pooled.expand(-1, obs.shape[1], -1), count], dim=-1)
+        return self.net(own).squeeze(-1)
+
+
+class ValueNorm(nn.Module):
+    """Running mean and variance of the value targets (buffers, so they travel in ``state_dict``)."""
+
+    def __init__(self, eps: float = 1e-5) -> None:
+        super().__init__()
+        self.eps = eps
+        self.register_buffer("mean", torch.zeros(()))
+        self.register_buffer("var", torch.ones(()))
+        self.register_buffer("count", torch.full((), 1e-4))
+
+    def update(self, x: torch.Tensor) -> None:
+        """Merge a batch of targets into the running moments (parallel-variance formula)."""
+        b_mean, b_var, b_n = x.mean(), x.var(unbiased=False), float(x.numel())
+        delta, total = b_mean - self.mean, self.count + b_n
+        m2 = self.var * self.count + b_var * b_n + delta**2 * self.count * b_n / total
+        self.mean.add_(delta * b_n / total)
+        self.var.copy_(m2 / total)
+        self.count.fill_(float(total))
+
+    def normalize(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.mean) / torch.sqrt(self.var + self.eps)
+
+    def denormalize(self, x: torch.Tensor) -> torch.Tensor:
+        return x * torch.sqrt(self.var + self.eps) + self.mean
+
+
+def layer_init(net: nn.Sequential, last_std: float) -> None:
+    """Orthogonal weights (gain sqrt 2) and zero biases, the last layer with gain ``last_std`` (CleanRL's init)."""
+    linears = [m for m in net if isinstance(m, nn.Linear)]
+    for k, layer in enumerate(linears):
+        nn.init.orthogonal_(layer.weight, last_std if k == len(linears) - 1 else math.sqrt(2))
+        nn.init.zeros_(layer.bias)
+
+
+class MAPPO:
+    """The learner's parts: shared actor, centralised value, value normalisation and one Adam over both nets."""
+
+    NETS = ("actor", "value", "norm", "opt")
+
+    def __init__(self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4) -> None:
+        self.actor, self.value, self.norm = Actor(hidden=hidden), CentralValue(hidden=hidden), ValueNorm()
+        layer_init(self.actor.net, 0.01)  # near-uniform first policy
+        layer_init(self.value.net, 1.0)
+        self.opt = torch.optim.Adam([*self.actor.parameters(), *self.value.parameters()], lr=lr, eps=1e-5)
+
+    def set_lr(self, lr: float) -> None:
+        for g in self.opt.param_groups:
+            g["lr"] = lr
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, alive: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+        """Sample actions for frames ``obs`` (K, M, O): returns (actions (K, M), log-probs, values (K, M)).
+
+        The noise is Gumbel-max from ``rng``, so a run is reproducible from its numpy generator alone.
+        """
+        o = torch.from_numpy(obs)
+        logp_all = F.log_softmax(self.actor(o), dim=-1).numpy()
+        g = -np.log(-np.log(rng.uniform(1e-10, 1.0, size=logp_all.shape)))
+        a = np.argmax(logp_all + g, axis=-1)
+        logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
+        return a, logp.astype(np.float32), self.values(obs, alive)
+
+    @torch.no_grad()
+    def values(self, obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
+        """Denormalised values (K, M) of frames ``obs`` (K, M, O)."""
+        v = self.value(torch.from_numpy(obs), torch.from_numpy(alive))
+        return self.norm.denormalize(v).numpy().astype(np.float32)
+
+    def state(self) -> dict[str, Any]:
+        return {key: getattr(self, key).state_dict() for key in self.NETS}
+
+    def load_state(self, state: dict[str, Any]) -> None:
+        for key in self.NETS:
+            getattr(self, key).load_state_dict(state[key])
+
+
+def gae(
+    rew: np.ndarray,
+    val: np.ndarray,
+    alive: np.ndarray,
+    last_val: np.ndarray,
+    last_alive: np.ndarray,
+    gamma: float,
+    lam: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Generalised advantage estimation over a lockstep rollout; returns (advantages, returns), shape (T, K, M).
+
+    ``rew``, ``val``, ``alive``: (T, K, M), step t's reward, value and whether the
+    slot acted; ``last_val``, ``last_alive``: (K, M) after the last step. A slot
+    that is not alive at t + 1 (killed, or absent) ends there with no future
+    value; the rollout's end is a time limit, bootstrapped with ``last_val``.
+    """
+    t_len = len(rew)
+    adv = np.zeros_like(rew)
+    run = np.zeros_like(last_val)
+    for t in reversed(range(t_len)):
+        next_val, next_alive = (val[t + 1], alive[t + 1]) if t + 1 < t_len else (last_val, last_alive)
+        delta = rew[t] + gamma * next_val * next_alive - val[t]
+        run = (delta + gamma * lam * next_alive * run) * alive[t]
+        adv[t] = run
+    return adv, (adv + val) * alive
+
+
+class Minibatch(NamedTuple):
+    """Frames of a rollout: obs (B, M, O), the rest (B, M)."""
+
+    obs: torch.Tensor
+    alive: torch.Tensor
+    act: torch.Tensor
+    logp: torch.Tensor
+    adv: torch.Tensor
+    ret: torch.Tensor
+    old_val: torch.Tensor
+
+
+def ppo_loss(
+    algo: MAPPO, b: Minibatch, clip: float, ent_coef: float, vf_coef: float
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """Clipped surrogate + value loss (normalised targets, clipped like MAPPO) - entropy bonus, over live rows.
+
+    Advantages are normalised over the minibatch's live rows. Returns the
+    loss and its parts (policy loss, value loss, entropy, approximate KL,
+    clip fraction) as floats for the log.
+    """
+    live = b.alive > 0
+    n = live.sum().clamp(min=1)
+    logp_all = F.log_softmax(algo.actor(b.obs), dim=-1)
+    logp = logp_all.gather(-1, b.act.unsqueeze(-1)).squeeze(-1)
+    entropy = -(logp_all.exp() * logp_all).sum(-1)
+    adv = b.adv[live]
+    adv = (b.adv - adv.mean()) / (adv.std() + 1e-8) if adv.numel() > 1 else b.adv
+    log_ratio = logp - b.logp
+    ratio = log_ratio.exp()
+    pg = torch.maximum(-adv * ratio, -adv * ratio.clamp(1 - clip, 1 + clip))
+    pg_loss = (pg * b.alive).sum() / n
+    target = algo.norm.normalize(b.ret)
+    old = algo.norm.normalize(b.old_val)
+    v = algo.value(b.obs, b.alive)
+    v_clipped = old + (v - old).clamp(-clip, clip)
+    v_loss = 0.5 * (torch.maximum((v - target) ** 2, (v_clipped - target) ** 2) * b.alive).sum() / n
+    ent = (entropy * b.alive).sum() / n
+    loss = pg_loss + vf_coef * v_loss - ent_coef * ent
+    with torch.no_grad():
+        kl = (((ratio - 1) - log_ratio) * b.alive).sum() / n
+        clipped = (((ratio - 1).abs() > clip).float() * b.alive).sum() / n
+    parts = {
+        "policy_loss": pg_loss.item(),
+        "value_loss": v_loss.item(),
+        "entropy": ent.item(),
+        "approx_kl": kl.item(),
+        "clip_frac": clipped.item(),
+    }
+    return loss, parts
+
+
+def explained_variance(pred: np.ndarray, target: np.ndarray) -> float:
+    """1 - Var(target - pred) / Var(target) over the given (live) entries; nan when the target is constant."""
+    var = float(np.var(target))
+    return float("nan") if var == 0 else 1.0 - float(np.var(target - pred)) / var
+
+
+__all__ = ["ACTION_COUNT", "CentralValue", "MAPPO", "Minibatch", "ValueNorm", "gae", "ppo_loss"]

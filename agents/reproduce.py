@@ -1,0 +1,200 @@
+"""``python main.py reproduce``: the paper's experiments 1-3 trained from scratch, evaluated, tabled beside the paper.
+
+For every scenario of an experiment and every seed, an actor is trained from
+scratch (MAPPO by default; no demonstrations, no teacher) on that scenario
+alone, as the paper trains each setting, then flown deterministically over
+seeded evaluation episodes; ``lloyd`` and ``lloyd-fine`` fly the same seeds.
+``results.md`` puts the figures beside the paper's, ``results.json`` holds
+them all, ``exp1.png`` .. ``exp3.png`` draw them and ``curves.png`` the
+training curves.
+
+How the paper's measures are read: experiment 1's "coverage rate" is the
+connected coverage of the target at the end of an episode (17.1/24.2/32.3%
+at 5k episodes lie below the limits of 36/54/72%). Experiments 2 and 3 report
+a "max coverage rate" the paper does not define (90-96% for 6 UAVs whose
+disks can cover at most 54% of the 0.5 x 1 target); we read it as the
+connected coverage as a share of the coverage limit ``min(1, N pi r^2 / area)``
+and print both figures for every row.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import TrainConfig
+
+#: experiment -> (scenario, the paper's figure in percent, what that figure is)
+EXPERIMENTS: dict[int, list[tuple[str, float]]] = {
+    1: [("paper-exp1-n4", 17.1), ("paper-exp1-n6", 24.2), ("paper-exp1-n8", 32.3)],
+    2: [("paper-exp2-0.5x1", 90.3), ("paper-exp2-0.75x1", 93.1), ("paper-exp2-1x1", 95.9)],
+    3: [("paper-exp3-r0.35", 40.7), ("paper-exp3-r0.5", 49.1), ("paper-exp3-r1.0", 93.9)],
+}
+PAPER_MEASURE = {
+    1: "coverage rate at 5k episodes (read: connected coverage of the target)",
+    2: "max coverage rate at 3k episodes (read: connected coverage as a share of the limit)",
+    3: "max coverage rate at 2k episodes (read: connected coverage as a share of the limit)",
+}
+BASELINES = ("lloyd", "lloyd-fine")
+
+
+@dataclass
+class Plan:
+    """How much to train and evaluate."""
+
+    episodes: int = 2000
+    seeds: int = 3
+    eval_episodes: int = 20
+    reward_path: str = "exact"
+    algo: str = "mappo"
+    reward: str = "difference"
+    hidden: tuple[int, ...] = (64, 64)
+    envs: int = 8
+
+    @classmethod
+    def quick(cls) -> Plan:
+        """A few-minute smoke version: tiny networks, a few episodes, the fast reward path."""
+        return cls(episodes=16, seeds=1, eval_episodes=2, reward_path="fast", hidden=(16, 16), envs=4)
+
+
+def _train_one(plan: Plan, scenario: str, seed: int, out: Path) -> Path:
+    from .train import train
+    from .train_mappo import train_mappo
+
+    opts: dict[str, Any] = dict(scenarios=[scenario], episodes=plan.episodes, seed=seed, hidden=plan.hidden)
+    opts |= dict(random_targets=0.0, failure_prob=0.0, snapshots=())
+    if plan.algo == "mappo":
+        cfg = TrainConfig.for_algo("mappo", **opts, envs=plan.envs, reward=plan.reward)
+        train_mappo(cfg, out, overwrite=True, progress=False)
+    else:
+        warm = min(10_000, plan.episodes * 150 // 4)
+        cfg = TrainConfig.for_algo("maddpg", **opts, warmup=warm, checkpoint_every=max(1, plan.episodes))
+        train(cfg, out, overwrite=True, progress=False)
+    return out / "actor.pt"
+
+
+def run(plan: Plan, out: Path, experiments: tuple[int, ...] = (1, 2, 3), log: Any = print) -> dict[str, Any]:
+    """Train, evaluate and write ``results.md``, ``results.json`` and the plots into ``out``."""
+    from .evaluate import evaluate
+
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {"plan": {**plan.__dict__, "hidden": list(plan.hidden)}, "rows": []}
+    for exp in experiments:
+        for scenario, paper in EXPERIMENTS[exp]:
+            row: dict[str, Any] = {"experiment": exp, "scenario": scenario, "paper": paper, "seeds": []}
+            for seed in range(plan.seeds):
+                actor = _train_one(plan, scenario, seed, out / "runs" / f"{scenario}-seed{seed}")
+                r = evaluate(scenario, "learned", actor=str(actor), episodes=plan.eval_episodes,
+                             seed=1000 * seed, reward_path=plan.reward_path, progress=False)  # fmt: skip
+                row["seeds"].append({"seed": seed, "coverage": r["coverage_mean"], "of_limit": r["coverage_of_limit"],
+                                     "collisions": r["collisions_mean"]})  # fmt: skip
+                row["limit"] = r["limit"]
+            for name in BASELINES:
+                covs = [
+                    evaluate(scenario, name, episodes=plan.eval_episodes, seed=1000 * s,
+                             reward_path=plan.reward_path, progress=False)["coverage_mean"]
+                    for s in range(plan.seeds)
+                ]  # fmt: skip
+                row[name] = float(np.mean(covs))
+            cov = np.array([s["coverage"] for s in row["seeds"]])
+            row["coverage_mean"], row["coverage_std"] = float(cov.mean()), float(cov.std())
+            row["of_limit_mean"] = row["coverage_mean"] / row["limit"]
+            results["rows"].append(row)
+            log(f"exp {exp} {scenario}: {100 * row['coverage_mean']:.1f}% ({100 * row['of_limit_mean']:.1f}% of limit)")
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+    _plots(results, out)
+    (out / "results.md").write_text(results_markdown(results))
+    return results
+
+
+def results_markdown(results: dict[str, Any]) -> str:
+    """The table of ours beside the baselines and the paper, one section per experiment."""
+    p = results["plan"]
+    lines = [
+        "# The paper's experiments 1-3, trained from scratch",
+        "",
+        f"Learner: {p['algo'].upper()} from scratch (no demonstrations, no teacher), training reward `{p['reward']}`"
+        f" (MAPPO only; MADDPG trains on Eq. 9), {p['episodes']} episodes per scenario, hidden {p['hidden']}, "
+        f"{p['seeds']} seed(s) (mean +- std over seeds); each actor flown deterministically over "
+        f"{p['eval_episodes']} seeded episodes on the {p['reward_path']} reward path; `lloyd` and `lloyd-fine` "
+        "on the same seeds. Coverage is the connected coverage of the target at the last step (Eq. 9's "
+        'largest component), "of limit" that figure over `min(1, N pi r^2 / area)`.',
+        "",
+        "How the paper's figures are read: " + __doc__.split("How the paper's measures are read: ")[1].strip(),
+        "",
+    ]
+    for exp in sorted({r["experiment"] for r in results["rows"]}):
+        lines += [f"## Experiment {exp}", "", f"Paper: {PAPER_MEASURE[exp]}.", ""]
+        lines += [
+            "| scenario | limit | ours | ours, of limit | lloyd | lloyd-fine | paper |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        ]
+        for r in (r for r in results["rows"] if r["experiment"] == exp):
+            lim = r["limit"]
+            lines.append(
+                f"| {r['scenario']} | {100 * lim:.1f}% | {100 * r['coverage_mean']:.1f} +- {100 * r['coverage_std']:.1f}%"
+                f" | {100 * r['of_limit_mean']:.1f}% | {100 * r['lloyd']:.1f}% ({100 * r['lloyd'] / lim:.0f}% of limit)"
+                f" | {100 * r['lloyd-fine']:.1f}% ({100 * r['lloyd-fine'] / lim:.0f}%) | {r['paper']:.1f}% |"
+            )
+        lines += ["", f"![experiment {exp}](exp{exp}.png)", ""]
+    lines += ["## Training curves", "", "![curves](curves.png)", ""]
+    return "\n".join(lines)
+
+
+def _plots(results: dict[str, Any], out: Path) -> None:
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sandbox.files import atomic_write_bytes
+
+    def save(fig: Any, name: str) -> None:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png")
+        plt.close(fig)
+        atomic_write_bytes(out / name, buf.getvalue())
+
+    rows = results["rows"]
+    for exp in sorted({r["experiment"] for r in rows}):
+        sel = [r for r in rows if r["experiment"] == exp]
+        x = np.arange(len(sel))
+        fig, ax = plt.subplots(figsize=(7, 3.8), dpi=100)
+        of_limit = exp != 1  # the paper's figure is compared on its own reading
+        scale = [1.0 / r["limit"] if of_limit else 1.0 for r in sel]
+        bars = [("ours", [r["coverage_mean"] for r in sel]), ("lloyd", [r["lloyd"] for r in sel]),
+                ("lloyd-fine", [r["lloyd-fine"] for r in sel]), ("paper", [r["paper"] / 100 for r in sel])]  # fmt: skip
+        for k, (name, vals) in enumerate(bars):
+            v = [100 * val * (s if name != "paper" else 1.0) for val, s in zip(vals, scale)]
+            ax.bar(x + (k - 1.5) * 0.2, v, 0.2, label=name)
+        ax.set_xticks(x, [r["scenario"] for r in sel], fontsize=8)
+        ax.set_ylabel("coverage, % of limit" if of_limit else "connected coverage, % of target")
+        ax.set_title(f"Experiment {exp}")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+        fig.tight_layout()
+        save(fig, f"exp{exp}.png")
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100)
+    win = 1
+    for r in rows:
+        log = out / "runs" / f"{r['scenario']}-seed0" / "log.csv"
+        if not log.exists():
+            continue
+        with open(log, newline="") as f:
+            cov = np.array([float(x["final_coverage"]) for x in csv.DictReader(f)])
+        win = max(1, min(100, len(cov) // 10))
+        ax.plot(np.arange(win, len(cov) + 1), 100 * np.convolve(cov, np.ones(win) / win, "valid"), label=r["scenario"])
+    ax.set_xlabel("episode")
+    ax.set_ylabel(f"connected coverage (%), mean of {win} episodes")
+    ax.set_title("Training curves (seed 0)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, "curves.png")

@@ -1,0 +1,74 @@
+"""Reward options of training; the paper's Eq. 9 (the env's reward) is the default.
+
+``difference``: each UAV's marginal contribution to the swarm's objective,
+``D_i = G(all) - G(all but i)`` (Wolpert and Tumer's difference reward),
+where ``G`` is the best-covered connected component's coverage of the
+target. A UAV outside that component adds nothing (``D_i = 0``); inside it,
+``D_i`` is the area only it covers, plus everything that falls off when it
+is a bridge whose removal splits the component. It keeps Eq. 9's scale
+(100 x a fraction of the target area) and its collision penalty factor.
+Coverage is counted on a fixed set of points sampled inside the target, so
+it is an approximation of the exact areas; evaluation always reports the
+env's exact Eq. 9 figures.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sandbox.core.env import CoverageEnv
+
+REWARDS = ("eq9", "difference")
+#: sample points inside the target on which the difference reward counts coverage
+POINTS = 1000
+
+
+def target_points(env: CoverageEnv, count: int = POINTS) -> np.ndarray:
+    """(P, 2) points of a regular grid inside the env's (placed) target, about ``count`` of them."""
+    import shapely
+
+    xmin, ymin, xmax, ymax = env.target.bounds
+    step = math.sqrt(env.target.area / count)
+    xs, ys = np.meshgrid(np.arange(xmin + step / 2, xmax, step), np.arange(ymin + step / 2, ymax, step))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    return pts[shapely.contains_xy(env.target, pts[:, 0], pts[:, 1])]
+
+
+def _components(adj: np.ndarray) -> np.ndarray:
+    """Connected-component labels of a batch of graphs: ``adj`` (B, N, N) bool -> (B, N), each node labelled
+    with the lowest index in its component (label propagation; N rounds at most)."""
+    b, n, _ = adj.shape
+    labels = np.broadcast_to(np.arange(n), (b, n)).copy()
+    big = np.iinfo(labels.dtype).max
+    while True:
+        new = np.where(adj, labels[:, None, :], big).min(-1)
+        if np.array_equal(new, labels):
+            return labels
+        labels = new
+
+
+def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray) -> np.ndarray:
+    """``100 * p_i * D_i / P`` for the live UAVs in ``env.live_index`` order; ``penalty`` is Eq. 7's ``p_i``.
+
+    All N graphs "the swarm without UAV i" and the full swarm are labelled in
+    one batch; each graph's best component is the one covering most points.
+    """
+    s = env.state_arrays()
+    pos = s["positions"][s["live_index"]]
+    n = len(pos)
+    if n == 0 or not len(points):
+        return np.zeros(n)
+    d = pos[:, None, :] - pos[None, :, :]
+    adj = (d**2).sum(-1) <= s["comm_range"] ** 2  # (N, N), self-loops included
+    px, py = points[:, 0].astype(np.float32), points[:, 1].astype(np.float32)
+    p32 = pos.astype(np.float32)
+    dx, dy = px[None, :] - p32[:, 0:1], py[None, :] - p32[:, 1:2]
+    cover = (dx * dx + dy * dy <= np.float32(s["coverage_radius"] ** 2)).astype(np.float32)  # (N, P)
+    keep = ~np.eye(n + 1, n, k=-1, dtype=bool)  # row 0: everyone; row i + 1: all but UAV i
+    graphs = adj[None] & keep[:, :, None] & keep[:, None, :]
+    labels = _components(graphs)  # (N + 1, N)
+    member = ((labels[:, None, :] == np.arange(n)[None, :, None]) & keep[:, None, :]).astype(np.float32)
+    best = ((member @ cover) > 0).sum(-1).max(-1)  # (N + 1,): points covered by each graph's best component
+    return 100.0 * penalty * (best[0] - best[1:]) / len(points)

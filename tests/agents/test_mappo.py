@@ -1,0 +1,178 @@
+"""MAPPO: the centralised value for any swarm size, GAE, value normalisation, the difference reward, the loop."""
+
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from agents.checkpoint import load_actor
+from agents.config import TrainConfig
+from agents.learned import LearnedPolicy
+from agents.mappo import MAPPO, CentralValue, ValueNorm, gae
+from agents.rewards import difference_rewards
+from agents.rollout import Episode
+from agents.train_mappo import train_mappo
+from agents.vec_rollout import collect
+from sandbox import CoverageEnv, load_scenario
+from sandbox.cli import main
+from sandbox.core.env import OBS_SIZE
+from tests.helpers import ROOT
+
+
+def _cfg(episodes, **kw):
+    base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=(16, 16), envs=2, epochs=2, minibatches=2)
+    base.update(failure_prob=0.5, random_targets=0.5, snapshots=())
+    return TrainConfig.for_algo("mappo", **{**base, **kw})
+
+
+def _log(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("n", [2, 40])
+def test_central_value_takes_any_swarm_size_and_ignores_dead_slots(n):
+    torch.manual_seed(0)
+    value = CentralValue(hidden=(16, 16))
+    obs = torch.randn(3, n + 2, OBS_SIZE)
+    alive = torch.ones(3, n + 2)
+    alive[:, n:] = 0.0  # two dead slots
+    v = value(obs, alive)
+    assert v.shape == (3, n + 2) and torch.isfinite(v).all()
+    junk = obs.clone()
+    junk[:, n:] = 100.0  # what a dead slot holds does not matter
+    assert torch.allclose(value(junk, alive)[:, :n], v[:, :n], atol=1e-5)
+    perm = torch.randperm(n)
+    shuffled = value(obs[:, perm], alive[:, perm])
+    assert torch.allclose(shuffled, v[:, :n][:, perm], atol=1e-5)  # slot order does not matter
+
+
+def test_gae_matches_a_hand_computation_and_stops_at_a_death():
+    gamma, lam = 0.9, 0.8
+    rew = np.array([[[1.0, 1.0]], [[2.0, 0.0]]], dtype=np.float32)  # (T=2, K=1, M=2)
+    val = np.array([[[0.5, 0.5]], [[1.0, 0.0]]], dtype=np.float32)
+    alive = np.array([[[1.0, 1.0]], [[1.0, 0.0]]], dtype=np.float32)  # slot 1 dies after step 0
+    last_val, last_alive = np.array([[3.0, 0.0]], dtype=np.float32), np.array([[1.0, 0.0]], dtype=np.float32)
+    adv, ret = gae(rew, val, alive, last_val, last_alive, gamma, lam)
+    d1 = 2.0 + gamma * 3.0 - 1.0
+    d0 = 1.0 + gamma * 1.0 - 0.5
+    assert adv[1, 0, 0] == pytest.approx(d1) and adv[0, 0, 0] == pytest.approx(d0 + gamma * lam * d1)
+    assert adv[0, 0, 1] == pytest.approx(1.0 - 0.5)  # no future after its death
+    assert adv[1, 0, 1] == 0.0 and ret[1, 0, 1] == 0.0
+    assert ret[0, 0, 0] == pytest.approx(adv[0, 0, 0] + 0.5)
+
+
+def test_value_norm_tracks_the_moments_of_all_batches_and_inverts():
+    norm = ValueNorm()
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(5, 2, 300), rng.normal(-1, 4, 500)
+    norm.update(torch.tensor(a, dtype=torch.float32))
+    norm.update(torch.tensor(b, dtype=torch.float32))
+    both = np.concatenate([a, b])
+    assert float(norm.mean) == pytest.approx(both.mean(), abs=1e-3)
+    assert float(norm.var) == pytest.approx(both.var(), rel=1e-3)
+    x = torch.tensor([0.0, 3.0, -7.0])
+    assert torch.allclose(norm.denormalize(norm.normalize(x)), x, atol=1e-4)
+
+
+def _env_at(positions, comm=0.5, radius=0.12):
+    s = load_scenario(ROOT / "scenarios" / "default.toml")
+    s = s.with_changes(count=len(positions), comm_range=comm, coverage_radius=radius)
+    env = CoverageEnv(s)
+    env.reset(seed=0, options={"positions": positions})
+    return env
+
+
+def test_difference_reward_pays_spreading_out_and_nothing_outside_the_best_component():
+    from agents.rewards import target_points
+
+    # the default target is the 1 x 0.5 rectangle at the origin
+    env = _env_at([(-0.3, 0.0), (-0.28, 0.0), (0.1, 0.0), (0.9, 0.9)])
+    pts = target_points(env)
+    d = difference_rewards(env, pts, np.ones(4))
+    assert d[3] == 0.0  # far away, out of range, covers nothing
+    assert d[2] > d[0] > 0 and d[2] > d[1] > 0  # the two overlapping UAVs each add only their own crescent
+    # a bridge: removing the middle UAV splits the chain, so it is paid for the side it connects
+    chain = _env_at([(-0.4, 0.0), (0.0, 0.0), (0.4, 0.0)], comm=0.45)
+    d = difference_rewards(chain, target_points(chain), np.ones(3))
+    assert d[1] > d[0] and d[1] > d[2]
+
+
+def test_lockstep_rollout_pads_smaller_swarms_with_dead_slots():
+    scen = [load_scenario(ROOT / "scenarios" / f"paper-exp1-n{n}.toml") for n in (4, 8)]
+    rng = np.random.default_rng(0)
+    algo = MAPPO((16, 16))
+    roll = collect([Episode(CoverageEnv(s), rng, 8, 0.0) for s in scen], algo.act, rng)
+    assert roll.obs.shape == (150, 2, 8, OBS_SIZE) and roll.act.shape == (150, 2, 8)
+    assert roll.alive[:, 0].sum(-1).tolist() == [4.0] * 150 and roll.alive[:, 1].sum(-1).tolist() == [8.0] * 150
+    assert (roll.rew[:, 0, 4:] == 0).all() and (roll.act >= 0).all() and (roll.act < 5).all()
+
+
+def test_tiny_mappo_run_writes_self_describing_checkpoints_that_fly(tmp_path):
+    out = tmp_path / "run"
+    train_mappo(_cfg(6, snapshots=(0, 4), eval_every=4, eval_episodes=1), out, progress=False)
+    actor, meta = load_actor(out / "actor.pt")
+    assert meta["algo"] == "mappo" and meta["demo_episodes"] == 0 and meta["teacher"] is None
+    assert meta["episodes"] == 6 and meta["figures"]["episodes"] == 6 and "eval" in meta["figures"]
+    assert load_actor(out / "actor_ep0.pt")[1]["episodes"] == 0 and load_actor(out / "actor_ep4.pt")[1]["episodes"] == 4
+    assert [int(r["episode"]) for r in _log(out / "log.csv")] == [1, 2, 3, 4, 5, 6]
+    assert {int(r["episode"]) for r in _log(out / "eval.csv")} == {4, 6}
+    upd = _log(out / "updates.csv")
+    assert upd and all(np.isfinite(float(r["value_loss"])) and float(r["entropy"]) > 0 for r in upd)
+    env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml"))
+    obs, _ = env.reset(seed=0)
+    acts = LearnedPolicy(actor).act(env, obs)
+    assert set(acts) == set(env.agents) and all(np.isfinite(a).all() for a in acts.values())
+
+
+def test_mappo_resume_equals_an_uninterrupted_run(tmp_path):
+    straight, split = tmp_path / "straight", tmp_path / "split"
+    cfg = _cfg(6, checkpoint_every=100, reward="difference")
+    train_mappo(cfg, straight, progress=False)
+    assert train_mappo(cfg, split, progress=False, stop_after=2)["episodes"] == 2
+    train_mappo(cfg, split, resume=True, progress=False)
+    a, b = load_actor(straight / "actor.pt")[0].state_dict(), load_actor(split / "actor.pt")[0].state_dict()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    drop = lambda rows: [{k: v for k, v in r.items() if k != "seconds"} for r in rows]  # noqa: E731 - wall time
+    assert drop(_log(straight / "log.csv")) == drop(_log(split / "log.csv"))
+
+
+def test_train_cli_selects_mappo_and_refuses_what_only_the_other_learner_has(tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["train", "paper-exp1-n4", "--algo", "mappo", "--episodes", "2", "--envs", "2", "--hidden", "8"]
+    assert main([*argv, "--out", str(out), "--no-progress"]) == 0
+    assert load_actor(out / "actor.pt")[1]["algo"] == "mappo"
+    capsys.readouterr()
+    for extra, needle in [
+        (["--algo", "maddpg", "--reward", "difference"], "--reward: the reward options are MAPPO's"),
+        (["--algo", "mappo", "--demo-episodes", "3"], "--demo-episodes: the imitation recipe is MADDPG's"),
+        (["--algo", "mappo", "--clip", "0"], "--clip: must be in (0, 1]"),
+        (["--algo", "maddpg", "--eval-every", "5"], "--eval-every: the periodic evaluation is MAPPO's"),
+    ]:
+        rc = main(["train", "paper-exp1-n4", "--episodes", "2", "--out", str(tmp_path / "x"), *extra])
+        err = capsys.readouterr().err.strip()
+        assert rc == 2 and needle in err and "\n" not in err, err
+    assert not (tmp_path / "x").exists()
+
+
+def test_bench_prints_both_learners_speeds(capsys):
+    from agents.bench import bench_learners
+
+    res = bench_learners(TrainConfig(scenarios=["paper-exp1-n4"], hidden=(8,), batch_size=32), 0.05, (1, 2))
+    text = capsys.readouterr().out
+    assert "MADDPG  updates" in text and "MAPPO   rollout" in text
+    assert all(v > 0 for v in res.values()) and "mappo_rollout_steps_per_s_k2" in res
+
+
+def test_reproduce_quick_writes_the_whole_table(tmp_path, capsys):
+    out = tmp_path / "rep"
+    argv = ["reproduce", "--quick", "--episodes", "2", "--eval-episodes", "1", "--out", str(out)]
+    assert main(argv) == 0
+    md = (out / "results.md").read_text()
+    for scenario, paper in [("paper-exp1-n4", "17.1%"), ("paper-exp2-1x1", "95.9%"), ("paper-exp3-r1.0", "93.9%")]:
+        line = next(x for x in md.splitlines() if x.startswith(f"| {scenario} |"))
+        assert line.endswith(f"| {paper} |") and line.count("%") >= 7
+    assert md.count("| paper-exp") == 9 and "max coverage rate" in md
+    assert all((out / f"exp{k}.png").stat().st_size > 1000 for k in (1, 2, 3)) and (out / "curves.png").exists()
+    capsys.readouterr()
