@@ -44,16 +44,15 @@ class Trial:
     recover_to: float
     within: int
     make_policy: Callable[..., Any]
+    keep_series: bool = False  # keep the per-step coverage and lambda_2 (for one trial's plot)
 
 
-def fault_step(scenario: Scenario) -> int | None:
-    """The step of the scenario's first fault: an event's step or a fault process's start."""
-    steps = [e.step for e in scenario.events] + [f.start for f in getattr(scenario, "faults", ())]
-    return min(steps) if steps else None
+def has_faults(scenario: Scenario) -> bool:
+    return bool(scenario.events or scenario.faults)
 
 
 def run_trial(trial: Trial) -> dict[str, Any]:
-    """One episode; its recovery figures, success flag and per-step coverage and lambda_2."""
+    """One episode; its recovery figures and success flag (and, if asked, per-step coverage and lambda_2)."""
     from .core.env import CoverageEnv
 
     s = trial.scenario
@@ -72,7 +71,8 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         components.append(m["components"])
         lam.append(_lambda2(env))
         collisions += m["collisions"]
-    step = fault_step(s)
+    moments = [t for t, _ in env.fired] + [f.start for f in s.faults if f.start <= env.t]
+    step = min(moments) if moments else None  # the first fault: an event that fired, or a process starting
     row: dict[str, Any] = {"seed": trial.seed, "policy": trial.policy, "collisions": collisions}
     if step is None or step > env.t:
         row.update({k: None for k in METRICS})
@@ -85,8 +85,9 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         row.update({k: r[k] for k in METRICS})
         t_rec = r["time_to_recover"]
         row["success"] = t_rec is not None and t_rec <= trial.within
-    row["coverage"] = coverage
-    row["lambda2"] = lam
+    row["fault_step"] = step
+    if trial.keep_series:
+        row["coverage"], row["lambda2"] = coverage, lam
     return row
 
 

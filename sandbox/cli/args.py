@@ -65,8 +65,37 @@ def with_kills(scenario: Scenario, specs: Sequence[str], arg: str = "--kill") ->
     """The scenario with each ``--kill`` spec added to its ``[[events]]``."""
     if not specs:
         return scenario
-    events = scenario.events + tuple(parse_kill(s, scenario, arg) for s in specs)
-    return scenario.with_changes(events=tuple(sorted(events, key=lambda e: e.step)))
+    return scenario.with_changes(events=scenario.events + tuple(parse_kill(s, scenario, arg) for s in specs))
+
+
+def with_faults(scenario: Scenario, specs: Sequence[str], arg: str = "--fault") -> Scenario:
+    """The scenario with each ``--fault KIND:key=value,...`` added: a one-off event (kill, kill_random,
+    kill_where, revive, add) to its ``[[events]]``, a fault process to its ``[[faults]]``."""
+    if not specs:
+        return scenario
+    from ..core.events import EVENT_KINDS, parse_event_spec
+    from ..core.faults import parse_fault_spec
+
+    events, faults = list(scenario.events), list(scenario.faults)
+    for spec in specs:
+        if spec.partition(":")[0].strip() in EVENT_KINDS:
+            events.append(parse_event_spec(spec, scenario.agent_names, scenario.max_steps, arg))
+        else:
+            faults.append(parse_fault_spec(spec, scenario.agent_names, arg))
+    return scenario.with_changes(events=tuple(events), faults=tuple(faults))
+
+
+def add_fault_args(p: argparse.ArgumentParser) -> None:
+    """``--kill`` and ``--fault`` (both repeatable)."""
+    p.add_argument(
+        "--kill", action="append", default=[], metavar="STEP:NAME,NAME",
+        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
+    )  # fmt: skip
+    p.add_argument(
+        "--fault", action="append", default=[], metavar="KIND:key=value,...",
+        help="add a fault (repeatable): link_dropout:p=0.1, link_burst:p_fail=0.05,mean_outage=10, "
+        "jam_zone:polygon=x;y/x;y/x;y, kill_random:step=75,count=2, ... (docs/failure-injection.md)",
+    )  # fmt: skip
 
 
 def check_writable(path: str | os.PathLike[str], arg: str) -> Path:

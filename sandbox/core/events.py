@@ -264,3 +264,59 @@ def random_victims(k: int, live: Sequence[int], rng: np.random.Generator) -> lis
     if k >= len(live):
         return live
     return sorted(int(i) for i in rng.choice(np.array(live), size=k, replace=False))
+
+
+#: ``--fault`` kinds that are one-off events (the others are fault processes, :mod:`sandbox.core.faults`).
+EVENT_KINDS = ("kill", "kill_random", "kill_where", "revive", "add")
+
+
+def parse_event_spec(spec: str, agent_names: Sequence[str], max_steps: int, arg: str = "--fault") -> Event:
+    """A one-off event from the command line, e.g. ``kill_random:step=75,count=2``,
+    ``kill_where:when=connected_coverage>=0.6,rule=articulation_point,count=1``,
+    ``kill:step=75,agents=uav_2|uav_5``, ``revive:step=100,agents=uav_2``, ``add:step=90,at=0.1;0.2/0.3;0.4``."""
+    kind, _, rest = (spec or "").partition(":")
+    kind = kind.strip()
+    table: dict[str, Any] = {}
+    for item in filter(None, (s.strip() for s in rest.split(","))):
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise UserError(f"{arg}: expected KIND:key=value,... such as kill_random:step=75,count=2, got {spec!r}")
+        table[key.strip()] = value.strip()
+    allowed = {"step", "when"} | {
+        "kill": {"agents"},
+        "revive": {"agents"},
+        "kill_random": {"count"},
+        "kill_where": {"rule", "count"},
+        "add": {"at"},
+    }[kind]
+    for key in table:
+        if key not in allowed:
+            raise UserError(f"{arg}: {key}: not a parameter of {kind} (parameters: {', '.join(sorted(allowed))})")
+    out: dict[str, Any] = {}
+    if "step" in table:
+        out["step"] = _spec_int(table["step"], f"{arg}: step")
+    if "when" in table:
+        out["when"] = table["when"]
+    if kind in ("kill", "revive"):
+        out[kind] = [n for n in table.get("agents", "").split("|") if n]
+    elif kind == "kill_random":
+        out["kill_random"] = _spec_int(table.get("count", "1"), f"{arg}: count")
+    elif kind == "kill_where":
+        out["kill_where"] = table.get("rule")
+        out["count"] = _spec_int(table.get("count", "1"), f"{arg}: count")
+    else:
+        try:
+            out["add"] = [[float(c) for c in p.split(";")] for p in table.get("at", "").split("/") if p]
+        except ValueError:
+            raise UserError(f"{arg}: at: expected points x;y/x;y, got {table.get('at')!r}") from None
+    try:
+        return event_from_table(out, arg, agent_names, max_steps)
+    except UserError as exc:
+        raise UserError(f"{exc} (in {spec!r})") from None
+
+
+def _spec_int(text: str, where: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise UserError(f"{where}: must be a whole number, got {text!r}") from None
