@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "gif": ("sandbox.cli.gif", "record a scenario headlessly to a GIF (or MP4)"),
     "train": ("sandbox.cli.train", "train a MADDPG actor on one or more scenarios"),
     "eval": ("sandbox.cli.eval", "evaluate a policy over episodes and print coverage figures"),
+    "drill": ("sandbox.cli.drill", "failure-injection campaign: seeded trials of faults, recovery per policy"),
     "bench": ("sandbox.cli.bench", "print speed benchmarks (env steps/s, frame rates)"),
     "reproduce": ("sandbox.cli.reproduce", "train and evaluate the paper's experiments 1-3 from scratch"),
 }
