@@ -31,6 +31,7 @@ import numpy as np
 from sandbox.core.catalog import load, resolve_scenario
 from sandbox.core.env import REWARD_PATHS, CoverageEnv
 from sandbox.core.errors import UserError
+from sandbox.core.recovery import recovery
 from sandbox.core.scenario import Scenario
 
 from .policies import Policy, make_policy
@@ -62,20 +63,27 @@ def _progress(total: int, desc: str, enabled: bool | None) -> Any:
     return tqdm(total=total, desc=desc, unit="ep", file=sys.stderr, leave=False)
 
 
+#: Recovery is judged against this fraction of the level before the first fault (sandbox.core.recovery).
+RECOVER_TO = 0.9
+
+
 def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]:
-    """One seeded episode; the scenario's events (``--kill`` included) fire from the env's queue."""
+    """One seeded episode; the scenario's events and faults (``--kill``/``--fault`` included) come from the env."""
     obs, _ = env.reset(seed=seed)
     policy.reset(env, seed=seed)
     s = env.scenario
-    fail_steps = [e.step for e in s.events if e.step < s.max_steps]
-    first_fail = min(fail_steps) if fail_steps else None
+    coverage, components = [env.metrics()["connected_coverage"]], [env.metrics()["components"]]
     collisions = 0
     for _ in range(s.max_steps):
+        if not env.agents:
+            break
         obs, *_ = env.step(policy.act(env, obs))
-        collisions += env.metrics()["collisions"]
-    # history[t] is the state after t steps, before that step's events fired
-    before = env.history[first_fail]["connected_coverage"] if first_fail is not None else math.nan
+        m = env.metrics()
+        coverage.append(m["connected_coverage"])
+        components.append(m["components"])
+        collisions += m["collisions"]
     m = env.metrics()
+    rec = _recovery(env, coverage, components)
     return {
         "coverage": m["connected_coverage"],
         "total_coverage": m["total_coverage"],
@@ -83,7 +91,31 @@ def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]
         "collisions": collisions / s.max_steps,  # at least 1 (scenario check)
         "alive": m["alive"],
         "components": m["components"],
+        **rec,
+    }
+
+
+def _recovery(env: CoverageEnv, coverage: list[float], components: list[int]) -> dict[str, float]:
+    """The recovery figures of the episode's first fault (NaN when none happened)."""
+    events = [t for t, _ in env.fired]
+    starts = [f.start for f in env.scenario.faults if f.start <= env.t]
+    if not events and not starts:
+        return {k: math.nan for k in ("coverage_before_kill", "dip", "time_to_reconnect", "time_to_recover")} | {
+            "area_time_lost": math.nan
+        }
+    # history[t] is the state after t steps before that step's events; a process starting at s acts from s on
+    step = min(events + starts)
+    before_at = step if step in events or step == 0 else step - 1
+    before = env.history[before_at]["connected_coverage"]
+    limit = coverage_limit(env.scenario, env.metrics()["alive"]) if env.target_area else 0.0
+    r = recovery(coverage, components, step, before, limit, RECOVER_TO)
+    nan = lambda v: math.nan if v is None else float(v)  # noqa: E731
+    return {
         "coverage_before_kill": before,
+        "dip": r["dip"],
+        "time_to_reconnect": nan(r["time_to_reconnect"]),
+        "time_to_recover": nan(r["time_to_recover"]),
+        "area_time_lost": r["area_time_lost"],
     }
 
 
@@ -114,7 +146,7 @@ def evaluate(
         )
     if reward_path not in REWARD_PATHS:
         raise UserError(f"reward_path: must be one of {', '.join(REWARD_PATHS)}, got {reward_path!r}")
-    doomed = {n for ev in scenario.events if ev.step < scenario.max_steps for n in ev.kill}
+    doomed = {n for ev in scenario.events for n in ev.kill}
     if len(doomed) >= scenario.count:
         raise UserError(f"--kill: the failures would kill all {scenario.count} UAVs; leave at least one alive")
     env = CoverageEnv(scenario, reward_path=reward_path)
@@ -156,18 +188,31 @@ def evaluate(
         "final_limit": final_limit,
         "coverage_of_limit": float(cov.mean()) / final_limit if final_limit > 0 else 0.0,
     }
-    if dead:
+    if scenario.events or scenario.faults:
         before = col("coverage_before_kill")
-        out["kills"] = [f"{ev.step}:{','.join(ev.kill)}" for ev in scenario.events if ev.step < scenario.max_steps]
-        out["coverage_before_kill_mean"] = float(before.mean())
-        out["coverage_before_kill_std"] = float(before.std())
-        out["before_kill_of_limit"] = float(before.mean()) / limit if limit > 0 else 0.0
+        out["kills"] = [ev.describe() for ev in scenario.events] + [f.describe() for f in scenario.faults]
+        b = _mean(before)
+        out["coverage_before_kill_mean"] = b
+        out["coverage_before_kill_std"] = float(np.nanstd(before)) if b is not None else None
+        out["before_kill_of_limit"] = b / limit if b is not None and limit > 0 else None
+        for key in ("dip", "time_to_reconnect", "time_to_recover", "area_time_lost"):
+            out[f"{key}_mean"] = _mean(col(key))  # over the episodes where it happened
+        rec = col("time_to_recover")
+        out["recovered_fraction"] = float(np.isfinite(rec).mean())
+        out["recover_to"] = RECOVER_TO
     return out
+
+
+def _mean(values: np.ndarray) -> float | None:
+    """Mean of the finite values; None when there are none (JSON has no NaN)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if len(finite) else None
 
 
 def format_report(r: dict[str, Any]) -> str:
     """The human-readable table ``eval`` prints."""
-    pct = lambda x: f"{100 * x:6.1f}%"  # noqa: E731
+    pct = lambda x: "-" if x is None else f"{100 * x:6.1f}%"  # noqa: E731
+    steps = lambda x: "-" if x is None else f"{x:5.1f} st"  # noqa: E731
     lim = r["final_limit"]
     lines = [
         f"{r['scenario']}  ({r['source']})",
@@ -189,4 +234,11 @@ def format_report(r: dict[str, Any]) -> str:
             f"{'before first failure':24s}{pct(r['coverage_before_kill_mean']):>8s}"
             f"{pct(r['coverage_before_kill_std']):>8s}{pct(r['before_kill_of_limit']):>10s}"
         )
+        lines += [
+            f"{'dip after it':24s}{pct(r['dip_mean']):>8s}",
+            f"{'steps to reconnect':24s}{steps(r['time_to_reconnect_mean']):>8s}",
+            f"{'steps to recover':24s}{steps(r['time_to_recover_mean']):>8s}  (to {r['recover_to']:g} x the level "
+            f"before, or of the survivors' limit; {pct(r['recovered_fraction']).strip()} of episodes recovered)",
+            f"{'area-time lost':24s}{r['area_time_lost_mean'] or 0.0:8.2f}  (summed coverage deficit x steps)",
+        ]
     return "\n".join(lines)

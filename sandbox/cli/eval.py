@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from .args import add_fault_args
+
 
 def configure(p: argparse.ArgumentParser) -> None:
     from agents.policies import POLICIES
@@ -15,13 +17,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--episodes", type=int, default=20, help="episodes to run, 1..10000 (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (>= 0); episode e uses seed+e")
-    p.add_argument(
-        "--kill",
-        action="append",
-        default=[],
-        metavar="STEP:NAME,NAME",
-        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
-    )
+    add_fault_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--fast", action="store_true", help="use the raster reward path instead of the exact one")
 
@@ -32,10 +28,10 @@ def run(args: argparse.Namespace) -> int:
     from agents.evaluate import evaluate, format_report, shown_path
 
     from ..core.catalog import load, resolve_scenario
-    from .args import with_kills
+    from .args import with_faults, with_kills
 
     name = args.scenario if args.scenario is not None else "default"
-    scenario = with_kills(load(name), args.kill)
+    scenario = with_kills(with_faults(load(name), args.fault), args.kill)
     result = evaluate(
         scenario,
         args.policy,
