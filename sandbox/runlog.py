@@ -46,6 +46,7 @@ KINDS = {
     "drag": ("pos",),
     "release": (),
     "policy": ("name",),
+    "inject": ("spec",),
 }
 
 
@@ -155,8 +156,8 @@ def _check_entry(entry: Any, where: str, steps: int) -> None:
         v = entry.get(key)
         if key == "pos" and not (isinstance(v, list) and len(v) == 2 and all(_finite(x) for x in v)):
             raise UserError(f"{where}.pos: must be a finite [x, y]")
-        if key == "name" and not isinstance(v, str):
-            raise UserError(f"{where}.name: must be a string")
+        if key in ("name", "spec") and not isinstance(v, str):
+            raise UserError(f"{where}.{key}: must be a string")
         if key == "names" and not (isinstance(v, list) and v and all(isinstance(n, str) for n in v)):
             raise UserError(f"{where}.names: must be a non-empty list of agent names")
 

@@ -42,6 +42,7 @@ from .core.catalog import load
 from .core.errors import UserError
 from .core.scenario import Scenario
 from .pz_env import CoverageEnv
+from .session_view import SessionView
 
 #: Steps a lesson may run regardless of the scenario's ``max_steps``.
 ENDLESS = 10**9
@@ -50,7 +51,7 @@ ENDLESS = 10**9
 PolicyArg = Any | Callable[[CoverageEnv], Any]
 
 
-class Session:
+class Session(SessionView):
     """One scenario, one policy, one env, and the run so far as data."""
 
     def __init__(self, scenario: Scenario, policy: PolicyArg, seed: int = 0, reward_path: str = "exact") -> None:
@@ -72,6 +73,7 @@ class Session:
         self.history: list[dict[str, float]] = [self.env.metrics()]
         self._grabbed: str | None = None
         self._here: list[dict[str, Any]] = []  # edits made at the current step on this visit
+        self._edits_at: set[int] = set()  # steps at which kills, adds or faults were made here
         self._drag_pos: list[float] | None = None
         self._renderers: dict[tuple[int, int], Any] = {}
 
@@ -155,6 +157,7 @@ class Session:
         self._grabbed = None
         self._drag_pos = None
         self._here = []
+        self._edits_at = set()
         self.history = [self.env.metrics()]
 
     def set_policy(self, policy: PolicyArg) -> None:
@@ -225,6 +228,10 @@ class Session:
             self._grabbed = self._drag_pos = None
         elif kind == "policy":
             self.policy = self._policies[entry["name"]]
+        elif kind == "inject":
+            self._inject(entry["spec"])
+        if kind in ("kill", "add", "inject"):
+            self._edits_at.add(self.env.t)
 
     # -- failure injection and interaction --------------------------------------
     def kill(self, names: str | Iterable[str]) -> list[str]:
@@ -237,6 +244,56 @@ class Session:
         if live:
             self._edit({"kind": "kill", "names": live})
         return live
+
+    def inject(self, spec: str) -> None:
+        """A fault now, as ``--fault`` writes it: an event (``kill_random:count=2``,
+        ``kill_where:rule=articulation_point``, ``revive:agents=uav_1``, ``add:at=0.1;0.2``) fires at
+        once; a process (``link_dropout:p=0.1``, ``wind:force=0.5;0``) acts from the next step."""
+        self._parse(spec)  # refuse a bad spec before it enters the run
+        self._edit({"kind": "inject", "spec": spec})
+
+    def _parse(self, spec: str) -> Any:
+        from .core.events import EVENT_KINDS, parse_event_spec
+        from .core.faults import parse_fault_spec
+
+        names, kind = self.env.possible_agents, spec.partition(":")[0].strip()
+        if kind in EVENT_KINDS:
+            full = spec if ("step=" in spec or "when=" in spec) else f"{spec}{',' if ':' in spec else ':'}step=0"
+            return parse_event_spec(full, names, ENDLESS, arg="spec")
+        return parse_fault_spec(spec, names, arg="spec")
+
+    def _inject(self, spec: str) -> None:
+        made = self._parse(spec)
+        if hasattr(made, "kind"):
+            self.env.add_fault(made)
+        else:
+            self.env.fire_event(made)
+        self.obs = self.env.observe_all()
+
+    def recovery(self, fraction: float = 0.9) -> dict[str, Any] | None:
+        """How the swarm recovered from the first fault so far (:func:`sandbox.core.recovery.recovery`), or None.
+
+        The fault is the first failure or injected fault of the run, scheduled or made here."""
+        from .core.recovery import coverage_limit, recovery
+
+        moments = [(t, True) for t, _ in self.env.fired] + [(t, False) for t in self._edits_at]
+        moments += [(f.start, True) for f in self.scenario.faults if f.start <= self.t]
+        if not moments:
+            return None
+        step, scheduled = min(moments)
+        before = self.env.history[step]["connected_coverage"]
+        # history[t] is the state first reached at t: after scheduled events at t, before edits made there
+        start = step if scheduled else step + 1
+        if start > self.t:
+            return None
+        cov = [m["connected_coverage"] for m in self.history]
+        comp = [m["components"] for m in self.history]
+        limit = coverage_limit(self.metrics()["alive"], self.scenario.coverage_radius, self.env.target_area)
+        r = recovery(cov, comp, start, before, limit, fraction)
+        for key in ("time_to_reconnect", "time_to_recover"):
+            if r[key] is not None:
+                r[key] += start - step
+        return {"fault_step": step, **r}
 
     def add(self, pos: Sequence[float]) -> str:
         """Launch a UAV at ``pos``; returns its name."""
@@ -336,44 +393,3 @@ class Session:
         """(N, 2) positions of every body ever launched, wrecks where they fell (what is drawn)."""
         assert self.env.world is not None
         return self.env.world.positions()
-
-    def renderer(self, size: tuple[int, int] = (480, 480)) -> Any:
-        """A cached off-screen :class:`Renderer` of this size."""
-        key = (int(size[0]), int(size[1]))
-        r = self._renderers.get(key)
-        if r is None:
-            from .viewer.render import Renderer
-
-            r = self._renderers[key] = Renderer(self.scenario.bounds, size=key)
-        return r
-
-    def state(self) -> dict[str, Any]:
-        """``env.state_arrays()``: what the renderer draws."""
-        return self.env.state_arrays()
-
-    def draw(self, surface: Any, renderer: Any, positions: np.ndarray | None = None, fps: float | None = None) -> None:
-        """Draw the current state onto a pygame Surface."""
-        renderer.draw(
-            surface, self.state(), positions=positions, policy=self.policy_name, fps=fps, title=self.scenario.name
-        )
-
-    def frame(self, size: tuple[int, int] = (480, 480)) -> np.ndarray:
-        """The current state drawn off-screen, as an ``(H, W, 3)`` uint8 array."""
-        from .viewer.render import surface_to_array
-
-        r = self.renderer(size)
-        self.draw(r.surface, r)
-        return surface_to_array(r.surface)
-
-    def plot(
-        self, path: str | os.PathLike[str], kill_steps: Iterable[int] | None = None, title: str | None = None
-    ) -> Path:
-        """Coverage over time as a PNG, failure steps marked; written atomically."""
-        from .plots import coverage_plot
-
-        if kill_steps is None:
-            marks = [(s, ", ".join(n)) for s, n in self.kills]
-        else:
-            marks = [(int(s), "") for s in kill_steps]
-        title = title or f"{self.scenario.name} | {self.policy_name} | seed {self.seed}"
-        return coverage_plot(path, self.history, marks, title)

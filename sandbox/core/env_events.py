@@ -46,6 +46,14 @@ class EventsAndFaults:
         needs = any(e.kill_random for e in s.events) or any(f.kind in RANDOM_KINDS for f in s.faults)
         self._fault_rng, self._event_rng = self._rng.spawn(2) if needs else (None, None)
 
+    def add_fault(self, fault: Any) -> None:
+        """Start a fault process (:class:`~sandbox.core.faults.Fault`) now, in this episode only.
+
+        Its ``start``/``end`` are steps of the episode; it acts from the next evaluation on."""
+        self._faults.add(fault)
+        if fault.kind in RANDOM_KINDS and self._fault_rng is None:
+            self._fault_rng = self._rng.spawn(1)[0]
+
     def _fire_due(self) -> bool:
         """Fire the events due at step ``t`` (the one moment events happen); True if the swarm changed.
 
@@ -65,11 +73,22 @@ class EventsAndFaults:
                 self._fired_once.add(k)
             elif ev.step != self.t:
                 continue
-            self.fired.append((self.t, ev.describe()))
-            killed = self._kill(list(ev.kill) + self._victims(ev))
-            self._fired_now += killed
-            changed |= bool(killed) | self._revive(ev.revive) | self._launch(ev.add)
+            changed |= self._apply_event(ev)
         return changed
+
+    def _apply_event(self, ev: Any) -> bool:
+        """Do what one event says (no evaluation); True if the swarm changed."""
+        self.fired.append((self.t, ev.describe()))
+        killed = self._kill(list(ev.kill) + self._victims(ev))
+        self._fired_now += killed
+        return bool(killed) | self._revive(ev.revive) | self._launch(ev.add)
+
+    def fire_event(self, ev: Any) -> None:
+        """Fire an :class:`~sandbox.core.events.Event` now, between steps (one evaluation; its
+        ``step``/``when`` are ignored). Killed UAVs are reported terminated by the next step."""
+        self._fired_now = []
+        if self._apply_event(ev):
+            self._evaluate_quiet()
 
     def _victims(self, ev: Any) -> list[str]:
         """The UAVs ``kill_random`` and ``kill_where`` pick, from the state at the event."""

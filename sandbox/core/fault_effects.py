@@ -25,11 +25,28 @@ class FaultEffects:
     """The fault processes of one episode; call :meth:`reset` at the start of each."""
 
     def __init__(self, faults: Sequence[Fault], comm_range: float) -> None:
-        self.faults = tuple(faults)
+        self.faults: tuple[Fault, ...] = ()
         self.comm_range = float(comm_range)
-        self._touch = [None if f.agents is None else np.array([_index(a) for a in f.agents]) for f in self.faults]
-        self._zones = {k: _prepared(f.params["polygon"]) for k, f in enumerate(self.faults) if "polygon" in f.params}
+        self._touch: list[np.ndarray | None] = []
+        self._zones: dict[int, Callable[[np.ndarray], np.ndarray]] = {}
+        for f in faults:
+            self._register(f)
         self.reset()
+
+    def _register(self, f: Fault) -> None:
+        k = len(self.faults)
+        self.faults += (f,)
+        self._touch.append(None if f.agents is None else np.array([_index(a) for a in f.agents]))
+        if "polygon" in f.params:
+            self._zones[k] = _prepared(f.params["polygon"])
+
+    def add(self, f: Fault) -> None:
+        """Start one more fault process in the running episode (its state starts fresh)."""
+        self._register(f)
+        if f.kind == "link_burst":
+            self._down[len(self.faults) - 1] = set()
+        if f.kind == "stale_obs" and f.params["delay"] + 1 > (self._past.maxlen or 0):
+            self._past = deque(self._past, maxlen=f.params["delay"] + 1)
 
     def reset(self) -> None:
         self._down: dict[int, set[tuple[int, int]]] = {
