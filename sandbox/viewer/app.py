@@ -26,7 +26,7 @@ import numpy as np
 from ..core.errors import UserError
 from ..files import atomic_write
 from . import hud
-from .media import write_frames
+from .media import GifRecording
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 #: The help overlay: (keys, what they do), drawn in two aligned columns.
@@ -92,7 +92,7 @@ class App:
         self.show_help = False
         self.cursor: tuple[float, float] = (size[0] / 2, size[1] / 2)
         self.dragging: str | None = None
-        self.recording: list[np.ndarray] | None = None
+        self.recording: GifRecording | None = None
         self.toast: tuple[str, int] | None = None
         self.frame_count = 0
         self.fps = 0.0
@@ -263,7 +263,8 @@ class App:
 
     def _toggle_recording(self) -> None:
         if self.recording is None:
-            self.recording = [self.sb.frame(RECORD_SIZE)]
+            self.recording = GifRecording()
+            self.recording.append(self.sb.frame(RECORD_SIZE))
             self.say("recording: press G to stop", 120)
         else:
             self.stop_recording()
@@ -271,11 +272,11 @@ class App:
     def stop_recording(self) -> Path | None:
         """Write the recorded frames as a GIF in ``out_dir``."""
         frames, self.recording = self.recording, None
-        if not frames:
+        if frames is None or not len(frames):
             return None
         try:
             path = self._next_free("ddmdac-recording", ".gif")
-            write_frames(path, frames, min(1.0 / self.scenario.dt, 50.0))  # real time
+            frames.save(path, min(1.0 / self.scenario.dt, 50.0))  # real time
         except (OSError, UserError) as exc:
             self.say(f"recording failed: {exc}")
             return None

@@ -16,6 +16,7 @@ lesson GIF small: only the pixels that change cost bytes.
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
@@ -139,31 +140,86 @@ def shared_palette(first: np.ndarray, extra_colours: Sequence = (), colours: int
     return Image.fromarray(rgb).quantize(colours, method=Image.Quantize.FASTOCTREE)
 
 
-def _write_gif(tmp: str, frames: Iterable[np.ndarray], fps: float, extra_colours: Sequence) -> None:
-    import imageio.v3 as iio
-    from PIL import Image
+class PaletteMapper:
+    """Maps RGB frames of one size onto one palette, fixed by the first frame (and ``extra_colours``)."""
 
+    def __init__(self, first: np.ndarray, extra_colours: Sequence = ()) -> None:
+        first = np.asarray(first)
+        self.shape = first.shape
+        self.palette = shared_palette(first, extra_colours)
+
+    def __call__(self, rgb: np.ndarray) -> Any:
+        """``rgb`` as a pillow "P" image on the shared palette; a frame of another size is a ValueError."""
+        from PIL import Image
+
+        rgb = np.asarray(rgb)
+        if rgb.shape != self.shape:
+            raise ValueError(f"a frame has shape {rgb.shape}, the first frame {self.shape}")
+        return Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).quantize(
+            palette=self.palette, dither=Image.Dither.NONE
+        )
+
+    @property
+    def palette_bytes(self) -> bytes:
+        return bytes(self.palette.getpalette()[: 3 * GIF_COLOURS])
+
+
+class GifRecording:
+    """Frames kept for a GIF written later (the app's G key), at one byte per pixel.
+
+    Each appended RGB frame is mapped at once onto the palette the first one
+    fixed, so 900 frames of 480x480 hold 207 MB rather than 622 MB.
+    """
+
+    def __init__(self, extra_colours: Sequence[tuple[int, int, int]] | None = None) -> None:
+        from .theme import theme_colours
+
+        self.extra_colours = theme_colours() if extra_colours is None else extra_colours
+        self.mapper: PaletteMapper | None = None
+        self.images: list[Any] = []
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def append(self, rgb: np.ndarray) -> None:
+        if self.mapper is None:
+            self.mapper = PaletteMapper(rgb, self.extra_colours)
+        self.images.append(self.mapper(rgb))
+
+    def save(self, path: str | os.PathLike[str], fps: float = DEFAULT_FPS) -> Path:
+        """Write the frames as a looping GIF, atomically."""
+        path = Path(path)
+        if path.suffix.lower() != ".gif":
+            raise UserError(f"{path}: a recording is written as a .gif")
+        if self.mapper is None:
+            raise ValueError("no frames to write")
+        mapper = self.mapper
+        atomic_write(path, lambda tmp: _encode_gif(tmp, iter(self.images), mapper.palette_bytes, fps))
+        return path
+
+
+def _write_gif(tmp: str, frames: Iterable[np.ndarray], fps: float, extra_colours: Sequence) -> None:
     it = iter(frames)
     try:
         first = np.asarray(next(it))
     except StopIteration:
         raise ValueError("no frames to write") from None
-    palette = shared_palette(first, extra_colours)
+    mapper = PaletteMapper(first, extra_colours)
+    _encode_gif(tmp, itertools.chain([mapper(first)], (mapper(f) for f in it)), mapper.palette_bytes, fps)
 
-    def indexed(rgb: np.ndarray) -> Any:
-        return Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).quantize(
-            palette=palette, dither=Image.Dither.NONE
-        )
 
-    rest = (indexed(f) for f in _same_size(it, first.shape))
-    head = np.asarray(indexed(first))  # palette indices; the palette travels as pillow's ``palette`` option
+def _encode_gif(tmp: str, indexed: Iterator[Any], palette: bytes, fps: float) -> None:
+    """Encode "P" images on one palette, drawn from ``indexed`` while the file is written."""
+    import imageio.v3 as iio
+
+    head = np.asarray(next(indexed))  # palette indices; the palette travels as pillow's ``palette`` option
     with iio.imopen(tmp, "w", plugin="pillow", extension=".gif") as writer:
         writer.write(
             head,
             is_batch=False,
             save_all=True,
-            append_images=rest,
-            palette=bytes(palette.getpalette()[: 3 * GIF_COLOURS]),
+            append_images=indexed,
+            palette=palette,
             duration=int(round(1000.0 / fps)),
             loop=0,
             optimize=True,

@@ -201,3 +201,22 @@ def test_frames_are_not_held_while_the_gif_is_written(tmp_path):
         tracemalloc.stop()
     assert peak < 20e6, f"{peak / 1e6:.0f} MB of numpy/Python memory at the peak"
     assert iio.improps(tmp_path / "long.gif", index=None).shape[0] == 300
+
+
+def test_a_recording_keeps_one_byte_per_pixel_and_writes_what_it_kept(tmp_path):
+    from sandbox.viewer.media import GifRecording
+
+    rec = GifRecording()
+    for k in range(4):
+        f = np.full((50, 70, 3), 26, np.uint8)
+        f[5:15, 10 * k : 10 * k + 10] = (235, 87, 87)
+        rec.append(f)
+    assert len(rec) == 4 and all(im.mode == "P" and im.size == (70, 50) for im in rec.images)
+    with pytest.raises(ValueError):
+        rec.append(np.zeros((10, 10, 3), np.uint8))
+    out = rec.save(tmp_path / "rec.gif", 20.0)
+    back = iio.imread(out, index=None, mode="RGB")
+    assert back.shape == (4, 50, 70, 3)
+    assert np.array_equal(back, np.stack([np.asarray(im.convert("RGB")) for im in rec.images]))
+    assert np.abs(back[3, 10, 35].astype(int) - (235, 87, 87)).max() <= 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.gif"]
