@@ -17,17 +17,17 @@ import math
 from typing import Any
 
 import numpy as np
-import shapely
-import shapely.affinity
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from .backend import make_backend
 from .coverage import ExactCoverage
 from .env_events import EventsAndFaults
+from .env_target import MovingTarget
 from .graph import Graph, component_key, without_links
 from .inputs import N_ACTIONS, action_thrust, check_point, check_points, check_seed
-from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, OBS_SLICES, make_frame, sensor_offsets
+from .motion import MotionState
+from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, OBS_SLICES, sensor_offsets
 from .placement import place_target, random_spawn, rotated
 from .raster import RasterCoverage
 from .reward import collision_penalty, coverage_reward
@@ -39,7 +39,7 @@ __all__ = ["CoverageEnv", "OBS_LAYOUT", "OBS_LAYOUT_ID", "OBS_SIZE", "REWARD_PAT
 REWARD_PATHS = ("fast", "exact")
 
 
-class CoverageEnv(EventsAndFaults, ParallelEnv):
+class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
     """N UAVs covering a target polygon (DDMDAC, PettingZoo parallel API).
 
     Actions: ``Discrete(5)`` = north, west, south, east, stay (or, with
@@ -140,6 +140,9 @@ class CoverageEnv(EventsAndFaults, ParallelEnv):
         if self._faults.has_thrust:  # actuator faults and wind
             thrust = self._faults.thrust(self.t, thrust, self.world.positions)
         contacts = self.world.step(thrust)  # physics
+        if self._motion is not None:  # a moving target (dynamic area coverage)
+            bounds = self._local_target.bounds
+            self._set_offset(self._motion.advance(self.target_offset, bounds, self.scenario.bounds, self.scenario.dt))
         self.t += 1
         self._evaluate(contacts)  # comm graph, coverage, reward, observations
         step_rewards, step_infos = self._rewards, self._infos
@@ -205,7 +208,6 @@ class CoverageEnv(EventsAndFaults, ParallelEnv):
         assert self.world is not None
         live, pv = self.world.live_records()
         pos, n = pv[:, 0:2], len(live)
-        local = pos - self.target_offset  # the coverage objects work in the target's frame
         tab = b.tables(pos, s.comm_range, s.body_radius, NEIGHBOURS)  # Eq. 2, Algorithm 1, Eq. 8's test
         self.failed_links = np.zeros((0, 2), dtype=np.int64)
         if self._faults.has_links:  # failed links leave the one comm graph before the reachable sets are found
@@ -215,26 +217,15 @@ class CoverageEnv(EventsAndFaults, ParallelEnv):
                 tab = without_links(tab, pos, failed, s.comm_range, s.body_radius, NEIGHBOURS)
         labels, count = tab.graph.labels, tab.graph.count
         pairs = self._with_contacts(tab.pairs, live, contacts)
-        comp, own, total = b.areas(self._coverage, local, labels, count)  # Eqs. 3-6
-        penalty = collision_penalty(n, pairs, labels, s.collision_discount)  # Eqs. 7-8
-        group = comp[labels]
-        reward = coverage_reward(penalty, group, self.target_area)  # Eq. 9
-        sizes = np.bincount(labels, minlength=count)
-        member_sizes = sizes[labels]
-        sensor = b.sensor(self._local_target, local, self._sensor)
-        obs = b.observations(
-            pv,
-            tab.near,
-            sensor,
-            own / self._disk_area,
-            group / self.target_area,
-            (member_sizes - 1) / NEIGHBOURS,
-            self._frame,
+        t_area = self.target_area
+        comp, own, total, sizes, obs, reward, hits, big = b.evaluate(  # Eqs. 3-9, the observations
+            pv, tab, pairs, self._coverage, self.target_offset, self._sensor, self._frame, self._disk_area, t_area,
+            s.collision_discount,
         )
+        group = comp[labels]
+        member_sizes = sizes[labels]
         if self._faults.has_sensing:  # what the UAVs observe, not what is
             obs = self._faults.observe(self.t, live, obs, OBS_SLICES, self.world_half, NEIGHBOURS, self._fault_rng)
-        hits = np.bincount(pairs.ravel(), minlength=n)
-        big = int(np.argmax(component_key(sizes, comp))) if count else -1  # as graph.largest_component
         self.graph, self.live_index, self.component_areas = tab.graph, live, comp
         self.collision_pairs = live[pairs]
         self._metrics = {
@@ -251,7 +242,6 @@ class CoverageEnv(EventsAndFaults, ParallelEnv):
         names = [f"uav_{g}" for g in live.tolist()]
         self._obs = dict(zip(names, obs))
         self._rewards = dict(zip(names, reward.tolist()))
-        t_area = self.target_area
         self._infos = {
             a: {
                 "coverage": g / t_area,
@@ -288,13 +278,8 @@ class CoverageEnv(EventsAndFaults, ParallelEnv):
             self._coverage_for = {angle: cov(poly, s.coverage_radius)}
         self._coverage = self._coverage_for[angle]
         self._local_target = self._coverage.target
-        self.target_offset = offset
-        self.target = shapely.affinity.translate(self._local_target, *offset)
-        shapely.prepare(self.target)
-        self.target_area = float(self.target.area)
-        self._frame = make_frame(
-            self.target, self.world_center, self.world_half, self.vmax, s.coverage_radius, s.comm_range
-        )
+        self._motion = MotionState(s.motion, self._local_target.centroid.coords[0]) if s.motion else None
+        self._set_offset(offset)
 
     # -- interaction between steps -----------------------------------------
     def kill(self, agent: str) -> None:

@@ -19,6 +19,7 @@ from shapely.validation import explain_validity
 from .errors import UserError
 from .events import Event, check_event, event_from_table
 from .faults import Fault, fault_from_table
+from .motion import Motion, check_motion, read_motion
 from .raster import raster_shape
 from .scenario_fields import (
     MAX_FILE_BYTES,
@@ -101,6 +102,7 @@ class Scenario:
     max_steps: int = 150
     events: tuple[Event, ...] = ()
     faults: tuple[Fault, ...] = ()
+    motion: Motion | None = None
     source: str = field(default="<memory>", compare=False)
 
     @property
@@ -135,7 +137,7 @@ _SCHEMA: dict[str, set[str]] = {
     "": {"name", "description", "world", "agents", "target", "reward", "episode", "events", "faults"},
     "world": {"bounds", "dt"},
     "agents": {"count", "coverage_radius", "comm_range", "body_radius", "spawn"},
-    "target": {"polygon", "holes", "placement", "rotation"},
+    "target": {"polygon", "holes", "placement", "rotation", "motion"},
     "reward": {"collision_discount"},
     "episode": {"max_steps"},
 }
@@ -192,6 +194,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
         holes=read_holes(target.get("holes", []), target["polygon"], source),
         placement=read_choice(target.get("placement", "fixed"), "target.placement", source, ("fixed", "random")),
         rotation=read_choice(target.get("rotation", "fixed"), "target.rotation", source, ("fixed", "random")),
+        motion=read_motion(target.get("motion"), source),
         collision_discount=read_number(reward.get("collision_discount", 0.99), "reward.collision_discount", source),
         max_steps=read_int(episode.get("max_steps", 150), "episode.max_steps", source),
         source=source,
@@ -275,6 +278,8 @@ def validate(s: Scenario) -> None:
     if s.max_steps > MAX_STEPS:
         raise ScenarioError(src, "episode.max_steps", f"at most {MAX_STEPS} steps supported, got {s.max_steps}")
     _check_target(s)
+    if s.motion is not None:
+        check_motion(s.motion, s.target_polygon().bounds, s.bounds, s.source)
     _check_spawn(s)
     _check_events(s)
 
