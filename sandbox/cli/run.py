@@ -6,7 +6,7 @@ import argparse
 
 from ..core.catalog import load
 from ..core.errors import UserError
-from .args import add_policy_args, policy_factory, with_kills
+from .args import add_fault_args, add_policy_args, policy_factory, with_faults, with_kills
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -14,20 +14,14 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_policy_args(p, default="lloyd")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="steps to run (default and most: the scenario's max_steps)")
-    p.add_argument(
-        "--kill",
-        action="append",
-        default=[],
-        metavar="STEP:NAME,NAME",
-        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
-    )
+    add_fault_args(p)
     p.add_argument("--exact", action="store_true", help="use the exact shapely reward path")
 
 
 def run(args: argparse.Namespace) -> int:
     from ..core.env import CoverageEnv
 
-    scenario = with_kills(load(args.scenario), args.kill)
+    scenario = with_kills(with_faults(load(args.scenario), args.fault), args.kill)
     steps = args.steps if args.steps is not None else scenario.max_steps
     if not 1 <= steps <= scenario.max_steps:
         raise UserError(f"--steps: must be in 1..{scenario.max_steps} (the episode length), got {steps}")

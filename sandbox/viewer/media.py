@@ -82,6 +82,56 @@ def iter_frames(
         bar.close()
 
 
+def replay_frames(
+    session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True
+) -> Iterator[np.ndarray]:
+    """A saved run drawn again: the state at steps 0..``steps`` of its recorded branch (``seek``)."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=steps, desc="replaying", unit="step", disable=not progress, leave=False)
+    try:
+        for t in range(steps + 1):
+            session.seek(t)
+            yield session.frame(size)
+            if t:
+                bar.update(1)
+    finally:
+        bar.close()
+
+
+def panel_frames(
+    sessions: Sequence[Any], labels: Sequence[str], steps: int, panel: tuple[int, int], progress: bool = True
+) -> Iterator[np.ndarray]:
+    """Several sessions stepped together, drawn side by side, each panel captioned with its label and
+    its connected coverage."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=steps, desc="recording", unit="step", disable=not progress, leave=False)
+    try:
+        for t in range(steps + 1):
+            if t:
+                for sb in sessions:
+                    sb.step()
+                bar.update(1)
+            yield np.concatenate([_captioned(sb, lab, panel) for sb, lab in zip(sessions, labels, strict=True)], 1)
+    finally:
+        bar.close()
+
+
+def _captioned(session: Any, label: str, size: tuple[int, int]) -> np.ndarray:
+    from .render import surface_to_array
+    from .theme import BACKGROUND, TEXT
+
+    r = session.renderer(size)
+    session.draw(r.surface, r)
+    text = f"{label}: {100 * session.metrics()['connected_coverage']:.1f}%"
+    caption = r.text(text, max(11, size[1] // 28), TEXT, bold=True)
+    h = caption.get_height() + 6
+    r.surface.fill(BACKGROUND, (0, size[1] - h, size[0], h))  # over the footer: the panel's name
+    r.surface.blit(caption, (6, size[1] - h + 3))
+    return surface_to_array(r.surface)
+
+
 def record(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True) -> list[np.ndarray]:
     """:func:`iter_frames` as a list (for a few frames; :func:`write_frames` streams them instead)."""
     return list(iter_frames(session, steps, size, progress))
