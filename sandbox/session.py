@@ -46,6 +46,8 @@ from .session_view import SessionView
 
 #: Steps a lesson may run regardless of the scenario's ``max_steps``.
 ENDLESS = 10**9
+#: Largest swarm whose lambda_2 is kept in the history.
+LAMBDA2_LIMIT = 200
 
 #: A policy object, or a function of the env that builds one.
 PolicyArg = Any | Callable[[CoverageEnv], Any]
@@ -70,7 +72,7 @@ class Session(SessionView):
         self._first_policy = self.policy_name
         self.actions: list[dict[str, Any]] = []  # the branch: what was done at each step
         self.log: list[dict[str, Any]] = []  # edits between steps, in order
-        self.history: list[dict[str, float]] = [self.env.metrics()]
+        self.history: list[dict[str, float]] = [self._metrics()]
         self._grabbed: str | None = None
         self._here: list[dict[str, Any]] = []  # edits made at the current step on this visit
         self._edits_at: set[int] = set()  # steps at which kills, adds or faults were made here
@@ -128,7 +130,18 @@ class Session(SessionView):
         self.obs = {a: obs[a] for a in self.env.agents}
         self._here = []
         del self.history[self.env.t :]
-        self.history.append(self.env.metrics())
+        self.history.append(self._metrics())
+
+    def _metrics(self) -> dict[str, float]:
+        """``env.metrics()`` plus ``lambda2``, the comm graph's algebraic connectivity (NaN above
+        :data:`LAMBDA2_LIMIT` UAVs, where the eigenvalue costs more than the step)."""
+        from .core.recovery import algebraic_connectivity
+
+        m = self.env.metrics()
+        g = self.env.graph
+        n = len(g.labels)
+        m["lambda2"] = algebraic_connectivity(n, g.edges) if n <= LAMBDA2_LIMIT else float("nan")
+        return m
 
     def run(self, steps: int) -> list[dict[str, float]]:
         """``steps`` steps; returns their metrics."""
@@ -158,7 +171,7 @@ class Session(SessionView):
         self._drag_pos = None
         self._here = []
         self._edits_at = set()
-        self.history = [self.env.metrics()]
+        self.history = [self._metrics()]
 
     def set_policy(self, policy: PolicyArg) -> None:
         """Swap the policy from the next step on (an edit: it forks the run here)."""
@@ -269,31 +282,6 @@ class Session(SessionView):
         else:
             self.env.fire_event(made)
         self.obs = self.env.observe_all()
-
-    def recovery(self, fraction: float = 0.9) -> dict[str, Any] | None:
-        """How the swarm recovered from the first fault so far (:func:`sandbox.core.recovery.recovery`), or None.
-
-        The fault is the first failure or injected fault of the run, scheduled or made here."""
-        from .core.recovery import coverage_limit, recovery
-
-        moments = [(t, True) for t, _ in self.env.fired] + [(t, False) for t in self._edits_at]
-        moments += [(f.start, True) for f in self.scenario.faults if f.start <= self.t]
-        if not moments:
-            return None
-        step, scheduled = min(moments)
-        before = self.env.history[step]["connected_coverage"]
-        # history[t] is the state first reached at t: after scheduled events at t, before edits made there
-        start = step if scheduled else step + 1
-        if start > self.t:
-            return None
-        cov = [m["connected_coverage"] for m in self.history]
-        comp = [m["components"] for m in self.history]
-        limit = coverage_limit(self.metrics()["alive"], self.scenario.coverage_radius, self.env.target_area)
-        r = recovery(cov, comp, start, before, limit, fraction)
-        for key in ("time_to_reconnect", "time_to_recover"):
-            if r[key] is not None:
-                r[key] += start - step
-        return {"fault_step": step, **r}
 
     def add(self, pos: Sequence[float]) -> str:
         """Launch a UAV at ``pos``; returns its name."""

@@ -1,4 +1,4 @@
-"""What a :class:`~sandbox.session.Session` shows: frames drawn off-screen and coverage plots."""
+"""What a :class:`~sandbox.session.Session` shows: frames drawn off-screen, plots, recovery figures."""
 
 from __future__ import annotations
 
@@ -11,13 +11,44 @@ import numpy as np
 
 
 class SessionView:
-    """Drawing and plotting for a Session (``env``, ``scenario``, ``history``, ``kills``, ``policy_name``)."""
+    """Drawing, plotting and recovery figures for a Session (``env``, ``scenario``, ``history``, ``kills``, ...)."""
 
     env: Any
     scenario: Any
     seed: int
     history: list[dict[str, float]]
     _renderers: dict[tuple[int, int], Any]
+    kills: list[tuple[int, tuple[str, ...]]]
+    policy_name: str
+    t: int
+    _edits_at: set[int]
+
+    metrics: Any  # Session.metrics
+
+    def recovery(self, fraction: float = 0.9) -> dict[str, Any] | None:
+        """How the swarm recovered from the first fault so far (:func:`sandbox.core.recovery.recovery`), or None.
+
+        The fault is the first failure or injected fault of the run, scheduled or made here."""
+        from .core.recovery import coverage_limit, recovery
+
+        moments = [(t, True) for t, _ in self.env.fired] + [(t, False) for t in self._edits_at]
+        moments += [(f.start, True) for f in self.scenario.faults if f.start <= self.t]
+        if not moments:
+            return None
+        step, scheduled = min(moments)
+        before = self.env.history[step]["connected_coverage"]
+        # history[t] is the state first reached at t: after scheduled events at t, before edits made there
+        start = step if scheduled else step + 1
+        if start > self.t:
+            return None
+        cov = [m["connected_coverage"] for m in self.history]
+        comp = [m["components"] for m in self.history]
+        limit = coverage_limit(self.metrics()["alive"], self.scenario.coverage_radius, self.env.target_area)
+        r = recovery(cov, comp, start, before, limit, fraction)
+        for key in ("time_to_reconnect", "time_to_recover"):
+            if r[key] is not None:
+                r[key] += start - step
+        return {"fault_step": step, **r}
 
     def renderer(self, size: tuple[int, int] = (480, 480)) -> Any:
         """A cached off-screen :class:`Renderer` of this size."""
@@ -50,12 +81,28 @@ class SessionView:
     def plot(
         self, path: str | os.PathLike[str], kill_steps: Iterable[int] | None = None, title: str | None = None
     ) -> Path:
-        """Coverage over time as a PNG, failure steps marked; written atomically."""
-        from .plots import coverage_plot
+        """Coverage over time as a PNG, failure steps marked; written atomically.
+
+        After a fault it also draws lambda_2 (the comm graph's algebraic connectivity) and the
+        point where coverage recovered (:meth:`Session.recovery`)."""
+        from .plots import coverage_plot, recovery_plot
 
         if kill_steps is None:
             marks = [(s, ", ".join(n)) for s, n in self.kills]
         else:
             marks = [(int(s), "") for s in kill_steps]
         title = title or f"{self.scenario.name} | {self.policy_name} | seed {self.seed}"
-        return coverage_plot(path, self.history, marks, title)
+        rec = self.recovery()
+        if rec is None:
+            return coverage_plot(path, self.history, marks, title)
+        faults = [(t, d) for t, d in self.env.fired if not d.split(": ", 1)[-1].startswith("kill")]
+        faults += [(f.start, f.kind) for f in self.scenario.faults if f.start <= self.t]
+        took = rec["time_to_recover"]
+        return recovery_plot(
+            path,
+            [m["connected_coverage"] for m in self.history],
+            [m["lambda2"] for m in self.history],
+            [(s, f"kill {label}") for s, label in marks] + faults,
+            recovered_at=rec["fault_step"] + took if took is not None else None,
+            title=title,
+        )
