@@ -5,7 +5,9 @@
  *   ddm_fill_obs   sandbox.core.observation.build_observations
  *   ddm_raster     sandbox.core.raster.RasterCoverage.areas
  *   ddm_sensor     sandbox.core.observation.target_sensor (shapely.contains_xy)
- * The caller (CBackend) checks the size, dtype and contiguity of every buffer before a call.
+ * ddm_work_tables and ddm_work_finish run them on one set of buffers (struct ddm_work) that the
+ * caller (CBackend) allocates, checks once and reuses; they check n and the index values against
+ * the sizes recorded in the struct before writing.
  */
 #include <math.h>
 #include <stdint.h>
@@ -15,7 +17,7 @@
 /* Comm graph (Eq. 2), reachable sets (Algorithm 1), collision pairs (Eq. 8) and the
  * neighbour table for n agents; pos is (n, 2) rows of x, y. Returns the number
  * of components, or -1 when out of memory. */
-int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, double rr, int64_t k,
+static int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, double rr, int64_t k,
                    int64_t *labels, int64_t *edges, int64_t *n_edges, int64_t *pairs,
                    int64_t *n_pairs, int64_t *near)
 {
@@ -101,7 +103,7 @@ int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, double 
 /* The observations (OBS_LAYOUT of sandbox/core/observation.py), as float32 rows of obs_size.
  * head = shift[4], scale[4], target[6] (observation.Frame.flat); sensor is (n, n_sensor) 0/1 bytes;
  * own_cov, group_cov and group_size are the three per-agent scalars; near is (n, k), -1 pads. */
-void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k, const uint8_t *sensor,
+static void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k, const uint8_t *sensor,
                   int64_t n_sensor, const double *own_cov, const double *group_cov, const double *group_size,
                   const double *head, double radius, double comm_range, double vmax, int64_t obs_size,
                   float *out)
@@ -200,7 +202,7 @@ static double union_weight(const struct ddm_raster *R, const struct ddm_disk *di
 /* RasterCoverage.areas for n disks at pos ((n, 2), the target's frame): component
  * areas into comp[count], own areas into own[n]; returns the total covered area,
  * or -1 when out of memory. */
-double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
+static double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
                   int64_t count, double *comp, double *own)
 {
     const double *q = R->prefix;
@@ -319,7 +321,7 @@ static int inside_rings(double px, double py, const double *xy, const int64_t *s
 
 /* The target sensor: for each of the n agents at pos ((n, 2), the target's frame),
  * whether each of its m sample offsets (ox, oy) lands inside the target. out is (n, m). */
-void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy, int64_t m,
+static void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy, int64_t m,
                 const double *xy, const int64_t *start, int64_t n_rings, const double *box, uint8_t *out)
 {
     for (int64_t i = 0; i < n; i++) {
@@ -329,4 +331,130 @@ void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy
                              inside_rings(px, py, xy, start, n_rings);
         }
     }
+}
+
+/* The buffers and constants of one swarm's evaluations (see CBackend in backend.py, which
+ * allocates every buffer for cap agents, k neighbour slots and n_sensor sensor points). */
+struct ddm_work {
+    int64_t cap, dense_cap, k, n_sensor, obs_size;
+    /* tables: squared comm range, squared collision distance, collision distance */
+    double cr2, cb2, rr;
+    /* the target's frame and the scalars' divisors */
+    double offset_x, offset_y, disk_area, target_area, radius, comm_range, vmax;
+    const double *head;               /* observation.Frame.flat, 14 values */
+    const struct ddm_raster *raster;  /* NULL: the caller writes comp, own and total */
+    const double *ox, *oy, *ring_xy, *box;  /* NULL ox: the caller writes sensor */
+    const int64_t *ring_start;
+    int64_t n_rings;
+    double *pos;        /* cap x 2: positions for the tables */
+    double *pv;         /* cap x 4: x, y, vx, vy */
+    double *local;      /* cap x 2: positions in the target's frame */
+    int64_t *labels;    /* cap */
+    int64_t *edges;     /* max_pairs x 2, at least dense_cap (dense_cap - 1) / 2 */
+    int64_t *pairs;     /* max_pairs x 2 */
+    int64_t *near;      /* cap x k */
+    int64_t *sizes;     /* cap: agents per component */
+    double *comp, *own; /* cap each */
+    double *scalars;    /* 3 x cap: own_cov, group_cov, group_size */
+    uint8_t *sensor;    /* cap x n_sensor */
+    float *obs;         /* cap x obs_size */
+    int64_t *hits;      /* 2 x cap: collisions per agent, then those with reachable agents */
+    double *reward;     /* cap */
+    int64_t max_pairs;  /* rows of pairs (and of edges) */
+    double discount;    /* gamma_r of Eq. 8 */
+    int64_t count, n_edges, n_pairs, largest;
+    double total;
+};
+
+/* ddm_tables on W->pos[0 .. n); returns the number of components, -1 when out of memory,
+ * -2 when n exceeds the buffers. */
+int64_t ddm_work_tables(struct ddm_work *W, int64_t n)
+{
+    if (n < 0 || n > W->cap || n > W->dense_cap || n * (n - 1) / 2 > W->max_pairs)
+        return -2;
+    int64_t count = ddm_tables(W->pos, n, W->cr2, W->cb2, W->rr, W->k, W->labels, W->edges, &W->n_edges,
+                               W->pairs, &W->n_pairs, W->near);
+    if (count >= 0)
+        W->count = count;
+    return count;
+}
+
+/* After the tables (W->labels, W->near, W->count and the collision pairs W->pairs, from
+ * ddm_work_tables or written by the caller): the raster areas (when W->raster is set; else the
+ * caller wrote comp, own and total), the target sensor (when W->ox is set; else the caller wrote
+ * it), the agents per component, the observations, collisions per agent, the penalty and reward
+ * (Eqs. 7-9, as sandbox.core.reward) and the largest component (graph.component_key's order),
+ * from W->pv[0 .. n). Returns 0; -1 when out of memory, -2 when n or the sizes disagree with the
+ * buffers, -3 when a label, neighbour or pair index is out of range. */
+int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
+{
+    if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
+        return -2;
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k)
+        return -2;
+    const int64_t count = W->count, k = W->k;
+    for (int64_t i = 0; i < n; i++) {
+        if (W->labels[i] < 0 || W->labels[i] >= count)
+            return -3;
+        for (int64_t s = 0; s < k; s++)
+            if (W->near[i * k + s] < -1 || W->near[i * k + s] >= n)
+                return -3;
+        W->local[2 * i] = W->pv[4 * i] - W->offset_x;
+        W->local[2 * i + 1] = W->pv[4 * i + 1] - W->offset_y;
+    }
+    for (int64_t p = 0; p < 2 * W->n_pairs; p++)
+        if (W->pairs[p] < 0 || W->pairs[p] >= n)
+            return -3;
+    if (W->raster) {
+        double total = ddm_raster(W->raster, W->local, n, W->labels, count, W->comp, W->own);
+        if (total < 0)
+            return -1;
+        W->total = total;
+    }
+    if (W->ox)
+        ddm_sensor(W->local, n, W->ox, W->oy, W->n_sensor, W->ring_xy, W->ring_start, W->n_rings, W->box,
+                   W->sensor);
+    for (int64_t g = 0; g < count; g++)
+        W->sizes[g] = 0;
+    for (int64_t i = 0; i < n; i++)
+        W->sizes[W->labels[i]]++;
+    double *own_cov = W->scalars, *group_cov = W->scalars + W->cap, *group_size = W->scalars + 2 * W->cap;
+    for (int64_t i = 0; i < n; i++) {
+        own_cov[i] = W->own[i] / W->disk_area;
+        group_cov[i] = W->comp[W->labels[i]] / W->target_area;
+        group_size[i] = (double)(W->sizes[W->labels[i]] - 1) / (double)k;
+    }
+    ddm_fill_obs(W->pv, n, W->near, k, W->sensor, W->n_sensor, own_cov, group_cov, group_size, W->head, W->radius,
+                 W->comm_range, W->vmax, W->obs_size, W->obs);
+    int64_t *hits = W->hits, *reach = W->hits + W->cap;
+    for (int64_t i = 0; i < n; i++)
+        hits[i] = reach[i] = 0;
+    for (int64_t p = 0; p < W->n_pairs; p++) {
+        int64_t i = W->pairs[2 * p], j = W->pairs[2 * p + 1];
+        hits[i]++;
+        hits[j]++;
+        if (W->labels[i] == W->labels[j]) {
+            reach[i]++;
+            reach[j]++;
+        }
+    }
+    for (int64_t i = 0; i < n; i++)
+        W->reward[i] = 100.0 * pow(W->discount, (double)reach[i]) * W->comp[W->labels[i]] / W->target_area;
+    /* largest: most agents, then (by under 0.5) most area, then the lowest id */
+    W->largest = -1;
+    if (count > 0) {
+        double top = W->comp[0], best = 0.0;
+        for (int64_t g = 1; g < count; g++)
+            if (W->comp[g] > top)
+                top = W->comp[g];
+        double scale = 0.5 / (top + 1.0);
+        for (int64_t g = 0; g < count; g++) {
+            double key = (double)W->sizes[g] + W->comp[g] * scale;
+            if (W->largest < 0 || key > best) {
+                W->largest = g;
+                best = key;
+            }
+        }
+    }
+    return 0;
 }

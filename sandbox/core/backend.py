@@ -1,26 +1,52 @@
-"""The four hot computations of a step, chosen once per env: numpy, or the C kernel.
+"""The hot computations of a step, chosen once per env: numpy, or the C kernel.
 
-:class:`NumpyBackend` is the reference: it calls :func:`sandbox.core.graph.tables`,
-``coverage.areas``, :func:`sandbox.core.observation.target_sensor` and
-:func:`sandbox.core.observation.build_observations`. :class:`CBackend` does the
-same with the C functions of ``_kernel.c``, where they apply, and checks every
-buffer's dtype, contiguity and size before handing it to C. ``tests/core/test_backend.py``
+A step's evaluation has two calls, with the comm-link faults and pymunk's
+contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
+
+* ``tables(pos, ...)``: comm graph, reachable sets, collision pairs and the
+  neighbour table (:func:`sandbox.core.graph.tables`);
+* ``evaluate(pv, tab, pairs, ...)``: the covered areas (``coverage.areas``),
+  the agents per component, the target sensor
+  (:func:`sandbox.core.observation.target_sensor`), the observations
+  (:func:`sandbox.core.observation.build_observations`), the penalty and reward
+  (:mod:`sandbox.core.reward`), the collisions per agent and the largest
+  component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
+
+:class:`NumpyBackend` is the reference: it calls those functions.
+:class:`CBackend` runs the same computations with ``_kernel.c`` where they
+apply, on one set of buffers it allocates and checks once (:class:`_Work`) and
+reuses every step; the C code checks ``n`` and the index values against the
+sizes recorded with the buffers before it writes. ``tests/core/test_backend.py``
 holds the two to ``np.allclose`` on single calls and on whole episodes.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import shapely
 
 from . import graph, kernel, observation
-from .graph import Graph, Tables
+from .graph import Graph, Tables, component_key
 from .observation import Frame
 from .raster import RasterCoverage
+from .reward import collision_penalty, coverage_reward
 
 BACKENDS = ("auto", "numpy", "c")
+
+
+class Outcome(NamedTuple):
+    """What :meth:`NumpyBackend.evaluate` returns."""
+
+    comp: np.ndarray  # (count,) mu(z) per component (Eqs. 3-6)
+    own: np.ndarray  # (n,) mu(T & own disk) per agent
+    total: float  # mu(T & all disks)
+    sizes: np.ndarray  # (count,) int64 agents per component
+    obs: np.ndarray  # (n, OBS_SIZE) float32 observations
+    reward: np.ndarray  # (n,) Eq. 9
+    hits: np.ndarray  # (n,) int64 collision pairs each agent is in
+    largest: int  # the largest component (graph.largest_component's order), -1 when there is none
 
 
 class NumpyBackend:
@@ -31,25 +57,40 @@ class NumpyBackend:
     def tables(self, pos: np.ndarray, comm_range: float, body_radius: float, k: int) -> Tables:
         return graph.tables(pos, comm_range, body_radius, k)
 
-    def areas(
-        self, coverage: Any, pos: np.ndarray, labels: np.ndarray, count: int
-    ) -> tuple[np.ndarray, np.ndarray, float]:
-        return coverage.areas(pos, labels, count)
-
-    def sensor(self, target: shapely.Geometry, pos: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-        return observation.target_sensor(target, pos, offsets)
-
-    def observations(
+    def evaluate(
         self,
         pv: np.ndarray,
-        near: np.ndarray,
-        sensor: np.ndarray,
-        own_cov: np.ndarray,
-        group_cov: np.ndarray,
-        group_size: np.ndarray,
+        tab: Tables,
+        pairs: np.ndarray,
+        coverage: Any,
+        offset: np.ndarray,
+        offsets: np.ndarray,
         frame: Frame,
-    ) -> np.ndarray:
-        return observation.build_observations(pv, near, sensor, own_cov, group_cov, group_size, frame)
+        disk_area: float,
+        target_area: float,
+        discount: float,
+    ) -> Outcome:
+        """Everything after the tables for the agents ``pv`` ((n, 4) x, y, vx, vy), see :class:`Outcome`.
+
+        ``pairs``: the colliding pairs (Eq. 8); ``coverage`` works in the target's
+        frame (world positions less ``offset``); ``offsets`` are the sensor's sample
+        points (:func:`sandbox.core.observation.sensor_offsets`).
+        """
+        labels, count = tab.graph.labels, tab.graph.count
+        local = pv[:, 0:2] - offset
+        comp, own, total = coverage.areas(local, labels, count)  # Eqs. 3-6
+        sizes = np.bincount(labels, minlength=count)
+        group = comp[labels]
+        sensor = observation.target_sensor(coverage.target, local, offsets)
+        k = tab.near.shape[1]
+        obs = observation.build_observations(
+            pv, tab.near, sensor, own / disk_area, group / target_area, (sizes[labels] - 1) / k, frame
+        )
+        penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
+        reward = coverage_reward(penalty, group, target_area)  # Eq. 9
+        hits = np.bincount(pairs.ravel(), minlength=len(pv))
+        largest = int(np.argmax(component_key(sizes, comp))) if count else -1
+        return Outcome(comp, own, total, sizes, obs, reward, hits, largest)
 
 
 _F64, _F32, _I64, _BOOL = (np.dtype(t) for t in (np.float64, np.float32, np.int64, np.bool_))
@@ -69,12 +110,66 @@ def _f64(arr: np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
     return _checked(np.ascontiguousarray(arr, dtype=_F64), _F64, shape, what)
 
 
-def _i64(arr: np.ndarray, shape: tuple[int, ...], what: str, lo: int, hi: int) -> np.ndarray:
-    """An int64 index buffer whose values C uses as indices: all in ``lo..hi - 1``."""
-    arr = _checked(np.ascontiguousarray(arr, dtype=_I64), _I64, shape, what)
-    if arr.size and (arr.min() < lo or arr.max() >= hi):
-        raise ValueError(f"C kernel buffer {what}: values must lie in {lo}..{hi - 1}")
-    return arr
+class _Work:
+    """The buffers of ``struct ddm_work`` for up to ``cap`` agents, allocated and checked once.
+
+    ``struct`` records every buffer's size; the C functions check ``n`` and the
+    index values against it before they write.
+    """
+
+    def __init__(self, ffi: Any, cap: int, k: int) -> None:
+        m = len(observation.sensor_offsets(1.0))
+        obs_size = observation.OBS_SIZE
+        if obs_size != 15 + m + 5 * k:
+            raise ValueError(f"C kernel: OBS_SIZE {obs_size} does not fit {m} sensor points and {k} neighbours")
+        dense = min(cap, graph.DENSE_LIMIT)
+        links = max(1, dense * (dense - 1) // 2)
+        self.cap, self.k = cap, k
+        S = self.struct = ffi.new("struct ddm_work *")
+        S.cap, S.dense_cap, S.k, S.n_sensor, S.obs_size, S.max_pairs = cap, dense, k, m, obs_size, links
+        specs = {
+            "pos": (_F64, (cap, 2), "double[]"),
+            "pv": (_F64, (cap, 4), "double[]"),
+            "local": (_F64, (cap, 2), "double[]"),
+            "labels": (_I64, (cap,), "int64_t[]"),
+            "edges": (_I64, (links, 2), "int64_t[]"),
+            "pairs": (_I64, (links, 2), "int64_t[]"),
+            "near": (_I64, (cap, k), "int64_t[]"),
+            "sizes": (_I64, (cap,), "int64_t[]"),
+            "comp": (_F64, (cap,), "double[]"),
+            "own": (_F64, (cap,), "double[]"),
+            "scalars": (_F64, (3, cap), "double[]"),
+            "sensor": (_BOOL, (cap, m), "uint8_t[]"),
+            "obs": (_F32, (cap, obs_size), "float[]"),
+            "hits": (_I64, (2, cap), "int64_t[]"),
+            "reward": (_F64, (cap,), "double[]"),
+        }
+        for name, (dtype, shape, ctype) in specs.items():
+            arr = _checked(np.zeros(shape, dtype=dtype), dtype, shape, name)
+            setattr(self, name, arr)
+            setattr(S, name, ffi.from_buffer(ctype, arr))
+        self.ffi = ffi
+        self.tab: Tables | None = None  # the tables whose labels and near the buffers hold
+        self.held_pairs: np.ndarray | None = None  # the pairs the buffer holds
+        self.raster: Any = None  # the coverage whose struct ddm_raster is attached
+        #: (target, offsets, whether C computes their sensor) of the sensor arguments attached
+        self.rings: tuple[Any, Any, bool] | None = None
+        self.frame: Frame | None = None  # the frame whose head is attached
+
+    def hold_pairs(self, pairs: np.ndarray) -> None:
+        """Copy ``pairs`` ((P, 2) rows into the agents) into the pairs buffer, grown when short."""
+        if pairs.ndim != 2 or pairs.shape[1] != 2:
+            raise ValueError(f"pairs: need shape (P, 2), got {pairs.shape}")
+        p = len(pairs)
+        if p > len(self.pairs):
+            self.pairs = _checked(np.zeros((2 * p, 2), dtype=_I64), _I64, (2 * p, 2), "pairs")
+            self.edges = _checked(np.zeros((2 * p, 2), dtype=_I64), _I64, (2 * p, 2), "edges")
+            S = self.struct
+            S.pairs, S.edges = (self.ffi.from_buffer("int64_t[]", a) for a in (self.pairs, self.edges))
+            S.max_pairs = 2 * p
+        self.pairs[:p] = pairs
+        self.struct.n_pairs = p
+        self.held_pairs = pairs
 
 
 class CBackend(NumpyBackend):
@@ -82,52 +177,119 @@ class CBackend(NumpyBackend):
 
     C computes the tables of swarms up to :data:`sandbox.core.graph.DENSE_LIMIT`
     agents (it examines every pair), the areas of a :class:`RasterCoverage`, the
-    sensor of a polygon target and the observations.
+    sensor of a polygon target, the component sizes and the observations.
     """
 
     name = "c"
 
     def __init__(self, module: Any) -> None:
         self.ffi, self.lib = module.ffi, module.lib
-        self._raster: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
+        self._work: _Work | None = None
+        self._rasters: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
         self._rings: tuple[Any, Any, Any] | None = None  # (target, offsets, ddm_sensor's constant arguments)
 
-    def _ptr(self, ctype: str, arr: np.ndarray) -> Any:
-        return self.ffi.from_buffer(ctype, arr)
+    def _work_for(self, n: int, k: int) -> _Work:
+        """Buffers for ``n`` agents and ``k`` neighbour slots (grown to the next power of two when short)."""
+        w = self._work
+        if w is None or n > w.cap or k != w.k:
+            w = self._work = _Work(self.ffi, max(16, 1 << max(0, n - 1).bit_length()), k)
+        return w
 
     def tables(self, pos: np.ndarray, comm_range: float, body_radius: float, k: int) -> Tables:
         n = len(pos)
-        if n < 2 or n > graph.DENSE_LIMIT:
+        if n > graph.DENSE_LIMIT:
             return super().tables(pos, comm_range, body_radius, k)
-        m = n * (n - 1) // 2
-        labels = np.empty(n, dtype=np.int64)
-        edges = np.empty((m, 2), dtype=np.int64)
-        pairs = np.empty((m, 2), dtype=np.int64)
-        near = np.empty((n, k), dtype=np.int64)
-        counts = np.zeros(2, dtype=np.int64)
-        ptr = self._ptr
-        count = self.lib.ddm_tables(
-            ptr("double[]", _f64(pos, (n, 2), "pos")),
-            n,
-            comm_range * comm_range,
-            4.0 * body_radius * body_radius,
-            2.0 * body_radius,
-            k,
-            ptr("int64_t[]", _checked(labels, _I64, (n,), "labels")),
-            ptr("int64_t[]", _checked(edges, _I64, (m, 2), "edges")),
-            ptr("int64_t[]", _checked(counts, _I64, (2,), "counts")),
-            ptr("int64_t[]", _checked(pairs, _I64, (m, 2), "pairs")),
-            ptr("int64_t[]", counts[1:]),
-            ptr("int64_t[]", _checked(near, _I64, (n, k), "near")),
-        )
+        w = self._work_for(n, k)
+        if pos.shape != (n, 2):
+            raise ValueError(f"pos: need shape {(n, 2)}, got {pos.shape}")
+        w.pos[:n] = pos
+        S = w.struct
+        S.cr2, S.cb2, S.rr = comm_range * comm_range, 4.0 * body_radius * body_radius, 2.0 * body_radius
+        count = self.lib.ddm_work_tables(S, n)
         if count < 0:
-            raise MemoryError("ddm_tables: out of memory")
-        n_edges, n_pairs = counts.tolist()
-        return Tables(Graph(edges[:n_edges], labels, int(count)), pairs[:n_pairs], near)
+            raise MemoryError("ddm_work_tables: out of memory") if count == -1 else ValueError("ddm_work_tables")
+        n_edges, n_pairs = S.n_edges, S.n_pairs
+        edges, labels = w.edges[:n_edges].copy(), w.labels[:n].copy()
+        w.tab = Tables(Graph(edges, labels, int(count)), w.pairs[:n_pairs].copy(), w.near[:n].copy())
+        w.held_pairs = w.tab.pairs
+        return w.tab
 
-    def raster_handle(self, cov: RasterCoverage) -> Any:
+    def evaluate(
+        self,
+        pv: np.ndarray,
+        tab: Tables,
+        pairs: np.ndarray,
+        coverage: Any,
+        offset: np.ndarray,
+        offsets: np.ndarray,
+        frame: Frame,
+        disk_area: float,
+        target_area: float,
+        discount: float,
+    ) -> Outcome:
+        n, k = tab.near.shape
+        w = self._work_for(n, k)
+        if pv.shape != (n, 4):
+            raise ValueError(f"pv: need shape {(n, 4)}, got {pv.shape}")
+        w.pv[:n] = pv
+        S = w.struct
+        labels, count = tab.graph.labels, tab.graph.count
+        if tab is not w.tab:  # tables made elsewhere (large swarms, cut links): into the buffers
+            if labels.shape != (n,):
+                raise ValueError(f"labels: need shape {(n,)}, got {labels.shape}")
+            w.labels[:n] = labels
+            w.near[:n] = tab.near
+            S.count = count
+        if pairs is not w.held_pairs:
+            w.hold_pairs(pairs)
+        S.offset_x, S.offset_y = float(offset[0]), float(offset[1])
+        S.disk_area, S.target_area, S.discount = disk_area, target_area, discount
+        self._attach_frame(w, frame)
+        raster = isinstance(coverage, RasterCoverage)
+        self._attach_raster(w, coverage if raster else None)
+        polygon = self._attach_rings(w, coverage.target, offsets)
+        if not raster or not polygon:
+            local = pv[:, 0:2] - offset
+            if not raster:
+                comp, own, total = coverage.areas(local, labels, count)
+                w.comp[:count], w.own[:n] = comp, own
+            if not polygon:
+                w.sensor[:n] = observation.target_sensor(coverage.target, local, offsets)
+        code = self.lib.ddm_work_finish(S, n)
+        if code < 0:
+            if code == -1:
+                raise MemoryError("ddm_work_finish: out of memory")
+            raise ValueError(f"ddm_work_finish: {'index out of range' if code == -3 else 'sizes disagree'}")
+        if raster:
+            comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
+        return Outcome(
+            comp,
+            own,
+            float(total),
+            w.sizes[:count].copy(),
+            w.obs[:n].copy(),
+            w.reward[:n].copy(),
+            w.hits[0, :n].copy(),
+            S.largest,
+        )
+
+    def _attach_frame(self, w: _Work, frame: Frame) -> None:
+        if w.frame is not frame:
+            S = w.struct
+            S.head = self.ffi.from_buffer("double[]", _checked(frame.flat, _F64, (14,), "head"))
+            S.radius, S.comm_range, S.vmax = frame.radius, frame.comm_range, frame.vmax
+            w.frame = frame  # keeps frame.flat, which head points into, alive
+
+    def _attach_raster(self, w: _Work, cov: RasterCoverage | None) -> None:
+        """Point ``w`` at the ``struct ddm_raster`` of ``cov`` (None: the caller writes the areas)."""
+        if w.raster is cov and cov is not None:
+            return
+        w.struct.raster = self.ffi.NULL if cov is None else self._raster_handle(cov)
+        w.raster = cov
+
+    def _raster_handle(self, cov: RasterCoverage) -> Any:
         """The ``struct ddm_raster`` of ``cov`` (made once per coverage object; keeps its arrays alive)."""
-        if self._raster is None or self._raster[0] is not cov:
+        if self._rasters is None or self._rasters[0] is not cov:
             R = self.ffi.new("struct ddm_raster *")
             R.h, R.radius = cov.h, cov.radius
             R.origin_x, R.origin_y = (float(v) for v in cov.origin)
@@ -137,48 +299,30 @@ class CBackend(NumpyBackend):
             arrays = [
                 _f64(a, a.shape, name) for a, name in ((cov.xs_pad, "xs"), (cov.ys_pad, "ys"), (cov.prefix, "prefix"))
             ]
-            R.xs_pad, R.ys_pad, R.prefix = (self._ptr("double[]", a) for a in arrays)
+            R.xs_pad, R.ys_pad, R.prefix = (self.ffi.from_buffer("double[]", a) for a in arrays)
             R.n_xs, R.n_ys, R.n_prefix = (len(a) for a in arrays)
-            self._raster = (cov, (R, arrays))
-        return self._raster[1][0]
+            self._rasters = (cov, (R, arrays))
+        return self._rasters[1][0]
 
-    def areas(
-        self, coverage: Any, pos: np.ndarray, labels: np.ndarray, count: int
-    ) -> tuple[np.ndarray, np.ndarray, float]:
-        if not isinstance(coverage, RasterCoverage):
-            return super().areas(coverage, pos, labels, count)
-        n = len(pos)
-        comp = np.empty(count)
-        own = np.empty(n)
-        total = self.lib.ddm_raster(
-            self.raster_handle(coverage),
-            self._ptr("double[]", _f64(pos, (n, 2), "pos")),
-            n,
-            self._ptr("int64_t[]", _i64(labels, (n,), "labels", 0, count)),
-            count,
-            self._ptr("double[]", _checked(comp, _F64, (count,), "comp")),
-            self._ptr("double[]", _checked(own, _F64, (n,), "own")),
-        )
-        if total < 0:
-            raise MemoryError("ddm_raster: out of memory")
-        return comp, own, float(total)
+    def _attach_rings(self, w: _Work, target: shapely.Geometry, offsets: np.ndarray) -> bool:
+        """Point ``w`` at the sensor arguments of this target and these offsets; False (and no
+        sensor in C) when the target is not one polygon or the offsets do not fit the buffers."""
+        if w.rings is not None and w.rings[0] is target and w.rings[1] is offsets:
+            return w.rings[2]
+        S = w.struct
+        in_c = target.geom_type == "Polygon" and offsets.shape == (S.n_sensor, 2)
+        if not in_c:
+            S.ox = self.ffi.NULL
+        else:
+            if self._rings is None or self._rings[0] is not target or self._rings[1] is not offsets:
+                self._rings = (target, offsets, self._ring_buffers(target, offsets))
+            (S.ox, S.oy, S.ring_xy, S.ring_start, S.n_rings, S.box), _ = self._rings[2]
+        w.rings = (target, offsets, in_c)
+        return in_c
 
-    def sensor(self, target: shapely.Geometry, pos: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-        if target.geom_type != "Polygon":
-            return super().sensor(target, pos, offsets)
-        if self._rings is None or self._rings[0] is not target or self._rings[1] is not offsets:
-            self._rings = (target, offsets, self._ring_buffers(target, offsets))
-        (args, _), m = self._rings[2]
-        n = len(pos)
-        out = np.empty((n, m), dtype=np.bool_)
-        ptr = self._ptr
-        self.lib.ddm_sensor(
-            ptr("double[]", _f64(pos, (n, 2), "pos")), n, *args, ptr("uint8_t[]", _checked(out, _BOOL, (n, m), "out"))
-        )
-        return out
-
-    def _ring_buffers(self, target: shapely.Polygon, offsets: np.ndarray) -> tuple[tuple, int]:
-        """The constant arguments of ``ddm_sensor`` for this target and these offsets, checked once."""
+    def _ring_buffers(self, target: shapely.Polygon, offsets: np.ndarray) -> tuple[tuple, tuple]:
+        """The constant sensor arguments for this target and these offsets, checked once
+        (the pointers, and the arrays they point into, kept alive with them)."""
         rings = [np.asarray(target.exterior.coords)] + [np.asarray(r.coords) for r in target.interiors]
         xy = _f64(np.concatenate(rings), (sum(map(len, rings)), 2), "rings")
         start = _checked(np.cumsum([0] + [len(r) for r in rings]).astype(np.int64), _I64, (len(rings) + 1,), "starts")
@@ -186,51 +330,9 @@ class CBackend(NumpyBackend):
         ox = _f64(offsets[:, 0], (m,), "ox")
         oy = _f64(offsets[:, 1], (m,), "oy")
         box = _f64(target.bounds, (4,), "box")
-        arrays = (ox, oy, xy, start, box)  # kept alive with the pointers
-        p = self._ptr
-        args = (
-            p("double[]", ox),
-            p("double[]", oy),
-            m,
-            p("double[]", xy),
-            p("int64_t[]", start),
-            len(rings),
-            p("double[]", box),
-        )
-        return (args, arrays), m
-
-    def observations(
-        self,
-        pv: np.ndarray,
-        near: np.ndarray,
-        sensor: np.ndarray,
-        own_cov: np.ndarray,
-        group_cov: np.ndarray,
-        group_size: np.ndarray,
-        frame: Frame,
-    ) -> np.ndarray:
-        n, k = near.shape
-        m = observation.OBS_SIZE - 15 - 5 * k  # the sensor's columns: OBS_SIZE less the other entries
-        out = np.empty((n, observation.OBS_SIZE), dtype=np.float32)
-        ptr = self._ptr
-        self.lib.ddm_fill_obs(
-            ptr("double[]", _f64(pv, (n, 4), "pv")),
-            n,
-            ptr("int64_t[]", _i64(near, (n, k), "near", -1, n)),
-            k,
-            ptr("uint8_t[]", _checked(sensor, _BOOL, (n, m), "sensor")),
-            m,
-            ptr("double[]", _f64(own_cov, (n,), "own_cov")),
-            ptr("double[]", _f64(group_cov, (n,), "group_cov")),
-            ptr("double[]", _f64(group_size, (n,), "group_size")),
-            ptr("double[]", _checked(frame.flat, _F64, (14,), "head")),
-            frame.radius,
-            frame.comm_range,
-            frame.vmax,
-            observation.OBS_SIZE,
-            ptr("float[]", _checked(out, _F32, (n, observation.OBS_SIZE), "out")),
-        )
-        return out
+        p = self.ffi.from_buffer
+        args = (p("double[]", ox), p("double[]", oy), p("double[]", xy), p("int64_t[]", start), len(rings))
+        return (*args, p("double[]", box)), (ox, oy, xy, start, box)
 
 
 def make_backend(name: str = "auto") -> NumpyBackend:

@@ -24,13 +24,12 @@ from .backend import make_backend
 from .coverage import ExactCoverage
 from .env_events import EventsAndFaults
 from .env_target import MovingTarget
-from .graph import Graph, component_key, without_links
+from .graph import Graph, without_links
 from .inputs import N_ACTIONS, action_thrust, check_point, check_points, check_seed
 from .motion import MotionState
 from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, OBS_SLICES, sensor_offsets
 from .placement import place_target, random_spawn, rotated
 from .raster import RasterCoverage
-from .reward import collision_penalty, coverage_reward
 from .scenario import Scenario
 from .world import ACTION_VECTORS, STAY, World, top_speed
 
@@ -160,9 +159,8 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         obs, rewards, infos = dict(self._obs), dict(self._rewards), dict(self._infos)
         terms = dict.fromkeys(self.agents, False)
         truncs = dict.fromkeys(self.agents, truncated)
-        zeros = np.zeros(OBS_SIZE, dtype=np.float32)
         for name in dead_before + fired:
-            obs[name] = zeros.copy()
+            obs[name] = np.zeros(OBS_SIZE, dtype=np.float32)
             rewards[name] = step_rewards[name] if name in fired else 0.0
             infos[name] = {**step_infos[name], "killed": True} if name in fired else {"killed": True}
             terms[name] = True
@@ -187,18 +185,19 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         """
         assert self.world is not None
         thrust = np.zeros((self.world.size, 2))
-        alive = self.world.alive
+        alive, index_of, discrete = self.world.alive, self._index_of, not self.continuous
         rows, picks = [], []
         for name, act in actions.items():
-            idx = self._index(name)
+            idx = index_of.get(name) if type(name) is str else self._index(name)  # _index refuses non-strings
             if idx is None or not alive[idx]:
                 continue
-            if type(act) is int and 0 <= act < N_ACTIONS and not self.continuous:
+            if discrete and type(act) is int and 0 <= act < N_ACTIONS:
                 rows.append(idx)
                 picks.append(act)
             else:
                 thrust[idx] = action_thrust(act, self.continuous, name)
-        thrust[rows] = ACTION_VECTORS[picks]
+        if rows:
+            thrust[rows] = ACTION_VECTORS[picks]
         return thrust
 
     # -- the pure pipeline --------------------------------------------------
@@ -218,9 +217,9 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         labels, count = tab.graph.labels, tab.graph.count
         pairs = self._with_contacts(tab.pairs, live, contacts)
         t_area = self.target_area
+        scene = (self._coverage, self.target_offset, self._sensor, self._frame, self._disk_area, t_area)
         comp, own, total, sizes, obs, reward, hits, big = b.evaluate(  # Eqs. 3-9, the observations
-            pv, tab, pairs, self._coverage, self.target_offset, self._sensor, self._frame, self._disk_area, t_area,
-            s.collision_discount,
+            pv, tab, pairs, *scene, s.collision_discount
         )
         group = comp[labels]
         member_sizes = sizes[labels]
@@ -236,7 +235,7 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
             "largest_component": int(sizes[big]) if n else 0,
             "alive": n,
             "collisions": len(pairs),
-            "mean_reward": float(reward.mean()) if n else 0.0,
+            "mean_reward": float(reward.sum()) / n if n else 0.0,
         }
         self.history.append(dict(self._metrics))
         names = [f"uav_{g}" for g in live.tolist()]

@@ -26,17 +26,29 @@ struct ddm_raster {
     int64_t rc, stop_x, stop_y, span_rows0, row_stride, n_xs, n_ys, n_prefix;
     const double *xs_pad, *ys_pad, *prefix;
 };
-int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, double rr, int64_t k,
-                   int64_t *labels, int64_t *edges, int64_t *n_edges, int64_t *pairs,
-                   int64_t *n_pairs, int64_t *near);
-void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k, const uint8_t *sensor,
-                  int64_t n_sensor, const double *own_cov, const double *group_cov, const double *group_size,
-                  const double *head, double radius, double comm_range, double vmax, int64_t obs_size,
-                  float *out);
-double ddm_raster(const struct ddm_raster *R, const double *pos, int64_t n, const int64_t *labels,
-                  int64_t count, double *comp, double *own);
-void ddm_sensor(const double *pos, int64_t n, const double *ox, const double *oy, int64_t m,
-                const double *xy, const int64_t *start, int64_t n_rings, const double *box, uint8_t *out);
+struct ddm_work {
+    int64_t cap, dense_cap, k, n_sensor, obs_size;
+    double cr2, cb2, rr;
+    double offset_x, offset_y, disk_area, target_area, radius, comm_range, vmax;
+    const double *head;
+    const struct ddm_raster *raster;
+    const double *ox, *oy, *ring_xy, *box;
+    const int64_t *ring_start;
+    int64_t n_rings;
+    double *pos, *pv, *local;
+    int64_t *labels, *edges, *pairs, *near, *sizes;
+    double *comp, *own, *scalars;
+    uint8_t *sensor;
+    float *obs;
+    int64_t *hits;
+    double *reward;
+    int64_t max_pairs;
+    double discount;
+    int64_t count, n_edges, n_pairs, largest;
+    double total;
+};
+int64_t ddm_work_tables(struct ddm_work *W, int64_t n);
+int64_t ddm_work_finish(struct ddm_work *W, int64_t n);
 const char *ddm_digest(void);
 """
 
