@@ -8,7 +8,6 @@ range lets it spread out and cover more while staying one component.
     python docs/lessons/lesson1_comm_range.py
 """
 
-import numpy as np
 from common import HERE, SIZE, save_gif, session
 
 RANGES = (0.25, 0.35, 0.6)
@@ -16,14 +15,12 @@ STEPS = 120
 
 
 def main() -> None:
+    from sandbox.viewer.media import panel_frames
+
     runs = [session("paper-exp1-n8", comm_range=r, seed=0) for r in RANGES]
-    frames = []
-    for t in range(STEPS + 1):
-        if t:
-            for sb in runs:
-                sb.step()
-        if t % 2 == 0:
-            frames.append(np.concatenate([sb.frame((SIZE[0] // 2, SIZE[1] // 2)) for sb in runs], axis=1))
+    labels = [f"comm range {r}" for r in RANGES]
+    half = (SIZE[0] // 2, SIZE[1] // 2)
+    frames = list(panel_frames(runs, labels, STEPS, half, progress=False))[::2]
     save_gif("lesson1-comm-range.gif", frames, fps=10)
     from sandbox.plots import series_plot
 
@@ -38,7 +35,7 @@ def main() -> None:
     series_plot(
         HERE / "lesson1-comm-range.png",
         series,
-        title="8 UAVs, Lloyd, seed 0: the longer the range, the wider the swarm",
+        title="8 UAVs, Lloyd, seed 0: a short comm range holds the swarm together, and back",
     )
 
 

@@ -6,7 +6,6 @@ controller (it sees the whole state). Both lose uav_2 and uav_5 at step 75.
     python docs/lessons/lesson3_learned_vs_lloyd.py
 """
 
-import numpy as np
 from common import HERE, SIZE, save_gif, session
 
 from sandbox.core.scenario import Event
@@ -17,14 +16,11 @@ STEPS = 150
 
 def main() -> None:
     events = (Event(step=75, kill=("uav_2", "uav_5")),)
+    from sandbox.viewer.media import panel_frames
+
     runs = [session("paper-exp1-n8", policy=p, seed=2, events=events) for p in POLICIES]
     half = (SIZE[0] // 2, SIZE[1] // 2)
-    frames = [np.concatenate([sb.frame(half) for sb in runs], axis=1)]
-    for _ in range(STEPS):
-        for sb in runs:
-            sb.step()
-        frames.append(np.concatenate([sb.frame(half) for sb in runs], axis=1))
-    save_gif("lesson3-learned-vs-lloyd.gif", frames)
+    save_gif("lesson3-learned-vs-lloyd.gif", list(panel_frames(runs, POLICIES, STEPS, half, progress=False)))
     from sandbox.plots import series_plot
 
     series = {p: [m["connected_coverage"] for m in sb.history] for p, sb in zip(POLICIES, runs, strict=True)}

@@ -14,13 +14,14 @@ STEPS = 140
 FORK = 60
 
 
-def branch_frames(sb, start, stop):
+def branch_frames(sb, label, stop):
+    """Every step of the session's recorded branch, drawn again by seeking to it."""
+    from sandbox.viewer.media import captioned
+
     frames = []
-    sb.seek(start)
-    for t in range(start, stop + 1):
-        if t > start:
-            sb.seek(t)
-        frames.append(sb.frame((SIZE[0] // 2, SIZE[1] // 2)))
+    for t in range(stop + 1):
+        sb.seek(t)
+        frames.append(captioned(sb, label, (SIZE[0] // 2, SIZE[1] // 2)))
     return frames
 
 
@@ -30,13 +31,13 @@ def main() -> None:
     sb.kill("uav_0")
     sb.run(STEPS - FORK)
     first = [m["connected_coverage"] for m in sb.history]
-    frames_a = branch_frames(sb, 0, STEPS)
+    frames_a = branch_frames(sb, "kill uav_0 at 60", STEPS)
     path = sb.save(HERE / "lesson4-first-branch.json")
     sb.seek(FORK)  # back to the state first reached at step 60
     sb.kill("uav_4")  # an edit here forks the run: the old future is dropped
     sb.run(STEPS - FORK)
     second = [m["connected_coverage"] for m in sb.history]
-    frames_b = branch_frames(sb, 0, STEPS)
+    frames_b = branch_frames(sb, "kill uav_4 at 60", STEPS)
     save_gif("lesson4-what-if.gif", [np.concatenate(p, axis=1) for p in zip(frames_a, frames_b, strict=True)])
     from sandbox.plots import series_plot
 

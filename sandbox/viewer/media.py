@@ -113,12 +113,12 @@ def panel_frames(
                 for sb in sessions:
                     sb.step()
                 bar.update(1)
-            yield np.concatenate([_captioned(sb, lab, panel) for sb, lab in zip(sessions, labels, strict=True)], 1)
+            yield np.concatenate([captioned(sb, lab, panel) for sb, lab in zip(sessions, labels, strict=True)], 1)
     finally:
         bar.close()
 
 
-def _captioned(session: Any, label: str, size: tuple[int, int]) -> np.ndarray:
+def captioned(session: Any, label: str, size: tuple[int, int]) -> np.ndarray:
     from .render import surface_to_array
     from .theme import BACKGROUND, TEXT
 
