@@ -16,6 +16,7 @@ from typing import Any
 
 import pygame
 
+from .theme import FAILED_LINK as FAULT_TEXT
 from .theme import HUD_BG, PALETTE, TEXT, TEXT_DIM, WORLD_EDGE, Color
 
 #: Smallest font size (px) the HUD shrinks a line to before dropping items.
@@ -121,9 +122,17 @@ def draw_hud(
 
 
 def draw_footer(
-    r: Any, surface: pygame.Surface, left: str | None, right: str = "", right_colour: Color = TEXT_DIM
+    r: Any,
+    surface: pygame.Surface,
+    left: str | None,
+    right: str = "",
+    right_colour: Color = TEXT_DIM,
+    faults: Sequence[str] = (),
 ) -> None:
-    """The strip under the field: ``left`` (the scenario's name) and ``right`` (badges), each shortened to fit."""
+    """The strip under the field: ``left`` (the scenario's name) and ``right`` (badges), each shortened to fit.
+
+    Active ``faults`` (one ``describe()`` line each) take the left side's place: as many as fit, in a
+    smaller font first, with how many were left out."""
     lay: HudLayout = r.hud
     w, h, pad = lay.width, lay.height, lay.pad
     top = h - lay.bottom
@@ -134,11 +143,29 @@ def draw_footer(
         if t is not None:
             right_w = t.get_width() + 2 * pad
             surface.blit(t, (w - pad - t.get_width(), top + (lay.bottom - t.get_height()) // 2))
+    if faults:
+        room = w - 2 * pad - right_w
+        t = _fault_line(r, faults, room, lay.small)
+        if t is not None:
+            surface.blit(t, (pad, top + (lay.bottom - t.get_height()) // 2))
+            return
     if left:
         room = w - 2 * pad - right_w
         t = fit_line(r, [left], room, lay.small) or fit_line(r, [_elide(r, left, room, MIN_FONT)], room, MIN_FONT)
         if t is not None:
             surface.blit(t, (pad, top + (lay.bottom - t.get_height()) // 2))
+
+
+def _fault_line(r: Any, faults: Sequence[str], room: int, size: int) -> pygame.Surface | None:
+    """``faults: a | b | ...`` in the fault colour, dropping the last ones (counted as ``+k``) until it fits."""
+    for keep in range(len(faults), 0, -1):
+        more = f" +{len(faults) - keep}" if keep < len(faults) else ""
+        line = "faults: " + " | ".join(faults[:keep]) + more
+        for fs in range(size, MIN_FONT - 1, -1):
+            if r.font(fs).size(line)[0] <= room:
+                return r.text(line, fs, FAULT_TEXT)
+    t = fit_line(r, [_elide(r, f"{len(faults)} faults: " + faults[0], room, MIN_FONT)], room, MIN_FONT, FAULT_TEXT)
+    return t
 
 
 def _elide(r: Any, text: str, room: int, size: int) -> str:
@@ -158,7 +185,8 @@ def _blit_panel(r: Any, surface: pygame.Surface, width: int, height: int) -> tup
     panel.fill((10, 13, 19, 225))
     pygame.draw.rect(panel, (*WORLD_EDGE, 255), panel.get_rect(), 1, border_radius=6)
     sw, sh = surface.get_size()
-    return panel, ((sw - width) // 2, max(r.hud.top + 4, (sh - height) // 2))
+    top = r.hud.top + 4 if r.hud.top + 4 + height <= sh else max(0, (sh - height) // 2)
+    return panel, ((sw - width) // 2, max(top, (sh - height) // 2))
 
 
 def draw_help(
@@ -166,29 +194,67 @@ def draw_help(
 ) -> list[tuple[pygame.Rect, pygame.Rect]]:
     """A centred panel of ``(keys, what they do)`` rows in two aligned columns.
 
-    Returns, per row, where its key text and its description were drawn on ``surface``.
+    Too many rows for the window: a smaller font first, then the rows split into two blocks side by side,
+    each with its own aligned key and description columns. Returns, per row, where its key text and its
+    description were drawn on ``surface``.
     """
-    fs = _panel_font(r)
-    head = r.text(title, fs + 4, PALETTE[0], bold=True) if title else None
-    keys = [r.text(k, fs, PALETTE[0], bold=True) for k, _ in rows]
-    descs = [r.text(d, fs, TEXT) for _, d in rows]
-    key_w = max((t.get_width() for t in keys), default=0)
+    sw, sh = surface.get_size()
+    start = _panel_font(r)
+    for room_h in (sh - r.hud.top - 8, sh - 8):  # under the HUD band if it fits, else over it too
+        for blocks in (1, 2):
+            for fs in range(start, MIN_FONT - 1, -1):
+                plan = _help_plan(r, rows, title, fs, blocks)
+                if plan[1] <= room_h and plan[0] <= sw - 8:
+                    return _draw_help_plan(r, surface, rows, title, fs, blocks, plan)
+    return _draw_help_plan(r, surface, rows, title, MIN_FONT, 2, _help_plan(r, rows, title, MIN_FONT, 2))
+
+
+def _split(rows: Sequence[tuple[str, str]], blocks: int) -> list[Sequence[tuple[str, str]]]:
+    per = -(-len(rows) // blocks)
+    return [rows[k * per : (k + 1) * per] for k in range(blocks)]
+
+
+def _help_plan(r: Any, rows: Sequence[tuple[str, str]], title: str, fs: int, blocks: int) -> tuple[int, int, list]:
+    """(width, height, per block (key column width, description column width)) of the help panel."""
+    cols = []
+    for part in _split(rows, blocks):
+        key_w = max((r.font(fs, True).size(k)[0] for k, _ in part), default=0)
+        desc_w = max((r.font(fs).size(d)[0] for _, d in part), default=0)
+        cols.append((key_w, desc_w))
     gap = 2 * fs
-    line_h = max((t.get_height() for t in keys + descs), default=fs) + 4
-    width = max([key_w + gap + max((t.get_width() for t in descs), default=0)] + ([head.get_width()] if head else []))
-    width += 2 * fs
-    height = (head.get_height() + 4 if head else 0) + line_h * len(rows) + 2 * fs
+    line_h = r.font(fs).get_linesize() + 4
+    width = sum(k + gap + d for k, d in cols) + gap * (blocks - 1)
+    head_h = r.font(fs + 4, True).get_linesize() + 4 if title else 0
+    if title:
+        width = max(width, r.font(fs + 4, True).size(title)[0])
+    height = head_h + line_h * len(_split(rows, blocks)[0]) + 2 * fs
+    return width + 2 * fs, height, cols
+
+
+def _draw_help_plan(
+    r: Any, surface: pygame.Surface, rows: Sequence[tuple[str, str]], title: str, fs: int, blocks: int, plan: tuple
+) -> list[tuple[pygame.Rect, pygame.Rect]]:
+    width, height, cols = plan
+    gap = 2 * fs
+    line_h = r.font(fs).get_linesize() + 4
     panel, (px, py) = _blit_panel(r, surface, width, height)
-    y = fs
-    if head is not None:
-        panel.blit(head, (fs, y))
-        y += head.get_height() + 4
+    y0 = fs
+    if title:
+        head = r.text(title, fs + 4, PALETTE[0], bold=True)
+        panel.blit(head, (fs, y0))
+        y0 += r.font(fs + 4, True).get_linesize() + 4
     placed = []
-    for k, d in zip(keys, descs):
-        panel.blit(k, (fs, y))
-        panel.blit(d, (fs + key_w + gap, y))
-        placed.append((k.get_rect(topleft=(px + fs, py + y)), d.get_rect(topleft=(px + fs + key_w + gap, py + y))))
-        y += line_h
+    x = fs
+    for part, (key_w, desc_w) in zip(_split(rows, blocks), cols):
+        y = y0
+        for key, desc in part:
+            k = r.text(key, fs, PALETTE[0], bold=True)
+            d = r.text(desc, fs, TEXT)
+            panel.blit(k, (x, y))
+            panel.blit(d, (x + key_w + gap, y))
+            placed.append((k.get_rect(topleft=(px + x, py + y)), d.get_rect(topleft=(px + x + key_w + gap, py + y))))
+            y += line_h
+        x += key_w + gap + desc_w + gap
     surface.blit(panel, (px, py))
     return placed
 
@@ -202,4 +268,4 @@ def draw_toast(r: Any, surface: pygame.Surface, message: str) -> None:
     box.fill((10, 13, 19, 220))
     box.blit(t, (8, 5))
     sw, sh = surface.get_size()
-    surface.blit(box, ((sw - w) // 2, sh - r.hud.bottom - h - 6))
+    surface.blit(box, ((sw - w - r.insets[0]) // 2, sh - r.hud.bottom - r.insets[1] - h - 6))

@@ -17,11 +17,8 @@ pygame is imported here only; the simulation modules never import it.
 
 from __future__ import annotations
 
-import functools
-import importlib.util
 import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,14 +29,16 @@ import shapely  # noqa: E402
 
 from ..core import graph  # noqa: E402
 from .hud import draw_footer, draw_hud, layout  # noqa: E402
+from .overlays import Layers, draw_failed_links, draw_voronoi, draw_zones, studio_state, voronoi_cells  # noqa: E402
+from .sprites import body_sprite, font_files, grid_step  # noqa: E402
 from .theme import (  # noqa: E402
     BACKGROUND,
+    COMM_RANGE,
     GRID,
     HOLE,
     HOLE_EDGE,
     LABEL,
     LINKS,
-    OUTLINE,
     PALETTE,
     RINGS,
     SHADES,
@@ -52,7 +51,6 @@ from .theme import (  # noqa: E402
     WRECK,
     WRECK_DISK,
     Color,
-    mix,
 )
 
 #: Above this many comm links they are drawn without anti-aliasing (speed).
@@ -94,34 +92,56 @@ class Renderer:
         self._mask_rect = pygame.Rect(0, 0, 0, 0)
         self._cov: pygame.Surface | None = None
         self._sprites: dict[tuple[int, int], pygame.Surface] = {}
+        self.hud: Any = None
         self.screen: pygame.Surface | None = None
         self.size = (0, 0)
+        #: Pixels kept free right of and under the field (the app's side panels and timeline).
+        self.insets = (0, 0)
+        self.layers = Layers()
+        self._voronoi: tuple[Any, list[np.ndarray]] = (None, [])
         self.resize(size)
 
     # -- camera -------------------------------------------------------------
     def resize(self, size: tuple[int, int]) -> None:
         """Fit the world into a new frame size (keeps the aspect ratio)."""
         w, h = max(64, int(size[0])), max(64, int(size[1]))
-        if (w, h) == self.size:
+        if (w, h) == self.size and self.hud is not None:
             return
         self.size = (w, h)
         self.hud = layout(self, (w, h))
         xmin, ymin, xmax, ymax = self.bounds
         pad = max(6, int(min(w, h) * 0.02))
-        top, bottom = self.hud.top, self.hud.bottom
-        avail_w, avail_h = w - 2 * pad, h - top - bottom - 2 * pad
+        right, under = self.insets
+        top, bottom = self.hud.top, self.hud.bottom + under
+        avail_w, avail_h = max(w - right - 2 * pad, 1), h - top - bottom - 2 * pad
         self.scale = max(1e-6, min(avail_w / (xmax - xmin), max(avail_h, 1) / (ymax - ymin)))
         self.origin = (
-            (w - (xmax - xmin) * self.scale) / 2.0,
+            (w - right - (xmax - xmin) * self.scale) / 2.0,
             top + (h - top - bottom - (ymax - ymin) * self.scale) / 2.0,
         )
+        #: Where the field may go: between the HUD band and the insets.
+        self.field_area = pygame.Rect(0, top, w - right, h - top - bottom)
         (x0, y1), (x1, y0) = self.to_screen(np.array([[xmin, ymin], [xmax, ymax]]))
         #: The world's bounds on screen: the HUD and footer never draw inside it.
         self.field_rect = pygame.Rect(round(x0), round(y0), round(x1 - x0), round(y1 - y0))
         self._static_key = None
-        if self.window:
+        if self.window and (self.screen is None or self.screen.get_size() != (w, h)):
             self._open_window()
         self.surface = self.screen if self.screen is not None else pygame.Surface((w, h))
+
+    def set_insets(self, right: int, under: int) -> None:
+        """Keep ``right`` pixels free beside the field and ``under`` pixels under it (the camera refits)."""
+        insets = (max(0, int(right)), max(0, int(under)))
+        if insets != self.insets:
+            self.insets = insets
+            self.hud = None
+            self.resize(self.size)
+
+    def set_bounds(self, bounds: Sequence[float]) -> None:
+        """Point the camera at new world bounds (another scenario)."""
+        self.bounds = tuple(float(b) for b in bounds)
+        self.hud = None
+        self.resize(self.size)
 
     def _open_window(self) -> None:
         if not pygame.display.get_init():
@@ -149,7 +169,7 @@ class Renderer:
         key = (size, bold)
         f = self._fonts.get(key)
         if f is None:
-            path = _font_files()[bold]
+            path = font_files()[bold]
             f = self._fonts[key] = pygame.font.Font(path, size) if path else pygame.font.Font(None, int(size * 1.3))
         return f
 
@@ -182,7 +202,7 @@ class Renderer:
         (x0, y1), (x1, y0) = self.to_screen(np.array([[xmin, ymin], [xmax, ymax]]))
         world_rect = self.field_rect
         s.fill(WORLD, world_rect)
-        step = _grid_step(max(xmax - xmin, ymax - ymin))
+        step = grid_step(max(xmax - xmin, ymax - ymin))
         for gx in np.arange(np.ceil(xmin / step) * step, xmax + 1e-9, step):
             px = self.to_screen(np.array([gx, ymin]))[0]
             pygame.draw.line(s, GRID, (px, y0), (px, y1))
@@ -232,11 +252,13 @@ class Renderer:
         fps: float | None = None,
         title: str | None = None,
     ) -> None:
-        """Draw ``state`` (from ``env.state_arrays()``) onto ``surface``.
+        """Draw ``state`` (from ``env.state_arrays()``, or :func:`~sandbox.viewer.overlays.studio_state`'s
+        fuller dict with the faults) onto ``surface``, the layers :attr:`layers` selects.
 
         ``surface`` must have this renderer's size. ``positions`` overrides
         the state's positions (the app passes interpolated ones).
         """
+        lay = self.layers
         target = state["target"]
         self._ensure_static(target)
         assert self._static is not None and self._mask is not None and self._cov is not None
@@ -261,24 +283,35 @@ class Renderer:
         col = comp % ncol
         order = live_idx[np.argsort(-comp[live_idx], kind="stable")]  # largest component painted last
         cov, rect = self._cov, self._mask_rect
-        cov.fill((0, 0, 0, 0))
-        local = (px - np.array([rect.x, rect.y], dtype=float)).tolist()
-        for i in order.tolist():
-            pygame.draw.circle(cov, SHADES[col[i]], local[i], r_cov)
-        cov.blit(self._mask, (0, 0), special_flags=pygame.BLEND_RGBA_MULT)
-        surface.blit(cov, rect.topleft)
+        if lay.shading:
+            cov.fill((0, 0, 0, 0))
+            local = (px - np.array([rect.x, rect.y], dtype=float)).tolist()
+            for i in order.tolist():
+                pygame.draw.circle(cov, SHADES[col[i]], local[i], r_cov)
+            cov.blit(self._mask, (0, 0), special_flags=pygame.BLEND_RGBA_MULT)
+            surface.blit(cov, rect.topleft)
+        if state.get("fault_zones"):
+            draw_zones(surface, self, state["fault_zones"])
+        if lay.voronoi:
+            draw_voronoi(surface, self, self._voronoi_rings(state, pos, comp))
         for ext, holes in self._rings_px:
             pygame.draw.aalines(surface, TARGET_EDGE, True, ext.tolist())
             for hole in holes:
                 pygame.draw.aalines(surface, HOLE_EDGE, True, hole.tolist())
 
         pts = px.tolist()
-        # coverage circles
-        for i in live_idx.tolist():
-            pygame.draw.aacircle(surface, RINGS[col[i]], pts[i], r_cov, 1)
+        if lay.rings:  # coverage circles
+            for i in live_idx.tolist():
+                pygame.draw.aacircle(surface, RINGS[col[i]], pts[i], r_cov, 1)
+        if lay.comm:  # comm range circles
+            r_comm = state["comm_range"] * s
+            for i in live_idx.tolist():
+                pygame.draw.circle(surface, COMM_RANGE, pts[i], r_comm, 1)
 
         # comm links: anti-aliased unless the graph is dense (then plain lines, ~7x cheaper)
-        edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
+        edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2) if lay.links else np.zeros((0, 2), int)
+        if lay.links and len(state.get("failed_links", ())):
+            draw_failed_links(surface, pts, state["failed_links"], alive)
         if len(edges) <= AA_LINK_LIMIT:
             lw = 2 if s >= 300 else 1
             for a, b in edges.tolist():
@@ -298,38 +331,28 @@ class Renderer:
         # bodies: cached anti-aliased sprites
         grabbed = state.get("grabbed")
         for i in live_idx.tolist():
-            sprite = self._body_sprite(int(col[i]), r_body)
+            sprite = body_sprite(self._sprites, int(col[i]), r_body)
             h = sprite.get_width() / 2.0
             surface.blit(sprite, (round(pts[i][0] - h), round(pts[i][1] - h)))
             if grabbed == i:
                 pygame.draw.aacircle(surface, (255, 255, 255), pts[i], r_body + 5, 2)
 
-        if n_total <= 40 and r_body >= 4:  # index labels while they stay legible
+        if lay.labels and n_total <= 40 and r_body >= 4:  # index labels while they stay legible
             fs = max(10, int(r_body * 2.0))
             for i in range(n_total):
                 lab = self.text(str(i), fs, TEXT_DIM if not alive[i] else LABEL)
                 surface.blit(lab, (px[i][0] + r_body + 2, px[i][1] - r_body - lab.get_height() + 4))
 
         draw_hud(self, surface, state["metrics"], n_total, policy, fps)
-        draw_footer(self, surface, title)
+        draw_footer(self, surface, title, faults=state.get("fault_lines", ()))
 
-    def _body_sprite(self, colour: int, radius: float) -> pygame.Surface:
-        """A UAV body (dark outline, coloured disk, light rim), supersampled then smoothed."""
-        key = (colour, round(radius * 4))
-        sprite = self._sprites.get(key)
-        if sprite is None:
-            k = 4
-            rr = radius + 1.5
-            half = int(np.ceil(rr)) + 1
-            big = pygame.Surface((2 * half * k, 2 * half * k), pygame.SRCALPHA)
-            big.fill((*OUTLINE, 0))
-            c = (half * k, half * k)
-            base = PALETTE[colour]
-            pygame.draw.circle(big, (*OUTLINE, 255), c, rr * k)
-            pygame.draw.circle(big, (*mix(base, (255, 255, 255), 0.55), 255), c, radius * k)
-            pygame.draw.circle(big, (*base, 255), c, (radius - 1.0) * k)
-            sprite = self._sprites[key] = pygame.transform.smoothscale(big, (2 * half, 2 * half))
-        return sprite
+    def _voronoi_rings(self, state: dict[str, Any], pos: np.ndarray, comp: np.ndarray) -> list[np.ndarray]:
+        """Voronoi cells of the main component (colour rank 0), cached per step and target."""
+        main = np.flatnonzero(comp == 0)
+        key = (int(state["metrics"].get("step", 0)), tuple(main.tolist()), shapely.to_wkb(state["target"]))
+        if self._voronoi[0] != key:
+            self._voronoi = (key, voronoi_cells(np.asarray(state["positions"])[main], state["target"]))
+        return self._voronoi[1]
 
     def _component_colours(self, labels: np.ndarray, areas: Any) -> np.ndarray:
         """Colour rank per component label: 0 for the largest (by size, then area)."""
@@ -344,7 +367,7 @@ class Renderer:
 
         With ``window=True`` the frame is also shown on the display.
         """
-        self.draw(self.surface, env.state_arrays(), title=env.scenario.name)
+        self.draw(self.surface, studio_state(env), title=env.scenario.name)
         if self.window and self.screen is not None:
             pygame.display.flip()
             pygame.event.pump()
@@ -355,29 +378,6 @@ class Renderer:
         if self.window and pygame.display.get_init():
             pygame.display.quit()
         self.screen = None
-
-
-@functools.cache
-def _font_files() -> dict[bool, str | None]:
-    """Paths of DejaVu Sans and DejaVu Sans Bold from matplotlib's data (same on every machine)."""
-    spec = importlib.util.find_spec("matplotlib")
-    out: dict[bool, str | None] = {False: None, True: None}
-    if spec is not None and spec.origin:
-        ttf = Path(spec.origin).parent / "mpl-data" / "fonts" / "ttf"
-        for bold, name in ((False, "DejaVuSans.ttf"), (True, "DejaVuSans-Bold.ttf")):
-            if (ttf / name).is_file():
-                out[bold] = str(ttf / name)
-    return out
-
-
-def _grid_step(extent: float) -> float:
-    """A round grid spacing giving roughly 8 cells across ``extent``."""
-    raw = extent / 8.0
-    mag = 10 ** np.floor(np.log10(raw))
-    for m in (1, 2, 2.5, 5, 10):
-        if raw <= m * mag:
-            return float(m * mag)
-    return float(10 * mag)
 
 
 def headless() -> None:

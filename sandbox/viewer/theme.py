@@ -35,6 +35,17 @@ PALETTE: tuple[Color, ...] = (
     (170, 150, 250),  # lavender
     (180, 220, 60),  # lime
 )
+FAILED_LINK: Color = (255, 64, 64)  # a link that failed this step, drawn dashed (red: no component has it)
+JAM: Color = (190, 60, 70)  # jam zone fill
+JAM_EDGE: Color = (255, 120, 117)
+WIND: Color = (56, 140, 200)  # wind zone fill
+WIND_EDGE: Color = (120, 200, 255)
+VORONOI: Color = (150, 160, 190)  # Lloyd's cells
+COMM_RANGE: Color = (96, 110, 140)  # comm range circles
+SELECTED: Color = (255, 255, 255)  # the inspected UAV
+SENSOR_IN: Color = (105, 219, 124)  # a target-sensor sample point inside the target
+SENSOR_OUT: Color = (120, 128, 145)
+PANEL_BG = (10, 13, 19, 225)
 SHADE_MIX = 0.42  # how much of the component colour tints a covered pixel
 
 
@@ -53,5 +64,5 @@ def theme_colours() -> list[Color]:
     """Every flat colour the renderer paints (bodies, shades, links, wrecks, text), for a GIF palette."""
     bodies = [mix(c, (255, 255, 255), 0.55) for c in PALETTE]
     flat = [BACKGROUND, WORLD, GRID, WORLD_EDGE, TARGET, TARGET_EDGE, HOLE, HOLE_EDGE, HUD_BG, TEXT, TEXT_DIM]
-    flat += [WRECK, WRECK_DISK, OUTLINE, LABEL, BAR_BG]
+    flat += [WRECK, WRECK_DISK, OUTLINE, LABEL, BAR_BG, FAILED_LINK, JAM_EDGE, WIND_EDGE, VORONOI, COMM_RANGE]
     return list(dict.fromkeys([*flat, *PALETTE, *bodies, *SHADES, *RINGS, *LINKS]))
