@@ -6,22 +6,26 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.catalog import load
 from ..core.errors import UserError
-from .args import add_policy_args, check_writable, parse_size, policy_factory, with_kills
+from .args import add_fault_args, add_policy_args, check_writable, parse_size, policy_factory, with_faults, with_kills
+
+if TYPE_CHECKING:
+    from ..session import Session
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
     add_policy_args(p)
     p.add_argument("--seed", type=int, default=0)
+    add_fault_args(p)
     p.add_argument(
-        "--kill",
-        action="append",
-        default=[],
-        metavar="STEP:NAME,NAME",
-        help="fail these UAVs once STEP steps are taken (repeatable), e.g. 75:uav_2,uav_5",
+        "--load",
+        default=None,
+        metavar="RUN.json",
+        help="open a saved run (Ctrl+S in the app writes one) at its last step; the timeline scrubs through it",
     )
     p.add_argument("--size", default="800x800", metavar="WxH", help="initial window size (default 800x800)")
     p.add_argument("--out-dir", default=".", metavar="DIR", help="where S and G save screenshots and GIFs")
@@ -64,19 +68,29 @@ def policy_menu(first: str, actor: str | None, seed: int) -> dict:
     return {n: policy_factory(n, actor if n == "learned" else None, seed=seed) for n in names}
 
 
+def load_run(path: str, actor: str | None, seed: int) -> Session:
+    """The saved run at ``path`` (``Session.load``), each policy it names built as ``--policy`` builds it."""
+    from ..session import Session
+
+    if not Path(path).is_file():
+        raise UserError(f"--load: {path!r} is not a file")
+    return Session.load(path, policies=lambda n: policy_factory(n, actor if n == "learned" else None, seed=seed))
+
+
 def run(args: argparse.Namespace) -> int:
     from agents.policies import default_policy
 
     from ..session import Session
 
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
-    scenario = with_kills(load(args.scenario), args.kill)
+    scenario = with_faults(with_kills(load(args.scenario), args.kill), args.fault)
     size = parse_size(args.size)
     out_dir = Path(args.out_dir)
     if not out_dir.is_dir():
         raise UserError(f"--out-dir: {str(out_dir)!r} is not a folder")
     name = args.policy or default_policy()
     first = policy_factory(name, args.actor, seed=args.seed)
+    loaded = load_run(args.load, args.actor, args.seed) if args.load is not None else None
     problem = display_problem()
     if problem is not None:
         out = check_writable(args.demo_gif, "--demo-gif")
@@ -87,13 +101,23 @@ def run(args: argparse.Namespace) -> int:
         from ..viewer.media import DEFAULT_FPS, DEFAULT_SIZE, check_budget, iter_frames
         from .gif import write_media
 
-        check_budget(scenario.max_steps + 1, DEFAULT_SIZE, "--demo-gif")
-        sb = Session(scenario, policy=first, seed=args.seed)
-        write_media(out, iter_frames(sb, scenario.max_steps, progress=False), DEFAULT_FPS, "--demo-gif")
+        if loaded is not None:  # the saved run, drawn again step by step
+            from ..viewer.media import replay_frames
+
+            check_budget(loaded.length + 1, DEFAULT_SIZE, "--demo-gif")
+            frames = replay_frames(loaded, loaded.length, progress=False)
+        else:
+            check_budget(scenario.max_steps + 1, DEFAULT_SIZE, "--demo-gif")
+            sb = Session(scenario, policy=first, seed=args.seed)
+            frames = iter_frames(sb, scenario.max_steps, progress=False)
+        write_media(out, frames, DEFAULT_FPS, "--demo-gif")
         return 0
     from ..viewer.app import App
 
-    session = Session(scenario, policy=first, seed=args.seed, reward_path="exact")
+    if loaded is not None:
+        session, name = loaded, loaded.policy_name
+    else:
+        session = Session(scenario, policy=first, seed=args.seed, reward_path="exact")
     app = App(session, policies=policy_menu(name, args.actor, args.seed), size=size, out_dir=out_dir)
     try:
         app.run()

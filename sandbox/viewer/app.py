@@ -1,7 +1,9 @@
-"""``play``: the interactive sandbox (pygame-ce window, resizable).
+"""``play``: the interactive sandbox (pygame-ce window, resizable), a small teaching studio.
 
 Mouse: left-drag a UAV (a PivotJoint to a kinematic mouse body, so it keeps
-colliding), right-click a UAV to kill it. Keys: see :data:`HELP`.
+colliding), left-click one (without dragging) to inspect it, right-click one
+to kill it, drag the timeline to scrub, click the control bar's buttons.
+Keys: see :data:`HELP` (:mod:`sandbox.viewer.keys`).
 
 The simulation advances in fixed steps of the scenario's ``dt`` (0.1 s of
 simulated time) at ``speed`` x real time; between two steps the bodies are
@@ -11,7 +13,9 @@ schedule, at the same moment of a step as a kill made here.
 
 The app gets a :class:`~sandbox.session.Session` and, for P, a menu of
 policies (name -> a function of the env that builds one): the CLI wires the
-policies in; the viewer never imports ``agents``.
+policies in; the viewer never imports ``agents``. A run is data: the
+timeline seeks in it (``Session.seek``), Ctrl+S saves it, and an edit at a
+past step forks it.
 """
 
 from __future__ import annotations
@@ -23,36 +27,24 @@ from typing import Any
 
 import numpy as np
 
-from ..core.errors import UserError
-from ..files import atomic_write
 from . import hud
-from .media import GifRecording
+from .actions import MAX_RECORDING, RECORD_SIZE, SPEEDS, Actions
+from .classroom import untrained_warning
+from .inspector import Inspection
+from .keys import HELP, on_key
+from .overlays import studio_state
+from .panels import Studio
 
-SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
-#: The help overlay: (keys, what they do), drawn in two aligned columns.
-HELP: tuple[tuple[str, str], ...] = (
-    ("left-drag", "move a UAV (it still collides)"),
-    ("right-click", "kill the UAV under the cursor"),
-    ("K", "kill the UAV under the cursor"),
-    ("A", "add a UAV at the cursor"),
-    ("R", "reset the episode (same seed)"),
-    ("Space", "pause / resume"),
-    (".", "single step while paused"),
-    ("+ / -", "simulation speed"),
-    ("P", "cycle the policy"),
-    ("S", "save a PNG screenshot"),
-    ("G", "start / stop recording a GIF"),
-    ("H or ?", "this help"),
-    ("Esc or Q", "quit"),
-)
+__all__ = ["App", "HELP", "SPEEDS", "MAX_STEPS_PER_FRAME", "MAX_RECORDING", "RECORD_SIZE"]
+
 MAX_STEPS_PER_FRAME = 4
-MAX_RECORDING = 900
-RECORD_SIZE = (480, 480)
+#: A press that moves less than this many pixels before release is a click (inspect), not a drag.
+CLICK_SLOP = 4.0
 
 Script = Mapping[int, Sequence[Any]] | Callable[[int], Sequence[Any]]
 
 
-class App:
+class App(Actions):
     """The interactive viewer around one :class:`~sandbox.session.Session`.
 
     ``window=False`` draws off-screen (benchmarks); ``realtime=False``
@@ -90,9 +82,13 @@ class App:
         self.paused = False
         self.speed_index = SPEEDS.index(1.0)
         self.show_help = False
+        self.show_plot = False
+        self.show_legend = False
         self.cursor: tuple[float, float] = (size[0] / 2, size[1] / 2)
         self.dragging: str | None = None
-        self.recording: GifRecording | None = None
+        self.pressed: tuple[str, tuple[float, float]] | None = None  # a press on a UAV: click or drag?
+        self.selected: str | None = None
+        self.recording: Any = None
         self.toast: tuple[str, int] | None = None
         self.frame_count = 0
         self.fps = 0.0
@@ -100,12 +96,12 @@ class App:
         self._prev = self.sb.body_positions()
         self._cur = self._prev.copy()
         self._step_request = 0
+        self._seek_to: int | None = None
+        self._inspection: tuple[Any, Inspection] | None = None
+        self.studio = Studio()
+        self.studio.fit(self)
 
-    # -- geometry helpers ----------------------------------------------------------------
-    @property
-    def speed(self) -> float:
-        return SPEEDS[self.speed_index]
-
+    # -- geometry and state helpers ------------------------------------------------------
     def cursor_world(self) -> tuple[float, float]:
         return self.renderer.to_world(self.cursor)
 
@@ -113,11 +109,26 @@ class App:
         return max(1.8 * self.scenario.body_radius, 12.0 / self.renderer.scale)
 
     def uav_under_cursor(self) -> str | None:
+        if not self.renderer.field_area.collidepoint(self.cursor):
+            return None
         return self.sb.uav_at(self.cursor_world(), self._pick_radius())
 
     def say(self, message: str, frames: int = 150) -> None:
         """Show a one-line message for a while."""
         self.toast = (message, self.frame_count + frames)
+
+    def side_panels(self) -> list[str]:
+        """The side column's open panels, top to bottom."""
+        out = ["inspector"] if self.selected is not None else []
+        return out + (["plot"] if self.show_plot else []) + (["legend"] if self.show_legend else [])
+
+    def inspection(self) -> Inspection:
+        """What the inspector shows of the selected UAV, computed once per step."""
+        sb = self.sb
+        key = (id(sb), sb.t, len(sb.log), self.selected, sb.policy_name, len(sb.env.agents))
+        if self._inspection is None or self._inspection[0] != key:
+            self._inspection = (key, Inspection(sb.env, sb.policy, str(self.selected)))
+        return self._inspection[1]
 
     # -- the loop -------------------------------------------------------------------------
     def run(self, frames: int | None = None, script: Script | None = None) -> int:
@@ -147,144 +158,52 @@ class App:
 
     def _handle_events(self, events: Sequence[Any]) -> None:
         pg = self.pg
+        tl = self.studio.timeline
         for ev in events:
             if ev.type == pg.QUIT:
                 self.running = False
             elif ev.type == pg.VIDEORESIZE:
-                self._resize(ev.w, ev.h)
+                self.renderer.resize((ev.w, ev.h))
             elif ev.type == pg.MOUSEMOTION:
                 self.cursor = tuple(ev.pos)  # _update drags the grabbed UAV there
-            elif ev.type == pg.MOUSEBUTTONDOWN:
-                self.cursor = tuple(ev.pos)
-                if ev.button == 1:
-                    name = self.uav_under_cursor()
-                    if name is not None:
+                if tl.scrubbing:
+                    self.request_seek(tl.step_at(ev.pos[0], tl.span(self.sb)))
+                elif self.pressed is not None and np.hypot(*np.subtract(ev.pos, self.pressed[1])) > CLICK_SLOP:
+                    name, self.pressed = self.pressed[0], None
+                    if name in self.sb.env.agents:
                         self.sb.grab(name, self.cursor_world())
                         self.dragging = name
-                elif ev.button == 3:
-                    self._kill_under_cursor()
+            elif ev.type == pg.MOUSEBUTTONDOWN:
+                self.cursor = tuple(ev.pos)
+                self._press(ev)
             elif ev.type == pg.MOUSEBUTTONUP and ev.button == 1:
-                if self.dragging:
+                if tl.scrubbing:
+                    tl.scrubbing = False
+                elif self.pressed is not None:
+                    self.selected, self.pressed = self.pressed[0], None
+                elif self.dragging:
                     self.sb.release()
                 self.dragging = None
             elif ev.type == pg.KEYDOWN:
-                self._on_key(ev)
+                on_key(self, ev)
 
-    def _on_key(self, ev: Any) -> None:
-        pg = self.pg
-        key, ch = ev.key, getattr(ev, "unicode", "") or ""
-        if key in (pg.K_ESCAPE, pg.K_q):
-            self.running = False
-        elif ch in ("h", "H", "?") or key == pg.K_h:
-            self.show_help = not self.show_help
-        elif key == pg.K_k:
-            self._kill_under_cursor()
-        elif key == pg.K_a:
-            self._add_at_cursor()
-        elif key == pg.K_r:
-            self._reset()
-        elif key == pg.K_SPACE:
-            self.paused = not self.paused
-            self._acc = 0.0
-            self.say("paused: '.' steps, Space resumes" if self.paused else "running", 90)
-        elif ch == "." or key in (pg.K_PERIOD, pg.K_KP_PERIOD):
-            if self.paused:
-                self._step_request += 1
-        elif ch == "+" or key in (pg.K_PLUS, pg.K_EQUALS, pg.K_KP_PLUS):
-            self.speed_index = min(self.speed_index + 1, len(SPEEDS) - 1)
-            self.say(f"speed {self.speed:g}x", 60)
-        elif ch == "-" or key in (pg.K_MINUS, pg.K_KP_MINUS):
-            self.speed_index = max(self.speed_index - 1, 0)
-            self.say(f"speed {self.speed:g}x", 60)
-        elif key == pg.K_p:
-            self._cycle_policy()
-        elif key == pg.K_s:
-            self.screenshot()
-        elif key == pg.K_g:
-            self._toggle_recording()
-
-    # -- actions ----------------------------------------------------------------------------
-    def _kill_under_cursor(self) -> None:
-        name = self.uav_under_cursor()
-        if name is None:
+    def _press(self, ev: Any) -> None:
+        tl = self.studio.timeline
+        if ev.button == 3:
+            self.kill_under_cursor()
+        elif ev.button != 1:
             return
-        if name == self.dragging:
-            self.dragging = None
-        self.sb.kill([name])
-        self._sync_positions()
-        self.say(f"killed {name}", 90)
-
-    def _add_at_cursor(self) -> None:
-        x, y = self.cursor_world()
-        xmin, ymin, xmax, ymax = self.scenario.bounds
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+        elif self.studio.bar.click(ev.pos) or self.studio.panel_at(ev.pos):
             return
-        name = self.sb.add((x, y))
-        self._sync_positions()
-        self.say(f"added {name}", 90)
-
-    def _reset(self) -> None:
-        self.dragging = None
-        self.sb.reset()
-        self._acc = 0.0
-        self._sync_positions()
-        self.say("reset", 60)
-
-    def _cycle_policy(self) -> None:
-        names = list(self.policies)
-        i = names.index(self.sb.policy_name) if self.sb.policy_name in names else -1
-        for k in range(1, len(names) + 1):
-            name = names[(i + k) % len(names)]
-            try:
-                self.sb.set_policy(self.policies[name])
-            except UserError as exc:
-                self.say(str(exc))
-                continue
-            self.say(f"policy {name}", 90)
-            return
-
-    def _next_free(self, stem: str, suffix: str) -> Path:
-        for k in range(1, 10000):
-            p = self.out_dir / f"{stem}-{k:03d}{suffix}"
-            if not p.exists():
-                return p
-        raise UserError(f"{self.out_dir}: too many {stem} files")
-
-    def screenshot(self) -> Path | None:
-        """Save the current frame as a PNG in ``out_dir``."""
-        try:
-            path = self._next_free("ddmdac-screenshot", ".png")
-            atomic_write(path, lambda tmp: self.pg.image.save(self.renderer.surface, tmp))
-        except (OSError, UserError) as exc:
-            self.say(f"screenshot failed: {exc}")
-            return None
-        self.say(f"saved {path}", 120)
-        return path
-
-    def _toggle_recording(self) -> None:
-        if self.recording is None:
-            self.recording = GifRecording()
-            self.recording.append(self.sb.frame(RECORD_SIZE))
-            self.say("recording: press G to stop", 120)
+        elif tl.hit(ev.pos):
+            tl.scrubbing = True
+            self.request_seek(tl.step_at(ev.pos[0], tl.span(self.sb)))
         else:
-            self.stop_recording()
-
-    def stop_recording(self) -> Path | None:
-        """Write the recorded frames as a GIF in ``out_dir``."""
-        frames, self.recording = self.recording, None
-        if frames is None or not len(frames):
-            return None
-        try:
-            path = self._next_free("ddmdac-recording", ".gif")
-            frames.save(path, min(1.0 / self.scenario.dt, 50.0))  # real time
-        except (OSError, UserError) as exc:
-            self.say(f"recording failed: {exc}")
-            return None
-        self.say(f"saved {path} ({len(frames)} frames)", 150)
-        return path
-
-    def _resize(self, w: int, h: int) -> None:
-        self.renderer.resize((w, h))
+            name = self.uav_under_cursor()
+            if name is not None:
+                self.pressed = (name, tuple(ev.pos))
+            elif self.renderer.field_area.collidepoint(ev.pos):
+                self.selected = None
 
     def _sync_positions(self) -> None:
         self._cur = self.sb.body_positions()
@@ -292,6 +211,12 @@ class App:
 
     # -- update and draw ------------------------------------------------------------------
     def _update(self, dt: float) -> None:
+        if self._seek_to is not None:  # one seek per frame, to the step last asked for
+            t, self._seek_to = self._seek_to, None
+            if t != self.sb.t:
+                self.dragging = self.pressed = None
+                self.sb.seek(t)
+                self._sync_positions()
         steps = 0
         if self.paused:
             steps, self._step_request = self._step_request, 0
@@ -313,6 +238,8 @@ class App:
                 self.recording.append(self.sb.frame(RECORD_SIZE))
                 if len(self.recording) >= MAX_RECORDING:
                     self.stop_recording()
+        if self.selected is not None and self.selected not in self.sb.env.possible_agents:
+            self.selected = None
 
     def display_positions(self) -> np.ndarray:
         """Positions to draw: interpolated between the last two steps."""
@@ -325,15 +252,35 @@ class App:
     def _draw(self) -> None:
         pg = self.pg
         r = self.renderer
+        self.studio.fit(self)
         surf = r.surface
         shown = self.display_positions()
-        self.sb.draw(surf, r, positions=shown, fps=self.fps)
+        state = studio_state(self.sb.env)
+        r.draw(surf, state, positions=shown, policy=self.sb.policy_name, fps=self.fps, title=self.scenario.name)
+        if self.selected is not None:
+            self.inspection().draw_field(r, surf, shown)
         if self.dragging is not None:
             i = int(self.dragging[4:])
             p = r.to_screen(shown[i])
             pg.draw.aaline(surf, (255, 255, 255), p.tolist(), self.cursor)
             x, y = self.cursor
             pg.draw.aacircle(surf, (255, 255, 255), (x, y), 4, 1)
+        self.studio.draw(self, surf)
+        hud.draw_footer(r, surf, self.scenario.name, *self._badges(), faults=state["fault_lines"])
+        if self.show_help:
+            hud.draw_help(r, surf, HELP, "DDMDAC sandbox")
+        if self.toast is not None:
+            msg, until = self.toast
+            if self.show_help:
+                pass  # held until the help closes
+            elif self.frame_count < until:
+                hud.draw_toast(r, surf, msg)
+            else:
+                self.toast = None
+        if self.window and pg.display.get_init() and pg.display.get_surface() is not None:
+            pg.display.flip()
+
+    def _badges(self) -> tuple[str, tuple[int, int, int]]:
         badges = []
         if self.paused:
             badges.append("PAUSED")
@@ -341,20 +288,14 @@ class App:
             badges.append(f"{self.speed:g}x")
         if self.recording is not None:
             badges.append(f"REC {len(self.recording)}")
+        warning = untrained_warning(self.sb.policy, self.scenario)
+        if warning:
+            badges.append(warning)
         if badges:
-            hud.draw_footer(r, surf, self.scenario.name, "  ".join(badges), (255, 120, 117))
-        elif self.frame_count < 240 and not self.show_help:
-            hud.draw_footer(r, surf, self.scenario.name, "H: help")
-        if self.show_help:
-            hud.draw_help(r, surf, HELP, "DDMDAC sandbox")
-        if self.toast is not None:
-            msg, until = self.toast
-            if self.frame_count < until:
-                hud.draw_toast(r, surf, msg)
-            else:
-                self.toast = None
-        if self.window and pg.display.get_init() and pg.display.get_surface() is not None:
-            pg.display.flip()
+            return "  ".join(badges), (255, 120, 117)
+        if self.frame_count < 240 and not self.show_help:
+            return "H: help", (140, 152, 170)
+        return "", (140, 152, 170)
 
     def close(self) -> None:
         """Finish a running recording and close the window."""

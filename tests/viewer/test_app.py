@@ -139,8 +139,13 @@ def test_screenshot_recording_and_resize(app, tmp_path):
     scale = app.renderer.scale
     app.run(frames=1, script={0: [E(pygame.VIDEORESIZE, w=640, h=640, size=(640, 640))]})
     assert app.renderer.size == (640, 640)
-    # twice the window, at least twice the field: the HUD and footer are text, not a share of the window
-    assert 2 * scale <= app.renderer.scale <= 2.3 * scale
+    # twice the window, at least twice the field: the HUD, timeline, control bar and footer are text, not a
+    # share of the window; the field fills the room they leave (one side touches it, less a margin)
+    r = app.renderer
+    assert 2 * scale <= r.scale
+    assert r.field_area.contains(r.field_rect)
+    pad = max(6, int(640 * 0.02))
+    assert min(r.field_area.width - r.field_rect.width, r.field_area.height - r.field_rect.height) <= 2 * pad + 2
     assert list(tmp_path.glob(".*")) == []  # no temp files left behind
 
 

@@ -63,23 +63,36 @@ def test_a_line_too_long_for_its_row_shrinks_then_drops_items():
     assert hud.fit_line(r, parts, 3, 14) is None
 
 
-def test_help_descriptions_start_at_one_x(state):
-    r = Renderer((-1, -1, 1, 1), size=(640, 640))
+@pytest.mark.parametrize("size", [(640, 640), (800, 800), (640, 480), (1280, 720)])
+def test_help_lists_every_row_inside_the_window_with_aligned_columns(size):
+    r = Renderer((-1, -1, 1, 1), size=size)
     r.surface.fill((0, 0, 0))
     placed = hud.draw_help(r, r.surface, HELP, "DDMDAC sandbox")
     assert len(placed) == len(HELP)
-    lefts = {d.x for _, d in placed}
-    assert len(lefts) == 1
-    assert min(lefts) > max(k.right for k, _ in placed)
-    # the first lit pixel of each description, in the pixels actually drawn
+    screen = r.surface.get_rect()
+    assert all(screen.contains(k) and screen.contains(d) for k, d in placed)
+    blocks: dict[int, list] = {}
+    for k, d in placed:  # rows of one block share their key column's left edge
+        blocks.setdefault(k.x, []).append((k, d))
+    assert 1 <= len(blocks) <= 2
     frame = surface_to_array(r.surface).astype(int)
     panel_bg = frame[placed[0][1].y + 1, placed[0][1].x - 4]
-    firsts = []
-    for k, d in placed:
-        band = frame[d.top : d.bottom, k.right + 1 : d.right]
-        lit = (np.abs(band - panel_bg).sum(axis=2) > 60).any(axis=0)
-        firsts.append(k.right + 1 + int(np.argmax(lit)))
-    assert max(firsts) - min(firsts) <= 2, firsts  # glyph side bearings differ by a pixel or two at most
+    for rows in blocks.values():
+        lefts = {d.x for _, d in rows}
+        assert len(lefts) == 1
+        assert min(lefts) > max(k.right for k, _ in rows)
+        firsts = []  # the first lit pixel of each description, in the pixels actually drawn
+        for k, d in rows:
+            band = frame[d.top : d.bottom, k.right + 1 : d.right]
+            lit = (np.abs(band - panel_bg).sum(axis=2) > 60).any(axis=0)
+            firsts.append(k.right + 1 + int(np.argmax(lit)))
+        assert max(firsts) - min(firsts) <= 2, firsts  # glyph side bearings differ by a pixel or two at most
+
+
+def test_help_names_every_key_the_app_handles():
+    text = " ".join(k for k, _ in HELP)
+    for k in ("Space", "Left", "Right", "Home", "End", "Ctrl+S", "L", "E", "PgUp", "[", ";", "Z", "1", "6"):
+        assert k in text, k
 
 
 def test_footer_badges_never_overlap_the_title():
