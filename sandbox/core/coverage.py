@@ -10,6 +10,7 @@ viewer; training uses the raster of :mod:`sandbox.core.raster`.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import shapely
@@ -27,13 +28,28 @@ def circle_area_error(quad_segs: int = EXACT_QUAD_SEGS) -> float:
 
 
 class ExactCoverage:
-    """``mu(T & union of disks)`` per component, per agent and in total, with shapely polygons."""
+    """``mu(T & union of disks)`` per component, per agent and in total, with shapely polygons.
 
-    def __init__(self, target: shapely.Geometry, radius: float, quad_segs: int = EXACT_QUAD_SEGS) -> None:
+    When the target is an axis-aligned rectangle (the paper's experiments),
+    ``T & geometry`` is GEOS's rectangle clip (``shapely.clip_by_rect``, several
+    times faster than ``intersection``); ``rect_clip=False`` always uses
+    ``intersection`` (``tests/core/test_coverage.py`` holds the two to ``allclose``).
+    """
+
+    def __init__(
+        self, target: shapely.Geometry, radius: float, quad_segs: int = EXACT_QUAD_SEGS, rect_clip: bool = True
+    ) -> None:
         self.target = target
         self.radius = float(radius)
         self.area = float(target.area)
         shapely.prepare(self.target)
+        box = shapely.box(*target.bounds)
+        #: The target's bounds when it is that axis-aligned rectangle (then clipped to, not intersected).
+        self.rect = target.bounds if rect_clip and target.geom_type == "Polygon" and target.equals(box) else None
+        #: Where a disk's centre must lie for its box to meet the target's (widened by a hair for rounding).
+        reach = self.radius * (1.0 + 1e-9)
+        bx0, by0, bx1, by1 = target.bounds
+        self._reach = (bx0 - reach, by0 - reach, bx1 + reach, by1 + reach)
         #: The vertices shapely.buffer gives a disk at the origin; a disk anywhere is a translated copy.
         self._template = shapely.get_coordinates(
             shapely.buffer(shapely.points([0.0, 0.0]), radius, quad_segs=quad_segs)
@@ -52,16 +68,19 @@ class ExactCoverage:
         disk's own area, and only larger clusters need ``union_all``. A disk
         wholly inside the target is its own intersection with it.
         """
-        pos = np.asarray(pos, dtype=float)
+        pos = np.asarray(pos, dtype=float).reshape(-1, 2)
         comp, own = np.zeros(count), np.zeros(len(pos))
-        disks = self.disks(pos)
-        touching = np.flatnonzero(shapely.intersects(self.target, disks)) if len(pos) else np.zeros(0, dtype=int)
+        x0, y0, x1, y1 = self._reach
+        x, y = pos[:, 0], pos[:, 1]
+        near = np.flatnonzero((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1))  # disk's box meets the target's
+        disks = self.disks(pos[near])
+        hit = shapely.intersects(self.target, disks)
+        touching, disks = near[hit], disks[hit]
         if not len(touching):
             return comp, own, 0.0
-        disks = disks[touching]
         inside = shapely.contains_properly(self.target, disks)
         mine = shapely.area(disks)
-        mine[~inside] = shapely.area(shapely.intersection(self.target, disks[~inside]))
+        mine[~inside] = shapely.area(self.clip(disks[~inside]))
         own[touching] = mine
         lab = labels[touching]
         i, j, _ = close_pairs(pos[touching], 2.0 * self.radius * (1.0 + 1e-9))
@@ -83,6 +102,9 @@ class ExactCoverage:
         mine: np.ndarray,
     ) -> None:
         """Add ``mu(T & union)`` of each overlap cluster (disks joined by ``edges``) to ``out[key]``."""
+        if not len(edges):  # no two disks overlap: each is its own cluster
+            out += np.bincount(key, weights=mine, minlength=len(out))
+            return
         cluster, _ = components(len(disks), edges)
         sizes = np.bincount(cluster)
         single = sizes[cluster] == 1
@@ -91,5 +113,11 @@ class ExactCoverage:
             members = np.flatnonzero(cluster == c)
             union = shapely.union_all(disks[members])
             if not inside[members].all():
-                union = shapely.intersection(self.target, union)
+                union = self.clip(union)
             out[key[members[0]]] += float(shapely.area(union))
+
+    def clip(self, geoms: Any) -> Any:
+        """``T & geoms`` (one geometry or an array of them)."""
+        if self.rect is not None:
+            return shapely.clip_by_rect(geoms, *self.rect)
+        return shapely.intersection(self.target, geoms)

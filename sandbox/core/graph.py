@@ -16,6 +16,7 @@ numpy reference that the optional C backend is tested against.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -53,7 +54,7 @@ def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray,
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty, np.zeros(0)
     if n <= DENSE_LIMIT or not np.isfinite(radius):
-        i, j = np.triu_indices(n, 1)
+        i, j = _upper_pairs(n) if n <= DENSE_LIMIT else np.triu_indices(n, 1)
     else:
         pts = shapely.points(pos)
         i, j = shapely.STRtree(pts).query(pts, predicate="dwithin", distance=radius)
@@ -66,6 +67,15 @@ def close_pairs(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray,
         keep = d2 <= radius * radius
         i, j, d2 = i[keep], j[keep], d2[keep]
     return i.astype(np.int64), j.astype(np.int64), d2
+
+
+@functools.lru_cache(maxsize=DENSE_LIMIT + 1)
+def _upper_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.triu_indices(n, 1)`` for ``n <= DENSE_LIMIT``, read-only and kept per ``n``
+    (building them costs more than the pair search itself)."""
+    i, j = np.triu_indices(n, 1)
+    i.flags.writeable = j.flags.writeable = False
+    return i, j
 
 
 def comm_edges(pos: np.ndarray, comm_range: float) -> np.ndarray:
@@ -96,8 +106,9 @@ def components(n: int, edges: np.ndarray) -> tuple[np.ndarray, int]:
                 if np.array_equal(grand, parent):
                     break
                 parent = grand
-    roots, labels = np.unique(parent, return_inverse=True)  # roots ascending: the lowest index of each component
-    return labels.astype(np.int64), len(roots)
+    root = parent == np.arange(n)  # each component's root is its lowest index
+    number = np.cumsum(root) - 1  # roots numbered in ascending order
+    return number[parent].astype(np.int64), int(np.count_nonzero(root))
 
 
 def comm_graph(pos: np.ndarray, comm_range: float) -> Graph:

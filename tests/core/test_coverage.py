@@ -14,6 +14,7 @@ import zlib
 import numpy as np
 import pytest
 import shapely
+import shapely.affinity
 
 from sandbox import load_scenario
 from sandbox.core import coverage, graph, raster, reward
@@ -339,3 +340,57 @@ def test_raster_ignores_non_finite_and_far_positions():
     assert own[:4].tolist() == [0.0] * 4
     assert own[4] == pytest.approx(DISK, rel=0.01)
     assert tot == pytest.approx(own[4], rel=1e-12) and comp[0] == pytest.approx(own[4], rel=1e-12)
+
+
+def test_exact_rectangle_clip_equals_intersection():
+    """The exact path clips to an axis-aligned rectangular target instead of intersecting: same areas."""
+    rects = 0
+    for path in SCENARIOS:
+        s = load_scenario(path)
+        target = s.target_polygon()
+        fast, plain = (
+            coverage.ExactCoverage(target, s.coverage_radius),
+            coverage.ExactCoverage(target, s.coverage_radius, rect_clip=False),
+        )
+        assert plain.rect is None
+        assert (fast.rect is not None) == target.equals(shapely.box(*target.bounds))
+        if fast.rect is None:
+            continue
+        rects += 1
+        rng = np.random.default_rng(zlib.crc32(path.stem.encode()))
+        minx, miny, maxx, maxy = target.bounds
+        r = s.coverage_radius
+        for k in range(20):
+            n = int(rng.integers(1, 2 * s.count + 1))
+            pos = rng.uniform([minx - 2 * r, miny - 2 * r], [maxx + 2 * r, maxy + 2 * r], size=(n, 2))
+            if k % 4 == 0:  # clustered: unions, some across the target's edge
+                pos = pos[:1] + rng.normal(scale=r, size=(n, 2))
+            g = graph.comm_graph(pos, s.comm_range)
+            got, want = fast.areas(pos, g.labels, g.count), plain.areas(pos, g.labels, g.count)
+            np.testing.assert_allclose(got[0], want[0], rtol=1e-12, atol=1e-15)
+            np.testing.assert_allclose(got[1], want[1], rtol=1e-12, atol=1e-15)
+            assert got[2] == pytest.approx(want[2], rel=1e-12, abs=1e-15)
+    assert rects >= 3  # the paper's targets are rectangles
+    tilted = shapely.affinity.rotate(TARGET, 30)
+    assert coverage.ExactCoverage(tilted, R).rect is None
+
+
+def test_exact_ignores_non_finite_and_far_positions():
+    cov = coverage.ExactCoverage(TARGET, R)
+    pos = np.array([[np.nan, 0.0], [np.inf, 0.0], [0.0, -np.inf], [1e300, 1e300], [0.62, 0.0], [0.0, 0.0]])
+    comp, own, tot = cov.areas(pos, np.zeros(6, dtype=np.int64), 1)
+    assert own[:5].tolist() == [0.0] * 5  # the disk at x = 0.62 lies 0.12 from the target: touching, no area
+    assert own[5] == pytest.approx(DISK, rel=0.002)
+    assert tot == comp[0] == own[5]
+    empty = cov.areas(np.zeros(0), np.zeros(0, dtype=np.int64), 0)
+    assert empty[0].shape == (0,) and empty[1].shape == (0,) and empty[2] == 0.0
+
+
+def test_close_pairs_hands_out_its_own_arrays():
+    pos = np.random.default_rng(4).uniform(-1, 1, (12, 2))
+    first = graph.close_pairs(pos, np.inf)
+    first[0][:] = 0
+    first[1][:] = 0
+    again = graph.close_pairs(pos, np.inf)
+    np.testing.assert_array_equal(again[0], np.triu_indices(12, 1)[0])
+    np.testing.assert_array_equal(again[1], np.triu_indices(12, 1)[1])
