@@ -78,6 +78,12 @@ def run(args: argparse.Namespace) -> int:
     size = parse_size(args.size)
     if not MIN_FPS <= args.fps <= MAX_FPS:
         raise UserError(f"--fps: must be in {MIN_FPS:g}..{MAX_FPS:g} frames per second, got {args.fps:g}")
+    stem = Path(args.load or args.scenario or "default").stem
+    out = check_writable(args.out or f"{stem}.gif", "--out")
+    check_format(out)
+    plot = check_writable(args.plot, "--plot") if args.plot else None
+    if plot is not None and plot.suffix.lower() != ".png":
+        raise UserError(f"--plot: expected a .png file name, got {str(plot)!r}")
     sessions, labels = _sessions(args)
     sb = sessions[0]
     scenario = sb.scenario
@@ -90,12 +96,6 @@ def run(args: argparse.Namespace) -> int:
     if steps < 1:
         raise UserError(f"--steps: must be at least 1, got {steps}")
     check_budget(steps + 1, (size[0] * len(sessions), size[1]))  # --size is each panel's
-    stem = Path(args.load or args.scenario or "default").stem
-    out = check_writable(args.out or f"{stem}.gif", "--out")
-    check_format(out)
-    plot = check_writable(args.plot, "--plot") if args.plot else None
-    if plot is not None and plot.suffix.lower() != ".png":
-        raise UserError(f"--plot: expected a .png file name, got {str(plot)!r}")
     t0 = time.perf_counter()
     if args.load:
         frames = replay_frames(sb, steps, size, progress=not args.quiet)

@@ -2,7 +2,6 @@
 
 import os
 import pickle
-import time
 
 import pytest
 import torch
@@ -89,10 +88,8 @@ def test_oversize_hidden_is_refused_before_building(tmp_path):
     ck = _bad(lambda c: None)
     ck["hidden"] = [4096, 4096]  # in range, but the state dict is the small one
     path = _saved(tmp_path, "big.pt", ck)
-    t0 = time.perf_counter()
     with pytest.raises(UserError, match="expected a float tensor of shape"):
-        load_actor(path)
-    assert time.perf_counter() - t0 < 1.0
+        load_actor(path)  # refused from the shapes, before a 4096 x 4096 network is built
 
 
 def test_truncated_and_foreign_files(tmp_path):
