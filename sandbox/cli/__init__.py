@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "drill": ("sandbox.cli.drill", "failure-injection campaign: seeded trials of faults, recovery per policy"),
     "bench": ("sandbox.cli.bench", "print speed benchmarks (env steps/s, frame rates)"),
     "reproduce": ("sandbox.cli.reproduce", "train and evaluate the paper's experiments 1-3 from scratch"),
+    "edit": ("sandbox.cli.edit", "draw and edit a scenario's target with the mouse, save it, Tab to run it"),
 }
 
 
