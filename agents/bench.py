@@ -79,7 +79,7 @@ def bench_learners(cfg: TrainConfig, seconds: float = 3.0, widths: tuple[int, ..
     )
 
     # MAPPO: k envs in lockstep, the torch actor and value once per step for all of them
-    mappo = MAPPO(cfg.hidden, cfg.lr)
+    mappo = MAPPO(cfg.hidden, cfg.lr, cfg.dist)
     envs = [CoverageEnv(scenario) for _ in range(max(widths))]
     roll = None
     for k in widths:
@@ -96,7 +96,7 @@ def bench_learners(cfg: TrainConfig, seconds: float = 3.0, widths: tuple[int, ..
     last_val = mappo.values(roll.last_obs, roll.last_alive)
     adv, ret = gae(roll.rew * 0.01, roll.val, roll.alive, last_val, roll.last_alive, cfg.gamma, cfg.gae_lambda)
     frames = Minibatch(
-        *(torch.from_numpy(np.ascontiguousarray(x.reshape(-1, *x.shape[2:])))
+        *(torch.from_numpy(np.ascontiguousarray(x.reshape(len(x) * x.shape[1], *x.shape[2:])))
           for x in (roll.obs, roll.alive, roll.act, roll.logp, adv, ret, roll.val))
     )  # fmt: skip
     size = max(1, len(frames.obs) // cfg.minibatches)

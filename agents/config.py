@@ -74,6 +74,7 @@ class TrainConfig:
     eval_every: int = 0
     eval_episodes: int = 4
     reward: str = "eq9"
+    dist: str = "gaussian"
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -157,6 +158,8 @@ class TrainConfig:
             raise UserError(f"--reward: unknown reward {self.reward!r} (choose from {', '.join(REWARDS)})")
         if self.algo != "mappo" and self.reward != "eq9":
             raise UserError("--reward: the reward options are MAPPO's (--algo mappo); MADDPG trains on Eq. 9")
+        if self.dist not in ("gaussian", "categorical"):
+            raise UserError(f"--dist: unknown action distribution {self.dist!r} (choose from gaussian, categorical)")
         if self.random_mix not in RANDOM_MIXES:
             raise UserError(f"--random-mix: unknown mix {self.random_mix!r} (choose from {', '.join(RANDOM_MIXES)})")
         if self.algo != "mappo" and self.eval_every:

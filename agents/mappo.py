@@ -84,16 +84,49 @@ def layer_init(net: nn.Sequential, last_std: float) -> None:
         nn.init.zeros_(layer.bias)
 
 
+#: how a sampled action is drawn around the actor's output (``train --dist``)
+DISTS = ("gaussian", "categorical")
+
+
+class ThrustStd(nn.Module):
+    """The state-independent log standard deviation of the Gaussian thrust policy (x and y)."""
+
+    def __init__(self, std: float = 0.5) -> None:
+        super().__init__()
+        self.log_std = nn.Parameter(torch.full((2,), math.log(std)))
+
+    def forward(self) -> torch.Tensor:
+        return self.log_std.clamp(-3.0, 0.5)
+
+
+def mean_thrust(logits: torch.Tensor) -> torch.Tensor:
+    """The thrust a flown actor applies: its softmax weights read as (east - west, north - south)."""
+    p = F.softmax(logits, dim=-1)
+    return torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
+
+
 class MAPPO:
-    """The learner's parts: shared actor, centralised value, value normalisation and one Adam over both nets."""
+    """The learner's parts: shared actor, centralised value, value normalisation and one Adam over both nets.
 
-    NETS = ("actor", "value", "norm", "opt")
+    ``dist`` is how training samples around the actor: ``gaussian`` (default)
+    draws a thrust from a normal distribution centred on :func:`mean_thrust`,
+    exactly what the deterministic actor flies, with a learned
+    state-independent spread; ``categorical`` samples one of the five actions
+    from the softmax, whose mean the deterministic actor then flies instead.
+    """
 
-    def __init__(self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4) -> None:
+    NETS = ("actor", "value", "norm", "std", "opt")
+
+    def __init__(self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4, dist: str = "gaussian") -> None:
+        self.dist = dist
         self.actor, self.value, self.norm = Actor(hidden=hidden), CentralValue(hidden=hidden), ValueNorm()
+        self.std = ThrustStd()
         layer_init(self.actor.net, 0.01)  # near-uniform first policy
         layer_init(self.value.net, 1.0)
-        self.opt = torch.optim.Adam([*self.actor.parameters(), *self.value.parameters()], lr=lr, eps=1e-5)
+        self.opt = torch.optim.Adam(self.parameters(), lr=lr, eps=1e-5)
+
+    def parameters(self) -> list[nn.Parameter]:
+        return [*self.actor.parameters(), *self.value.parameters(), *self.std.parameters()]
 
     def set_lr(self, lr: float) -> None:
         for g in self.opt.param_groups:
@@ -101,16 +134,41 @@ class MAPPO:
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, alive: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
-        """Sample actions for frames ``obs`` (K, M, O): returns (actions (K, M), log-probs, values (K, M)).
+        """Sample actions for frames ``obs`` (K, M, O).
 
-        The noise is Gumbel-max from ``rng``, so a run is reproducible from its numpy generator alone.
+        Returns (actions: indices (K, M) or thrusts (K, M, 2), the five-way
+        weights to fly (K, M, 5), log-probs (K, M), values (K, M)). The noise
+        comes from ``rng``, so a run is reproducible from its numpy generator.
         """
-        o = torch.from_numpy(obs)
-        logp_all = F.log_softmax(self.actor(o), dim=-1).numpy()
-        g = -np.log(-np.log(rng.uniform(1e-10, 1.0, size=logp_all.shape)))
-        a = np.argmax(logp_all + g, axis=-1)
-        logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
-        return a, logp.astype(np.float32), self.values(obs, alive)
+        from .rollout import thrust_to_weights
+
+        logits = self.actor(torch.from_numpy(obs))
+        if self.dist == "categorical":
+            logp_all = F.log_softmax(logits, dim=-1).numpy()
+            g = -np.log(-np.log(rng.uniform(1e-10, 1.0, size=logp_all.shape)))
+            a = np.argmax(logp_all + g, axis=-1)
+            logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
+            weights = np.eye(ACTION_COUNT, dtype=np.float32)[a]
+        else:
+            mean, log_std = mean_thrust(logits).numpy(), self.std().numpy()
+            noise = rng.standard_normal(mean.shape).astype(np.float32)
+            a = mean + np.exp(log_std) * noise
+            logp = (-0.5 * noise**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+            weights = thrust_to_weights(a.reshape(-1, 2)).reshape(*a.shape[:-1], ACTION_COUNT)
+        return a, weights, logp.astype(np.float32), self.values(obs, alive)
+
+    def log_prob_entropy(self, obs: torch.Tensor, act: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Log-probability of the stored actions and the policy's entropy, both (B, M)."""
+        logits = self.actor(obs)
+        if self.dist == "categorical":
+            logp_all = F.log_softmax(logits, dim=-1)
+            logp = logp_all.gather(-1, act.long().unsqueeze(-1)).squeeze(-1)
+            return logp, -(logp_all.exp() * logp_all).sum(-1)
+        log_std = self.std()
+        z = (act - mean_thrust(logits)) / log_std.exp()
+        logp = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+        entropy = (log_std + 0.5 * math.log(2 * math.pi * math.e)).sum().expand_as(logp)
+        return logp, entropy
 
     @torch.no_grad()
     def values(self, obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
@@ -154,7 +212,7 @@ def gae(
 
 
 class Minibatch(NamedTuple):
-    """Frames of a rollout: obs (B, M, O), the rest (B, M)."""
+    """Frames of a rollout: obs (B, M, O), act (B, M) indices or (B, M, 2) thrusts, the rest (B, M)."""
 
     obs: torch.Tensor
     alive: torch.Tensor
@@ -176,9 +234,7 @@ def ppo_loss(
     """
     live = b.alive > 0
     n = live.sum().clamp(min=1)
-    logp_all = F.log_softmax(algo.actor(b.obs), dim=-1)
-    logp = logp_all.gather(-1, b.act.unsqueeze(-1)).squeeze(-1)
-    entropy = -(logp_all.exp() * logp_all).sum(-1)
+    logp, entropy = algo.log_prob_entropy(b.obs, b.act)
     adv = b.adv[live]
     adv = (b.adv - adv.mean()) / (adv.std() + 1e-8) if adv.numel() > 1 else b.adv
     log_ratio = logp - b.logp
@@ -211,4 +267,4 @@ def explained_variance(pred: np.ndarray, target: np.ndarray) -> float:
     return float("nan") if var == 0 else 1.0 - float(np.var(target - pred)) / var
 
 
-__all__ = ["ACTION_COUNT", "CentralValue", "MAPPO", "Minibatch", "ValueNorm", "gae", "ppo_loss"]
+__all__ = ["ACTION_COUNT", "DISTS", "CentralValue", "MAPPO", "Minibatch", "ValueNorm", "gae", "ppo_loss"]

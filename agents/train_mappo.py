@@ -94,7 +94,7 @@ def train_mappo(
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
     st = checkpoint.read_train_state(state_path, checkpoint.MAPPO_KIND) if found else None
     if st is not None:
-        for key in ("hidden", "envs", "scenarios", "random_mix", "reward"):
+        for key in ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"):
             saved, asked = st["config"].get(key), json.loads(json.dumps(asdict(cfg)))[key]
             if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
                 raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
@@ -107,7 +107,7 @@ def train_mappo(
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MAPPO(cfg.hidden, cfg.lr)
+    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
     if st is not None:
         try:
@@ -177,6 +177,7 @@ def train_mappo(
             "scenarios": [Path(s.source).name for s in scenarios],
             "mix": {"random_targets": cfg.random_targets, "random_mix": cfg.random_mix, "failures": cfg.failure_prob},
             "reward": cfg.reward,
+            "dist": cfg.dist,
             "config": config,
             "figures": figures,
         }
@@ -247,7 +248,7 @@ def train_mappo(
                         raise _diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()
                     loss.backward()
-                    grad = torch.nn.utils.clip_grad_norm_([*algo.actor.parameters(), *algo.value.parameters()], 0.5)
+                    grad = torch.nn.utils.clip_grad_norm_(algo.parameters(), 0.5)
                     algo.opt.step()
                     n_upd += 1
                     grad_sum += float(grad)

@@ -16,8 +16,9 @@ import numpy as np
 
 from .rollout import Episode
 
-#: one step of K episodes: (obs (K, M, O), alive (K, M), rng) -> (actions (K, M), log-probs, values)
-ActFn = Callable[[np.ndarray, np.ndarray, np.random.Generator], tuple[np.ndarray, np.ndarray, np.ndarray]]
+#: one step of K episodes: (obs (K, M, O), alive (K, M), rng) -> (actions (K, M, ...), five-way weights to fly
+#: (K, M, 5), log-probs (K, M), values (K, M))
+ActFn = Callable[[np.ndarray, np.ndarray, np.random.Generator], tuple[np.ndarray, ...]]
 
 
 class Rollout(NamedTuple):
@@ -40,11 +41,10 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
     t_len = max(ep.env.scenario.max_steps for ep in episodes)
     obs = np.zeros((t_len, k, m, size), dtype=np.float32)
     alive = np.zeros((t_len, k, m), dtype=np.float32)
-    acts = np.zeros((t_len, k, m), dtype=np.int64)
+    acts: np.ndarray | None = None  # (T, K, M) indices or (T, K, M, 2) thrusts, shaped by the first step
     logp = np.zeros((t_len, k, m), dtype=np.float32)
     val = np.zeros((t_len, k, m), dtype=np.float32)
     rew = np.zeros((t_len, k, m), dtype=np.float32)
-    eye = np.eye(5, dtype=np.float32)
 
     def frame(out_obs: np.ndarray, out_alive: np.ndarray) -> None:
         for e, ep in enumerate(episodes):
@@ -53,11 +53,13 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
 
     for t in range(t_len):
         frame(obs[t], alive[t])
-        a, lp, v = act(obs[t], alive[t], rng)
+        a, weights, lp, v = act(obs[t], alive[t], rng)
+        if acts is None:
+            acts = np.zeros((t_len, *a.shape), dtype=a.dtype)
         acts[t], logp[t], val[t] = a, lp * alive[t], v * alive[t]
         for e, ep in enumerate(episodes):
             if not ep.done:
-                rew[t, e] = ep.step(eye[a[e]])[0] * alive[t, e]
+                rew[t, e] = ep.step(weights[e])[0] * alive[t, e]
     last_obs = np.zeros((k, m, size), dtype=np.float32)
     last_alive = np.zeros((k, m), dtype=np.float32)
     for e, ep in enumerate(episodes):  # every episode is done: the frame after its last step
@@ -65,4 +67,5 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
     # a slot of an episode that ended before t_len has no future: no bootstrap value for it
     ended = np.array([ep.t < t_len for ep in episodes])
     last_alive[ended] = 0.0
+    assert acts is not None
     return Rollout(obs, alive, acts, logp, val, rew, last_obs, last_alive)

@@ -99,6 +99,13 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="training reward: eq9 (the paper's, default) or difference (each UAV's marginal contribution to the "
         "best connected component's coverage); eval always reports Eq. 9",
     )
+    g.add_argument(
+        "--dist",
+        choices=("gaussian", "categorical"),
+        default=d.dist,
+        help="exploration: gaussian (a thrust drawn around the softmax thrust the flown actor applies; default) "
+        "or categorical (one of the five actions drawn from the softmax)",
+    )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
         "--random-mix",

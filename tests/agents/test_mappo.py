@@ -102,7 +102,7 @@ def test_difference_reward_pays_spreading_out_and_nothing_outside_the_best_compo
 def test_lockstep_rollout_pads_smaller_swarms_with_dead_slots():
     scen = [load_scenario(ROOT / "scenarios" / f"paper-exp1-n{n}.toml") for n in (4, 8)]
     rng = np.random.default_rng(0)
-    algo = MAPPO((16, 16))
+    algo = MAPPO((16, 16), dist="categorical")
     roll = collect([Episode(CoverageEnv(s), rng, 8, 0.0) for s in scen], algo.act, rng)
     assert roll.obs.shape == (150, 2, 8, OBS_SIZE) and roll.act.shape == (150, 2, 8)
     assert roll.alive[:, 0].sum(-1).tolist() == [4.0] * 150 and roll.alive[:, 1].sum(-1).tolist() == [8.0] * 150
@@ -176,3 +176,39 @@ def test_reproduce_quick_writes_the_whole_table(tmp_path, capsys):
     assert md.count("| paper-exp") == 9 and "max coverage rate" in md
     assert all((out / f"exp{k}.png").stat().st_size > 1000 for k in (1, 2, 3)) and (out / "curves.png").exists()
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("dist", ["gaussian", "categorical"])
+def test_sampled_actions_log_probs_agree_with_the_loss_and_fly_the_weights_given(dist):
+    algo = MAPPO((16, 16), dist=dist)
+    rng = np.random.default_rng(1)
+    obs = rng.normal(size=(3, 5, OBS_SIZE)).astype(np.float32)
+    a, weights, logp, _ = algo.act(obs, np.ones((3, 5), dtype=np.float32), rng)
+    new, ent = algo.log_prob_entropy(torch.from_numpy(obs), torch.from_numpy(a))
+    assert np.allclose(new.detach().numpy(), logp, atol=1e-4)  # PPO's ratio is 1 before the first step
+    assert weights.shape == (3, 5, 5) and np.allclose(weights.sum(-1), 1.0, atol=1e-5) and (weights >= 0).all()
+    assert (ent > 0).all()
+    if dist == "gaussian":  # the mean thrust is what the flown actor applies
+        from agents.maddpg import soft_to_thrust
+        from agents.mappo import mean_thrust
+
+        with torch.no_grad():
+            m = mean_thrust(algo.actor(torch.from_numpy(obs))).numpy()
+        flown = LearnedPolicy(algo.actor).weights(obs.reshape(-1, OBS_SIZE))
+        assert np.allclose(soft_to_thrust(flown), m.reshape(-1, 2), atol=1e-5)
+
+
+def test_wide_mix_spans_swarm_sizes_radii_and_comm_ranges_inside_the_world():
+    import shapely
+
+    from agents.targets import wide_scenario
+
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml")
+    rng = np.random.default_rng(0)
+    mix = [wide_scenario(base, rng) for _ in range(60)]
+    counts = [s.count for s in mix]
+    assert min(counts) == 2 and max(counts) >= 20 and all(c <= 32 for c in counts)
+    assert all(0.05 <= s.coverage_radius <= 0.15 and 2 * s.coverage_radius - 1e-3 <= s.comm_range <= 1.0 for s in mix)
+    for s in mix:
+        poly = s.target_polygon()
+        assert poly.is_valid and shapely.Point(0, 0).buffer(0.96).contains(poly)
