@@ -176,6 +176,11 @@ def run(args: argparse.Namespace) -> int:
                     "exact_steps_per_s": 1.0 / exact[0],
                     "mpe2_steps_per_s": 1.0 / mpe_sec[0] if mpe_sec else None,
                     "step_ms_n1000": 1e3 * n1000[0],
+                    # the same figures in CPU time (this process only), the fairer ones on a shared machine
+                    "fast_cpu_steps_per_s": 1.0 / fast[1],
+                    "exact_cpu_steps_per_s": 1.0 / exact[1],
+                    "mpe2_cpu_steps_per_s": 1.0 / mpe_sec[1] if mpe_sec else None,
+                    "step_ms_n1000_cpu": 1e3 * n1000[1],
                     "fps_n8": fps[8],
                     "fps_n100": fps[100],
                     "gif_150_frames_s": next(v for k, v in by_label.items() if k.startswith("export 150 frames")),

@@ -155,6 +155,7 @@ class _Work:
         #: (target, offsets, whether C computes their sensor) of the sensor arguments attached
         self.rings: tuple[Any, Any, bool] | None = None
         self.frame: Frame | None = None  # the frame whose head is attached
+        self.attached: tuple | None = None  # see CBackend._attach
 
     def hold_pairs(self, pairs: np.ndarray) -> None:
         """Copy ``pairs`` ((P, 2) rows into the agents) into the pairs buffer, grown when short."""
@@ -244,10 +245,10 @@ class CBackend(NumpyBackend):
             w.hold_pairs(pairs)
         S.offset_x, S.offset_y = float(offset[0]), float(offset[1])
         S.disk_area, S.target_area, S.discount = disk_area, target_area, discount
-        self._attach_frame(w, frame)
-        raster = isinstance(coverage, RasterCoverage)
-        self._attach_raster(w, coverage if raster else None)
-        polygon = self._attach_rings(w, coverage.target, offsets)
+        at = w.attached
+        if at is None or at[0] is not coverage or at[1] is not offsets or at[2] is not frame:
+            at = self._attach(w, coverage, offsets, frame)
+        raster, polygon = at[3], at[4]
         if not raster or not polygon:
             local = pv[:, 0:2] - offset
             if not raster:
@@ -272,6 +273,16 @@ class CBackend(NumpyBackend):
             w.hits[0, :n].copy(),
             S.largest,
         )
+
+    def _attach(self, w: _Work, coverage: Any, offsets: np.ndarray, frame: Frame) -> tuple:
+        """Point ``w`` at the constants of this coverage, sensor and frame; ``w.attached`` becomes
+        (coverage, offsets, frame, whether C computes the areas, whether C computes the sensor)."""
+        self._attach_frame(w, frame)
+        raster = isinstance(coverage, RasterCoverage)
+        self._attach_raster(w, coverage if raster else None)
+        polygon = self._attach_rings(w, coverage.target, offsets)
+        w.attached = (coverage, offsets, frame, raster, polygon)
+        return w.attached
 
     def _attach_frame(self, w: _Work, frame: Frame) -> None:
         if w.frame is not frame:
