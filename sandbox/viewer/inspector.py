@@ -54,6 +54,7 @@ class Inspection:
         self.weights: np.ndarray | None = None
         self.goal: np.ndarray | None = None
         self.info: dict[str, float] = dict(getattr(env, "_infos", {}).get(name, {}))
+        self.panel: tuple[Any, pygame.Surface] | None = None  # the drawn panel, kept while nothing changes
         if obs is None:
             return
         block = np.asarray(obs[OBS_SLICES["neighbours"]], dtype=float).reshape(NEIGHBOURS, 5)
@@ -104,7 +105,7 @@ class Inspection:
                 ("own coverage", f"{100 * i.get('own_coverage', 0.0):.1f}%"),
                 ("group coverage", f"{100 * i.get('coverage', 0.0):.1f}%"),
             ]
-        out.append(("neighbours seen", str(len(self.neighbours))))
+        out.append(("UAVs it sees", f"{len(self.neighbours)} reachable"))
         out.append(("sensor in target", f"{int(self.sensor_inside.sum())}/{len(self.sensor_inside)} points"))
         if self.goal is not None:
             out.append(("Lloyd goal", f"{self.goal[0]:+.2f}, {self.goal[1]:+.2f}"))
@@ -120,7 +121,15 @@ def panel_height(r: Any, ins: Inspection, font: int) -> int:
 def draw_panel(
     r: Any, surface: pygame.Surface, rect: pygame.Rect, ins: Inspection, policy_name: str, font: int
 ) -> None:
-    """The inspector panel: the UAV's figures, then the actor's action probabilities as bars."""
+    """The inspector panel: the UAV's figures, then the actor's action probabilities as bars (drawn once per
+    inspection, size and font, then blitted)."""
+    key = (rect.size, policy_name, font)
+    if ins.panel is None or ins.panel[0] != key:
+        ins.panel = (key, _render_panel(r, rect, ins, policy_name, font))
+    surface.blit(ins.panel[1], rect.topleft)
+
+
+def _render_panel(r: Any, rect: pygame.Rect, ins: Inspection, policy_name: str, font: int) -> pygame.Surface:
     s = pygame.Surface(rect.size, pygame.SRCALPHA)
     s.fill(PANEL_BG)
     pygame.draw.rect(s, (*WORLD_EDGE, 255), s.get_rect(), 1, border_radius=6)
@@ -150,4 +159,4 @@ def draw_panel(
             pygame.draw.rect(s, PALETTE[0] if k == best else PALETTE[1], (bar.x, bar.y, int(bar.width * p), bar.height))
             s.blit(r.text(f"{100 * p:.0f}%", font, TEXT_DIM), (bar.right + 4, y))
             y += line + 1
-    surface.blit(s, rect.topleft)
+    return s

@@ -104,7 +104,7 @@ ITEMS: tuple[tuple[Swatch, str], ...] = (
     (_voronoi, "Voronoi cell"),
 )
 #: Layer names as the legend shows them (short: two columns of them share the panel's width).
-SHORT = {"comm": "comm range", "links": "links", "shading": "shading", "voronoi": "Voronoi", "labels": "labels",
+SHORT = {"comm": "comm", "links": "links", "shading": "shading", "voronoi": "Voronoi", "labels": "labels",
          "rings": "disks"}  # fmt: skip
 
 

@@ -55,7 +55,7 @@ class Timeline:
         return self.bar.x + self.bar.width * float(step) / max(span, 1)
 
     def hit(self, pos: Sequence[float]) -> bool:
-        return bool(self.bar.inflate(0, 8).collidepoint(pos))
+        return bool(self.bar.inflate(10, 8).collidepoint(pos))  # the handle at either end sticks out
 
     def marks(self, session: Any) -> list[tuple[int, Color, bool]]:
         """(step, colour, tall) of every event: logged edits (drags only where they start) and failures."""

@@ -79,6 +79,11 @@ def test_timeline_scrubs_and_keys_step_through_the_recorded_run(app):
     assert sb.t == 30 and sb.history == history
     app.run(frames=1, script={0: [key(pygame.K_HOME)]})
     assert sb.t == 0 and sb.length == 30
+    end = bar_x(app, 30)  # the handle at the bar's right end can be grabbed and dragged back
+    script = {0: [E(pygame.MOUSEBUTTONDOWN, pos=end, button=1)], 1: [E(pygame.MOUSEMOTION, pos=x20, rel=(0, 0))]}
+    app.run(frames=1, script={0: [key(pygame.K_END)]})
+    app.run(frames=3, script=script)
+    assert sb.t == 20
 
 
 def test_a_kill_at_a_past_step_forks_the_run_and_the_timeline_shows_it(app):
@@ -262,3 +267,14 @@ def test_the_viewer_never_imports_agents():
                 assert not (node.module or "").startswith("agents"), path
             elif isinstance(node, ast.Import):
                 assert not any(a.name.startswith("agents") for a in node.names), path
+
+
+def test_studio_benchmark_figures_are_measured_with_the_panels_open():
+    from agents.policies import make_policy
+    from sandbox.core.catalog import load
+    from sandbox.viewer.studio_bench import seek_ms, studio_fps
+
+    base = load("default")
+    fps = studio_fps(base, lambda env: make_policy("lloyd", env), seconds=0.2, per_frame=1, size=400)
+    assert 0 < fps < 10_000
+    assert seek_ms(base, lambda env: make_policy("idle", env), steps=30) > 0
