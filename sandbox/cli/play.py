@@ -83,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
     from ..session import Session
 
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    if args.load is not None and (args.scenario is not None or args.kill or args.fault):
+        raise UserError("--load: a saved run brings its own scenario and events; drop SCENARIO, --kill and --fault")
     scenario = with_faults(with_kills(load(args.scenario), args.kill), args.fault)
     size = parse_size(args.size)
     out_dir = Path(args.out_dir)

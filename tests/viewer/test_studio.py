@@ -129,6 +129,7 @@ def test_ctrl_s_saves_the_run_and_play_load_opens_it_at_its_last_step(app, tmp_p
     np.testing.assert_array_equal(seen["pos"], app.sb.positions())
     assert seen["kills"] == app.sb.kills == [(30, ("uav_2",))]
     assert main.main(["play", "--load", str(tmp_path / "nope.json")]) == 2
+    assert main.main(["play", "default", "--load", str(runs[0])]) == 2
 
 
 def test_plot_panel_opens_beside_the_field_and_keeps_the_branch_after_a_seek(app):
