@@ -5,9 +5,12 @@
  *   ddm_fill_obs   sandbox.core.observation.build_observations
  *   ddm_raster     sandbox.core.raster.RasterCoverage.areas
  *   ddm_sensor     sandbox.core.observation.target_sensor (shapely.contains_xy)
- * ddm_work_tables and ddm_work_finish run them on one set of buffers (struct ddm_work) that the
- * caller (CBackend) allocates, checks once and reuses; they check n and the index values against
- * the sizes recorded in the struct before writing.
+ * ddm_work_tables and ddm_work_finish, the two entry points, run them on one set of buffers
+ * (struct ddm_work) that the caller (CBackend) allocates, checks once and reuses; ddm_work_finish
+ * also computes what NumpyBackend.evaluate adds around them (agents per component, the three
+ * observation scalars, collisions per agent, sandbox.core.reward's penalty and reward, and
+ * graph.component_key's largest component). Both check n and every index they read against the
+ * sizes recorded in the struct before writing.
  */
 #include <math.h>
 #include <stdint.h>
