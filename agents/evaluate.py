@@ -98,7 +98,7 @@ def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]
 def _recovery(env: CoverageEnv, coverage: list[float], components: list[int]) -> dict[str, float]:
     """The recovery figures of the episode's first fault (NaN when none happened)."""
     events = [t for t, _ in env.fired]
-    starts = [f.start for f in env.scenario.faults if f.start <= env.t]
+    starts = [] if events else [f.start for f in env.scenario.faults if f.start <= env.t]  # events first
     if not events and not starts:
         return {k: math.nan for k in ("coverage_before_kill", "dip", "time_to_reconnect", "time_to_recover")} | {
             "area_time_lost": math.nan

@@ -51,6 +51,16 @@ def has_faults(scenario: Scenario) -> bool:
     return bool(scenario.events or scenario.faults)
 
 
+def first_fault(env: Any) -> int | None:
+    """The step recovery is measured from: the first event that fired (a kill, an addition...); with
+    none, the first fault process's start (a process running from step 0 is the background the
+    events happen in, not a moment)."""
+    if env.fired:
+        return min(t for t, _ in env.fired)
+    starts = [f.start for f in env.scenario.faults if f.start <= env.t]
+    return min(starts) if starts else None
+
+
 def run_trial(trial: Trial) -> dict[str, Any]:
     """One episode; its recovery figures and success flag (and, if asked, per-step coverage and lambda_2)."""
     from .core.env import CoverageEnv
@@ -71,8 +81,7 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         components.append(m["components"])
         lam.append(_lambda2(env))
         collisions += m["collisions"]
-    moments = [t for t, _ in env.fired] + [f.start for f in s.faults if f.start <= env.t]
-    step = min(moments) if moments else None  # the first fault: an event that fired, or a process starting
+    step = first_fault(env)
     row: dict[str, Any] = {"seed": trial.seed, "policy": trial.policy, "collisions": collisions}
     if step is None or step > env.t:
         row.update({k: None for k in METRICS})

@@ -32,7 +32,8 @@ class SessionView:
         from .core.recovery import coverage_limit, recovery
 
         moments = [(t, True) for t, _ in self.env.fired] + [(t, False) for t in self._edits_at]
-        moments += [(f.start, True) for f in self.scenario.faults if f.start <= self.t]
+        if not moments:  # a fault process running from its start is the background events happen in
+            moments = [(f.start, True) for f in self.scenario.faults if f.start <= self.t]
         if not moments:
             return None
         step, scheduled = min(moments)

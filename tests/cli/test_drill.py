@@ -82,3 +82,9 @@ def test_bad_input_is_one_line_and_writes_nothing(extra, field, tmp_path, capsys
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1 and err.startswith("error: ") and field in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_background_fault_process_does_not_hide_the_event(capsys):
+    r = _drill(capsys, "--policy", "lloyd", "--fault", "link_dropout:p=0.1", "--fault", "kill_random:step=40,count=2")
+    before = r["policies"]["lloyd"]["metrics"]["coverage_before"]
+    assert before["p10"] > 0.4  # measured at the kill (step 40), not at the dropout's start (step 0)
