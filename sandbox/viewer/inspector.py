@@ -20,17 +20,16 @@ import pygame
 from ..core.observation import NEIGHBOURS, OBS_SLICES, sensor_offsets
 from ..core.world import ACTIONS
 from .hud import fit_line
+from .sprites import panel_surface
 from .theme import (
     BAR_BG,
     COMM_RANGE,
     PALETTE,
-    PANEL_BG,
     SELECTED,
     SENSOR_IN,
     SENSOR_OUT,
     TEXT,
     TEXT_DIM,
-    WORLD_EDGE,
     mix,
 )
 
@@ -130,9 +129,7 @@ def draw_panel(
 
 
 def _render_panel(r: Any, rect: pygame.Rect, ins: Inspection, policy_name: str, font: int) -> pygame.Surface:
-    s = pygame.Surface(rect.size, pygame.SRCALPHA)
-    s.fill(PANEL_BG)
-    pygame.draw.rect(s, (*WORLD_EDGE, 255), s.get_rect(), 1, border_radius=6)
+    s = panel_surface(rect.size)
     pad = max(6, font // 2)
     line = r.font(font).get_linesize() + 1
     y = pad

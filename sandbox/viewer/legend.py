@@ -12,7 +12,7 @@ from typing import Any
 import pygame
 
 from .overlays import LAYER_KEYS, draw_dashed
-from .sprites import body_sprite
+from .sprites import body_sprite, panel_surface
 from .theme import (
     COMM_RANGE,
     FAILED_LINK,
@@ -22,7 +22,6 @@ from .theme import (
     JAM_EDGE,
     LINKS,
     PALETTE,
-    PANEL_BG,
     RINGS,
     SHADES,
     TARGET,
@@ -30,7 +29,6 @@ from .theme import (
     TEXT,
     TEXT_DIM,
     VORONOI,
-    WORLD_EDGE,
     WRECK,
     WRECK_DISK,
 )
@@ -133,9 +131,7 @@ class LegendPanel:
         surface.blit(self._surf, rect.topleft)
 
     def _render(self, r: Any, size: tuple[int, int], layers: Any, font: int) -> pygame.Surface:
-        s = pygame.Surface(size, pygame.SRCALPHA)
-        s.fill(PANEL_BG)
-        pygame.draw.rect(s, (*WORLD_EDGE, 255), s.get_rect(), 1, border_radius=6)
+        s = panel_surface(size)
         pad = max(6, font // 2)
         line = r.font(font).get_linesize() + 2
         sw = int(1.4 * line)

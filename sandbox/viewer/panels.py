@@ -16,6 +16,7 @@ import pygame
 from . import inspector
 from .legend import LegendPanel
 from .plot import BranchHistory, PlotPanel
+from .theme import BACKGROUND
 from .timeline import Timeline
 from .widgets import Button, ButtonBar, Readout
 
@@ -132,7 +133,7 @@ class Studio:
                     old.action = new.action
         self.bar.draw(r, surface)
         if self.side.width:
-            surface.fill((17, 21, 29), self.side)
+            surface.fill(BACKGROUND, self.side)
         for name, rect in self.rects.items():
             if name == "inspector":
                 inspector.draw_panel(r, surface, rect, app.inspection(), app.sb.policy_name, fs)

@@ -16,6 +16,7 @@ import numpy as np
 import pygame
 
 from ..core.recovery import coverage_limit
+from .sprites import panel_surface
 from .theme import FAILED_LINK, JAM, PALETTE, PANEL_BG, TEXT, TEXT_DIM, WORLD_EDGE, WRECK, mix
 
 
@@ -82,9 +83,7 @@ class PlotPanel:
         font: int,
     ) -> pygame.Surface:
         w, h = size
-        s = pygame.Surface(size, pygame.SRCALPHA)
-        s.fill(PANEL_BG)
-        pygame.draw.rect(s, (*WORLD_EDGE, 255), s.get_rect(), 1, border_radius=6)
+        s = panel_surface(size)
         pad = max(6, font // 2)
         title = r.text("coverage over time", font, TEXT, bold=True)
         s.blit(title, (pad, pad // 2))

@@ -52,3 +52,15 @@ def grid_step(extent: float) -> float:
         if raw <= m * mag:
             return float(m * mag)
     return float(10 * mag)
+
+
+def panel_surface(size: tuple[int, int]) -> pygame.Surface:
+    """An opaque side panel: the panel colour as it looks over the background, with a rounded border
+    (opaque, so the cached panel blits several times faster than a per-pixel-alpha one)."""
+    from .theme import BACKGROUND, PANEL_BG, WORLD_EDGE
+
+    s = pygame.Surface(size)
+    s.fill(BACKGROUND)
+    pygame.draw.rect(s, mix(BACKGROUND, PANEL_BG[:3], PANEL_BG[3] / 255), s.get_rect(), border_radius=6)
+    pygame.draw.rect(s, WORLD_EDGE, s.get_rect(), 1, border_radius=6)
+    return s
