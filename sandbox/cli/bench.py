@@ -184,6 +184,10 @@ def run(args: argparse.Namespace) -> int:
                     "fps_n8": fps[8],
                     "fps_n100": fps[100],
                     "gif_150_frames_s": next(v for k, v in by_label.items() if k.startswith("export 150 frames")),
+                    "fps_n8_studio": by_label["N=8 studio (plot, legend, inspector), real time 1x"],
+                    "fps_n100_studio": by_label["N=100 studio (plot, legend, inspector), real time 1x"],
+                    "seek_1000_ms": by_label["seek 1000 -> 0 -> 1000 steps, N=8"],
+                    "check_20000_vertices_s": by_label["check a 20,000-vertex target"],
                 }
             )
         )
@@ -238,4 +242,30 @@ def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
     with tempfile.TemporaryDirectory() as tmp:
         write_frames(Path(tmp) / "bench.gif", frames_out, DEFAULT_FPS)
     rows.append((f"export 150 frames 480x480 GIF, N=8 {policy}", time.perf_counter() - t0, "s"))
+    from ..viewer.studio_bench import studio_benchmarks
+
+    studio = studio_benchmarks(base, policy_factory(policy, seed=0), seconds)
+    for n in (8, 100):
+        rows.append((f"N={n} studio (plot, legend, inspector), real time 1x", studio[f"fps_n{n}_studio"], "fps"))
+        rows.append((f"N={n} studio (plot, legend, inspector), 1 step/frame", studio[f"fps_n{n}_studio_step"], "fps"))
+    rows.append(("seek 1000 -> 0 -> 1000 steps, N=8", studio["seek_1000_ms"], "ms"))
+    rows.append(("check a 20,000-vertex target", check_seconds(), "s"))
     return rows
+
+
+def check_seconds(vertices: int = 20_000) -> float:
+    """Seconds to read and validate a scenario whose target has ``vertices`` vertices (a star)."""
+    import math as m
+
+    from ..core.scenario import parse_scenario
+
+    k = m.tau / vertices
+    ring = ", ".join(f"[{0.5 * (1 + 0.3 * (i % 2)) * m.cos(i * k):.6f}, {0.5 * (1 + 0.3 * (i % 2)) * m.sin(i * k):.6f}]"
+                     for i in range(vertices))  # fmt: skip
+    text = (
+        f'name = "star"\n[world]\nbounds = [-1, -1, 1, 1]\n[agents]\ncount = 8\ncoverage_radius = 0.1\n'
+        f"comm_range = 0.5\n[target]\npolygon = [{ring}]\n"
+    )
+    t0 = time.perf_counter()
+    parse_scenario(text, "star.toml")
+    return time.perf_counter() - t0

@@ -222,7 +222,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     except UserError as exc:
         raise ScenarioError(source, "", str(exc).removeprefix(f"{source}: ")) from None
     scenario = Scenario(**{**kwargs, "events": events, "faults": faults})
-    validate(scenario)
+    _check_events(scenario)  # the rest was validated with `base`
     return scenario
 
 
