@@ -116,14 +116,16 @@ class Actions:
         """What a new Session flies: the menu's builder of the current policy, else the policy object."""
         return self.policies.get(self.sb.policy_name, self.sb.policy)
 
-    def replace_session(self, session: Any) -> None:
-        """Fly ``session`` from now on (another scenario or other ranges)."""
+    def replace_session(self, session: Any, compare: bool = False) -> None:
+        """Fly ``session`` from now on (another scenario or other ranges); ``compare`` keeps the old run on
+        the plot as the branch before the fork."""
+        ghost = list(self.studio.branch.update(self.sb)) if compare else ()
         self.sb = session
         self.scenario = session.scenario
         self.dragging = self.pressed = self.selected = None
         self._seek_to = None
         self.renderer.set_bounds(session.scenario.bounds)
-        self.studio.branch.reset()
+        self.studio.branch.reset(ghost)
         self._inspection = None
         self._sync_positions()
 
@@ -138,7 +140,9 @@ class Actions:
         except (UserError, ValueError, KeyError) as exc:
             self.say(f"{field}: {exc}")
             return
-        self.replace_session(fresh)
+        selected = self.selected
+        self.replace_session(fresh, compare=True)
+        self.selected = selected if selected in fresh.env.possible_agents else None  # the same swarm
         self.say(f"{'comm range' if field == 'comm_range' else 'coverage radius'} {value:g}", 90)
 
     def cycle_scenario(self, direction: int) -> None:

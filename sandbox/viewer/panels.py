@@ -150,7 +150,10 @@ class Studio:
         faults = tuple(effects.faults) if effects is not None else tuple(app.scenario.faults)
         windows = [(int(f.start), None if f.end is None else int(f.end)) for f in faults]
         area = float(getattr(sb.env, "target_area", 0.0))
-        self.plot.draw(app.renderer, surface, rect, rows, sb.t, app.scenario.coverage_radius, area, marks, windows, fs)
+        self.plot.draw(
+            app.renderer, surface, rect, rows, sb.t, app.scenario.coverage_radius, area, marks, windows, fs,
+            self.branch.ghost,
+        )  # fmt: skip
 
     def panel_at(self, pos: Any) -> bool:
         return bool(self.side.width and self.side.collidepoint(pos))

@@ -19,16 +19,22 @@ from ..core.recovery import coverage_limit
 from .sprites import panel_surface
 from .theme import FAILED_LINK, JAM, PALETTE, PANEL_BG, TEXT, TEXT_DIM, WORLD_EDGE, WRECK, mix
 
+#: The cut branch's connected coverage.
+GHOST = mix(TEXT_DIM, PALETTE[0], 0.3)
+
 
 class BranchHistory:
     """Metrics of every step of the recorded branch, also those ahead of ``session.t`` after a seek back.
 
     ``session.history`` holds steps 0..t only; this keeps the rest of the
     branch it has seen, and forgets it as soon as the branch is cut (a fork).
+    The branch that was cut stays as :attr:`ghost`, so a "what if" can be
+    compared with what happened before it.
     """
 
     def __init__(self) -> None:
         self.rows: list[dict[str, float]] = []
+        self.ghost: list[dict[str, float]] = []  #: the branch before the last fork (or reset)
         self._key: Any = None
 
     def update(self, session: Any) -> list[dict[str, float]]:
@@ -37,11 +43,14 @@ class BranchHistory:
         if key != self._key:
             self._key = key
             self.rows[: len(h)] = h  # the steps up to t are the branch's, whatever was here before
-            del self.rows[session.length + 1 :]  # a fork cut the branch: its old future goes
+            if len(self.rows) > session.length + 1:  # a fork cut the branch: its old future goes
+                self.ghost = list(self.rows)
+                del self.rows[session.length + 1 :]
         return self.rows
 
-    def reset(self) -> None:
-        self.rows, self._key = [], None
+    def reset(self, ghost: Sequence[dict[str, float]] = ()) -> None:
+        """Forget the branch (another session); ``ghost`` is what to compare the new one with."""
+        self.rows, self.ghost, self._key = [], list(ghost), None
 
 
 class PlotPanel:
@@ -63,11 +72,13 @@ class PlotPanel:
         marks: Sequence[int],
         windows: Sequence[tuple[int, int | None]],
         font: int,
+        ghost: Sequence[dict[str, float]] = (),
     ) -> None:
         key = (rect.size, len(rows), t, id(rows[-1]) if rows else None, tuple(marks), tuple(windows), font, radius)
+        key += (len(ghost), id(ghost[-1]) if ghost else None)
         if key != self._key or self._surf is None:
             self._key = key
-            self._surf = self._render(r, rect.size, rows, t, radius, target_area, marks, windows, font)
+            self._surf = self._render(r, rect.size, rows, t, radius, target_area, marks, windows, font, ghost)
         surface.blit(self._surf, rect.topleft)
 
     def _render(
@@ -81,6 +92,7 @@ class PlotPanel:
         marks: Sequence[int],
         windows: Sequence[tuple[int, int | None]],
         font: int,
+        ghost: Sequence[dict[str, float]] = (),
     ) -> pygame.Surface:
         w, h = size
         s = panel_surface(size)
@@ -100,7 +112,7 @@ class PlotPanel:
             s.blit(txt, (cov.x - txt.get_width() - 3, y - txt.get_height() // 2))
         pygame.draw.rect(s, WORLD_EDGE, comp_box, 1)
         n = len(rows)
-        span = max(n - 1, t, 1)
+        span = max(n - 1, t, len(ghost) - 1, 1)
 
         def xs(k: np.ndarray) -> np.ndarray:
             return cov.x + cov.width * k / span
@@ -125,6 +137,10 @@ class PlotPanel:
             def ys(v: np.ndarray) -> np.ndarray:
                 return cov.bottom - np.clip(v, 0.0, 1.0) * cov.height
 
+            if len(ghost) >= 2:  # the branch before the fork, faint, for the what-if
+                kg = np.unique(np.linspace(0, len(ghost) - 1, min(len(ghost), max(2, cov.width))).astype(int))
+                yg = ys(np.array([ghost[i]["connected_coverage"] for i in kg]))
+                self._series(s, xs(kg.astype(float)), yg, np.ones(len(kg), bool), GHOST, dashed=True)
             self._series(s, x, ys(limit), here, FAILED_LINK, dashed=True)
             self._series(s, x, ys(total), here, TEXT_DIM)
             self._series(s, x, ys(conn), here, PALETTE[0], width=2)
@@ -136,7 +152,8 @@ class PlotPanel:
         xt = float(xs(np.array(min(t, span))))
         pygame.draw.line(s, TEXT, (xt, cov.y), (xt, comp_box.bottom), 1)
         x = pad
-        for colour, name in (
+        named = ((GHOST, "before fork"),) if len(ghost) >= 2 else ()
+        for colour, name in named + (
             (PALETTE[0], "connected"),
             (TEXT_DIM, "total"),
             (FAILED_LINK, "limit"),

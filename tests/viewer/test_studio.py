@@ -145,6 +145,10 @@ def test_plot_panel_opens_beside_the_field_and_keeps_the_branch_after_a_seek(app
     assert len(app.studio.branch.rows) == 31 and len(app.sb.history) == 1  # the branch ahead stays plotted
     app.run(frames=1, script={0: [key(pygame.K_a, "a")]})  # an edit at step 0 forks: the old future goes
     assert len(app.studio.branch.rows) == 1
+    assert len(app.studio.branch.ghost) == 31  # ... and stays on the plot, faint, as the branch before the fork
+    app.run(frames=1, script={0: [key(pygame.K_RIGHT)] * 5})
+    app.run(frames=1, script={0: [key(pygame.K_RIGHTBRACKET)]})  # a range change keeps the old run to compare
+    assert len(app.studio.branch.ghost) == 6 and app.studio.branch.rows == app.sb.history
     app.run(frames=1, script={0: [key(pygame.K_l, "l")]})
     assert not app.show_plot and app.renderer.field_rect == field
 
@@ -279,3 +283,20 @@ def test_studio_benchmark_figures_are_measured_with_the_panels_open():
     fps = studio_fps(base, lambda env: make_policy("lloyd", env), seconds=0.2, per_frame=1, size=400)
     assert 0 < fps < 10_000
     assert seek_ms(base, lambda env: make_policy("idle", env), steps=30) > 0
+
+
+@pytest.mark.parametrize("size", [(640, 480), (800, 800), (1280, 720), (1600, 1000)])
+def test_panels_timeline_and_controls_never_cover_the_field(tmp_path, size):
+    a = make_app(tmp_path, size=size)
+    try:
+        a.selected = "uav_0"
+        a.run(frames=2, script={0: [key(pygame.K_l, "l"), key(pygame.K_e, "e")]})
+        r, st = a.renderer, a.studio
+        field = r.field_rect
+        assert field.width > 0.35 * size[0] or field.height > 0.45 * size[1]
+        for rect in [st.side, st.timeline.rect, st.bar.rect, *st.rects.values()]:
+            assert not field.colliderect(rect), rect
+        assert field.top >= r.hud.top and st.bar.rect.bottom <= size[1] - r.hud.bottom
+        assert st.bar.shown >= 3  # time, ranges and scenario buttons fit at any of these sizes
+    finally:
+        a.close()
