@@ -300,3 +300,23 @@ def test_panels_timeline_and_controls_never_cover_the_field(tmp_path, size):
         assert st.bar.shown >= 3  # time, ranges and scenario buttons fit at any of these sizes
     finally:
         a.close()
+
+
+def test_inspector_draws_the_neighbours_the_uav_observes_not_the_true_graph():
+    from agents.policies import make_policy
+    from sandbox.cli.args import with_faults
+    from sandbox.core.catalog import load
+    from sandbox.session import Session
+    from sandbox.viewer.inspector import Inspection
+
+    plain = session("default", policy="lloyd")
+    plain.run(40)
+    ins = Inspection(plain.env, plain.policy, "uav_0")
+    pos = plain.positions()
+    assert len(ins.neighbours) >= 1
+    for q in ins.neighbours:  # each observed offset lands on a live UAV
+        assert np.min(np.hypot(*(pos - q).T)) < 1e-5
+    blind = Session(with_faults(load("default"), ["blind"]), policy=lambda env: make_policy("lloyd", env), seed=0)
+    blind.run(40)
+    assert len(blind.env.graph.edges) > 0  # the links are there ...
+    assert len(Inspection(blind.env, blind.policy, "uav_0").neighbours) == 0  # ... but the UAV sees none
