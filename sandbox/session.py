@@ -46,8 +46,8 @@ from .session_view import SessionView
 
 #: Steps a lesson may run regardless of the scenario's ``max_steps``.
 ENDLESS = 10**9
-#: Largest swarm whose lambda_2 is kept in the history.
-LAMBDA2_LIMIT = 200
+#: Largest swarm whose lambda_2 is kept in the history (an eigenvalue per step costs more above it).
+LAMBDA2_LIMIT = 64
 
 #: A policy object, or a function of the env that builds one.
 PolicyArg = Any | Callable[[CoverageEnv], Any]
@@ -140,7 +140,10 @@ class Session(SessionView):
         m = self.env.metrics()
         g = self.env.graph
         n = len(g.labels)
-        m["lambda2"] = algebraic_connectivity(n, g.edges) if n <= LAMBDA2_LIMIT else float("nan")
+        if g.count > 1:
+            m["lambda2"] = 0.0  # a disconnected graph's, exactly
+        else:
+            m["lambda2"] = algebraic_connectivity(n, g.edges) if n <= LAMBDA2_LIMIT else float("nan")
         return m
 
     def run(self, steps: int) -> list[dict[str, float]]:

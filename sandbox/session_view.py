@@ -62,8 +62,11 @@ class SessionView:
         return r
 
     def state(self) -> dict[str, Any]:
-        """``env.state_arrays()``: what the renderer draws."""
-        return self.env.state_arrays()
+        """What the renderer draws: ``env.state_arrays()`` plus the faults active now (failed links,
+        jam and wind zones), so frames and GIFs show them as the app does."""
+        from .viewer.overlays import studio_state
+
+        return studio_state(self.env)
 
     def draw(self, surface: Any, renderer: Any, positions: np.ndarray | None = None, fps: float | None = None) -> None:
         """Draw the current state onto a pygame Surface."""
