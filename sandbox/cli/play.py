@@ -16,6 +16,10 @@ if TYPE_CHECKING:
     from ..session import Session
 
 
+#: What ``python main.py`` records when there is no display: UAVs fail and the survivors re-form.
+SIGNATURE = "failure-drill"
+
+
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
     add_policy_args(p)
@@ -100,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
         from ..viewer.render import headless
 
         headless()
-        from ..viewer.media import DEFAULT_FPS, DEFAULT_SIZE, check_budget, iter_frames
+        from ..viewer.media import DEFAULT_FPS, DEFAULT_SIZE, check_budget, story_frames
         from .gif import write_media
 
         if loaded is not None:  # the saved run, drawn again step by step
@@ -108,10 +112,12 @@ def run(args: argparse.Namespace) -> int:
 
             check_budget(loaded.length + 1, DEFAULT_SIZE, "--demo-gif")
             frames = replay_frames(loaded, loaded.length, progress=False)
-        else:
+        else:  # the tool's signature: a failure and the re-formation, told on the frames
+            if args.scenario is None:
+                scenario = with_faults(with_kills(load(SIGNATURE), args.kill), args.fault)
             check_budget(scenario.max_steps + 1, DEFAULT_SIZE, "--demo-gif")
             sb = Session(scenario, policy=first, seed=args.seed)
-            frames = iter_frames(sb, scenario.max_steps, progress=False)
+            frames = story_frames(sb, scenario.max_steps, DEFAULT_SIZE)
         write_media(out, frames, DEFAULT_FPS, "--demo-gif")
         return 0
     from ..viewer.app import App

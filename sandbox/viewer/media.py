@@ -118,14 +118,33 @@ def panel_frames(
         bar.close()
 
 
-def captioned(session: Any, label: str, size: tuple[int, int]) -> np.ndarray:
+def story_frames(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE) -> Iterator[np.ndarray]:
+    """A session's run with a caption that tells it: the swarm forming, then each failure and the
+    survivors re-forming (``steps + 1`` frames)."""
+    for t in range(steps + 1):
+        if t:
+            session.step()
+        kills = session.kills
+        if kills:
+            step, names = kills[-1]
+            label = f"step {step}: {', '.join(names)} failed; the survivors re-form"
+        else:
+            label = f"{len(session.env.agents)} UAVs spread out and stay connected"
+        yield captioned(session, label, size, coverage=False)
+
+
+def captioned(session: Any, label: str, size: tuple[int, int], coverage: bool = True) -> np.ndarray:
     from .render import surface_to_array
     from .theme import BACKGROUND, TEXT
 
     r = session.renderer(size)
     session.draw(r.surface, r)
-    text = f"{label}: {100 * session.metrics()['connected_coverage']:.1f}%"
-    caption = r.text(text, max(11, size[1] // 28), TEXT, bold=True)
+    text = f"{label}: {100 * session.metrics()['connected_coverage']:.1f}%" if coverage else label
+    font = max(11, size[1] // 28)
+    caption = r.text(text, font, TEXT, bold=True)
+    while caption.get_width() > size[0] - 12 and font > 9:  # a long caption gets a smaller font, not cut off
+        font -= 1
+        caption = r.text(text, font, TEXT, bold=True)
     h = caption.get_height() + 6
     r.surface.fill(BACKGROUND, (0, size[1] - h, size[0], h))  # over the footer: the panel's name
     r.surface.blit(caption, (6, size[1] - h + 3))
