@@ -268,3 +268,12 @@ def read_train_state(path: str | os.PathLike[str], learner_kind: str = LEARNER_K
     check_finite(st["learner"], f"{where}: learner")
     st["config"] = config
     return st
+
+
+def annotate(src: str | os.PathLike[str], dst: str | os.PathLike[str], extra: dict[str, Any]) -> Path:
+    """Copy the actor checkpoint ``src`` to ``dst`` with ``extra`` merged into its ``meta`` (e.g. eval figures).
+
+    The actor is checked as :func:`load_actor` checks it; weights are copied unchanged.
+    """
+    actor, meta = load_actor(src)
+    return save(actor_checkpoint(actor, {**meta, **extra}), dst)

@@ -18,6 +18,8 @@ from .maddpg import Actor, soft_to_thrust
 #: The bundled actor that ``learned`` flies when no checkpoint is given: a behaviour-cloning and
 #: DAgger student of ``lloyd-fine``, fine-tuned with MADDPG and a BC term (docs/training.md).
 DEFAULT_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "default_actor.pt"
+#: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
+SCRATCH_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "scratch_actor.pt"
 
 
 class LearnedPolicy:

@@ -13,7 +13,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = ("learned", "mappo", "lloyd", "lloyd-fine", "random", "idle")
 
 
 class Policy(Protocol):
@@ -72,7 +72,7 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
     if name not in POLICIES:
         raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
-    if actor is not None and name != "learned":
+    if actor is not None and name != "learned":  # "mappo" is one bundled file
         raise UserError(f"--actor: only used with --policy learned, not {name!r}")
     if name == "random":
         return RandomPolicy(seed)
@@ -82,6 +82,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .lloyd import LloydPolicy
 
         return LloydPolicy(fine=name == "lloyd-fine")
-    from .learned import LearnedPolicy
+    from .learned import SCRATCH_ACTOR, LearnedPolicy
 
+    if name == "mappo":
+        policy = LearnedPolicy.from_checkpoint(SCRATCH_ACTOR)
+        policy.name = "mappo"  # the bundled from-scratch MAPPO actor, named on the HUD and in eval tables
+        return policy
     return LearnedPolicy.from_checkpoint(actor)

@@ -188,7 +188,8 @@ def train_mappo(
         if evals:
             write_log(out / "eval.csv", evals, EVAL_FIELDS)
         if rows:
-            title = f"MAPPO from scratch on {len(scenarios)} scenario(s) + random targets"
+            extra = f" + {cfg.random_mix} random targets" if cfg.random_targets > 0 else ""
+            title = f"MAPPO from scratch ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
         if episode in cfg.snapshots:
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")

@@ -212,3 +212,18 @@ def test_wide_mix_spans_swarm_sizes_radii_and_comm_ranges_inside_the_world():
     for s in mix:
         poly = s.target_polygon()
         assert poly.is_valid and shapely.Point(0, 0).buffer(0.96).contains(poly)
+
+
+def test_the_bundled_scratch_actor_is_mappo_from_scratch_and_flies_as_the_mappo_policy():
+    from agents.learned import SCRATCH_ACTOR
+    from agents.policies import make_policy
+
+    actor, meta = load_actor(SCRATCH_ACTOR)
+    assert meta["algo"] == "mappo" and meta["demo_episodes"] == 0 and meta["teacher"] is None
+    assert meta["episodes"] > 0 and meta["eval"]["scenarios"] and "mix" in meta
+    env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
+    obs, _ = env.reset(seed=0)
+    policy = make_policy("mappo", env)
+    assert policy.name == "mappo"
+    acts = policy.act(env, obs)
+    assert set(acts) == set(env.agents) and all(np.isfinite(a).all() for a in acts.values())
