@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..core.catalog import load
 from ..core.errors import UserError
@@ -31,6 +31,10 @@ def configure(p: argparse.ArgumentParser) -> None:
         metavar="RUN.json",
         help="open a saved run (Ctrl+S in the app writes one) at its last step; the timeline scrubs through it",
     )
+    p.add_argument(
+        "--compare", default=None, metavar="P1,P2",
+        help="these policies side by side in one window, same seed and events (a kill or add goes to all)",
+    )  # fmt: skip
     p.add_argument("--size", default="800x800", metavar="WxH", help="initial window size (default 800x800)")
     p.add_argument("--out-dir", default=".", metavar="DIR", help="where S and G save screenshots and GIFs")
     p.add_argument(
@@ -97,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
     name = args.policy or default_policy()
     first = policy_factory(name, args.actor, seed=args.seed)
     loaded = load_run(args.load, args.actor, args.seed) if args.load is not None else None
+    compared = _compare(args, scenario) if args.compare is not None else None
     problem = display_problem()
     if problem is not None:
         out = check_writable(args.demo_gif, "--demo-gif")
@@ -120,6 +125,14 @@ def run(args: argparse.Namespace) -> int:
             frames = story_frames(sb, scenario.max_steps, DEFAULT_SIZE)
         write_media(out, frames, DEFAULT_FPS, "--demo-gif")
         return 0
+    if compared is not None:
+        from ..viewer.compare import CompareApp
+
+        sessions, labels = compared
+        w, h = size
+        app = CompareApp(sessions, labels, panel=(w // len(sessions), h))
+        app.run()
+        return 0
     from ..viewer.app import App
 
     if loaded is not None:
@@ -132,3 +145,16 @@ def run(args: argparse.Namespace) -> int:
     finally:
         app.close()
     return 0
+
+
+def _compare(args: argparse.Namespace, scenario: Any) -> tuple[list[Session], list[str]]:
+    """The sessions of ``--compare``: one per policy, same scenario, seed and events."""
+    from ..session import Session
+
+    names = [n.strip() for n in args.compare.split(",") if n.strip()]
+    if not 2 <= len(names) <= 4 or len(set(names)) != len(names):
+        raise UserError(f"--compare: name 2 to 4 different policies, got {args.compare!r}")
+    if args.load is not None:
+        raise UserError("--compare: cannot be combined with --load")
+    makers = [policy_factory(n, args.actor if n == "learned" else None, seed=args.seed) for n in names]
+    return [Session(scenario, policy=m, seed=args.seed) for m in makers], names

@@ -134,7 +134,15 @@ def story_frames(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE)
 
 
 def captioned(session: Any, label: str, size: tuple[int, int], coverage: bool = True) -> np.ndarray:
+    """The session's current state drawn at ``size`` with a caption strip at the bottom (``label``, and
+    the connected coverage unless ``coverage=False``), as an ``(H, W, 3)`` array."""
     from .render import surface_to_array
+
+    return surface_to_array(draw_captioned(session, label, size, coverage))
+
+
+def draw_captioned(session: Any, label: str, size: tuple[int, int], coverage: bool = True) -> Any:
+    """:func:`captioned` as the session's off-screen pygame Surface (valid until its next draw)."""
     from .theme import BACKGROUND, TEXT
 
     r = session.renderer(size)
@@ -148,7 +156,7 @@ def captioned(session: Any, label: str, size: tuple[int, int], coverage: bool = 
     h = caption.get_height() + 6
     r.surface.fill(BACKGROUND, (0, size[1] - h, size[0], h))  # over the footer: the panel's name
     r.surface.blit(caption, (6, size[1] - h + 3))
-    return surface_to_array(r.surface)
+    return r.surface
 
 
 def record(session: Any, steps: int, size: tuple[int, int] = DEFAULT_SIZE, progress: bool = True) -> list[np.ndarray]:
