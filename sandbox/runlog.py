@@ -47,6 +47,7 @@ KINDS = {
     "release": (),
     "policy": ("name",),
     "inject": ("spec",),
+    "target": ("pos",),
 }
 
 

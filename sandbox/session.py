@@ -215,7 +215,7 @@ class Session(SessionView):
             self.actions = self.actions[:t]
             self.log = [e for e in self.log if e["t"] < t] + self._here
         last = self._here[-1] if self._here else None
-        if entry["kind"] == "drag" and last is not None and last["kind"] == "drag":
+        if entry["kind"] in ("drag", "target") and last is not None and last["kind"] == entry["kind"]:
             last["pos"] = entry["pos"]  # only the last mouse position before a step matters
             self._do(last)
             return
@@ -246,6 +246,9 @@ class Session(SessionView):
             self.policy = self._policies[entry["name"]]
         elif kind == "inject":
             self._inject(entry["spec"])
+        elif kind == "target":
+            self.env.move_target((float(entry["pos"][0]), float(entry["pos"][1])))
+            self.obs = self.env.observe_all()
         if kind in ("kill", "add", "inject"):
             self._edits_at.add(self.env.t)
 
@@ -285,6 +288,12 @@ class Session(SessionView):
         else:
             self.env.fire_event(made)
         self.obs = self.env.observe_all()
+
+    def move_target(self, offset: Sequence[float]) -> None:
+        """Move the whole target to ``offset`` (its translation from the scenario's place); the swarm
+        follows it (dynamic area coverage). ValueError if it would leave the world."""
+        dx, dy = self.env.check_target_offset((offset[0], offset[1]))  # refused before it enters the run
+        self._edit({"kind": "target", "pos": [dx, dy]})
 
     def add(self, pos: Sequence[float]) -> str:
         """Launch a UAV at ``pos``; returns its name."""

@@ -36,10 +36,14 @@ class MovingTarget:
     def move_target(self, offset: tuple[float, float]) -> None:
         """Move the whole target to ``offset`` (its translation from the scenario's position) between steps;
         it must stay inside the world bounds."""
+        self._set_offset(np.array(self.check_target_offset(offset)))
+        self._evaluate_quiet()
+
+    def check_target_offset(self, offset: tuple[float, float]) -> tuple[float, float]:
+        """``offset`` as floats if the moved target stays inside the world; else ValueError."""
         dx, dy = check_point("offset", offset)
         bx0, by0, bx1, by1 = self._local_target.bounds
         xmin, ymin, xmax, ymax = self.scenario.bounds
         if bx0 + dx < xmin or by0 + dy < ymin or bx1 + dx > xmax or by1 + dy > ymax:
             raise ValueError(f"offset: {(dx, dy)} moves the target outside the world bounds {self.scenario.bounds}")
-        self._set_offset(np.array([dx, dy]))
-        self._evaluate_quiet()
+        return dx, dy

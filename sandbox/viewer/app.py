@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
 
 from . import hud
 from .actions import MAX_RECORDING, RECORD_SIZE, SPEEDS, Actions
@@ -87,6 +88,8 @@ class App(Actions):
         self.cursor: tuple[float, float] = (size[0] / 2, size[1] / 2)
         self.dragging: str | None = None
         self.pressed: tuple[str, tuple[float, float]] | None = None  # a press on a UAV: click or drag?
+        #: dragging the whole target: (the world point grabbed, the target's offset then)
+        self.target_grab: tuple[tuple[float, float], tuple[float, float]] | None = None
         self.selected: str | None = None
         self.recording: Any = None
         self.toast: tuple[str, int] | None = None
@@ -168,6 +171,8 @@ class App(Actions):
                 self.cursor = tuple(ev.pos)  # _update drags the grabbed UAV there
                 if tl.scrubbing:
                     self.request_seek(tl.step_at(ev.pos[0], tl.span(self.sb)))
+                elif self.target_grab is not None:
+                    self._drag_target()
                 elif self.pressed is not None and np.hypot(*np.subtract(ev.pos, self.pressed[1])) > CLICK_SLOP:
                     name, self.pressed = self.pressed[0], None
                     if name in self.sb.env.agents:
@@ -179,6 +184,8 @@ class App(Actions):
             elif ev.type == pg.MOUSEBUTTONUP and ev.button == 1:
                 if tl.scrubbing:
                     tl.scrubbing = False
+                elif self.target_grab is not None:
+                    self.target_grab = None
                 elif self.pressed is not None:
                     self.selected, self.pressed = self.pressed[0], None
                 elif self.dragging:
@@ -204,6 +211,21 @@ class App(Actions):
                 self.pressed = (name, tuple(ev.pos))
             elif self.renderer.field_area.collidepoint(ev.pos):
                 self.selected = None
+                x, y = self.cursor_world()
+                if self.sb.env.target.contains(shapely.Point(x, y)):  # a drag on the target moves it
+                    self.target_grab = ((x, y), tuple(float(v) for v in self.sb.env.target_offset))
+
+    def _drag_target(self) -> None:
+        """Move the target with the mouse, stopping at the world's edge (the swarm follows it)."""
+        (x0, y0), (dx, dy) = self.target_grab
+        x, y = self.cursor_world()
+        bx0, by0, bx1, by1 = self.sb.env.target.bounds
+        ox, oy = self.sb.env.target_offset
+        xmin, ymin, xmax, ymax = self.sb.scenario.bounds
+        # the shift that keeps the target's box inside the world
+        want_x = min(max(dx + x - x0, ox + xmin - bx0), ox + xmax - bx1)
+        want_y = min(max(dy + y - y0, oy + ymin - by0), oy + ymax - by1)
+        self.sb.move_target((want_x, want_y))
 
     def _sync_positions(self) -> None:
         self._cur = self.sb.body_positions()

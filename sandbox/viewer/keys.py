@@ -9,6 +9,7 @@ from .overlays import LAYER_KEYS
 #: The help overlay: (keys, what they do), drawn in two aligned columns.
 HELP: tuple[tuple[str, str], ...] = (
     ("left-drag", "move a UAV (it still collides)"),
+    ("drag the target", "move the whole target; the swarm follows"),
     ("left-click", "inspect a UAV (click empty ground: stop)"),
     ("right-click", "kill the UAV under the cursor"),
     ("K", "kill the UAV under the cursor"),

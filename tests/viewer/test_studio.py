@@ -320,3 +320,42 @@ def test_inspector_draws_the_neighbours_the_uav_observes_not_the_true_graph():
     blind.run(40)
     assert len(blind.env.graph.edges) > 0  # the links are there ...
     assert len(Inspection(blind.env, blind.policy, "uav_0").neighbours) == 0  # ... but the UAV sees none
+
+
+def test_dragging_the_target_moves_it_and_the_run_records_it(tmp_path):
+    from agents.policies import make_policy
+    from sandbox.session import Session
+    from sandbox.viewer.app import App
+
+    sb = Session.from_scenario("default", policy=lambda env: make_policy("idle", env), seed=0)
+    app = App(sb, size=(640, 640), window=True, realtime=False, out_dir=tmp_path)
+    try:
+        sb.run(3)
+        target = sb.env.target
+        cx, cy = target.centroid.x, target.centroid.y
+        occupied = [tuple(p) for p in sb.body_positions()]
+        # a point of the target away from every UAV
+        spot = next(
+            (cx + dx, cy + dy)
+            for dx in (0.0, 0.1, -0.1, 0.2, -0.2)
+            for dy in (0.0, 0.1, -0.1)
+            if target.contains(__import__("shapely").Point(cx + dx, cy + dy))
+            and min(np.hypot(cx + dx - x, cy + dy - y) for x, y in occupied) > 0.1
+        )
+        start = tuple(float(v) for v in app.renderer.to_screen(np.array(spot)))
+        end = tuple(float(v) for v in app.renderer.to_screen(np.array((spot[0], spot[1] + 0.2))))
+        E = pygame.event.Event
+        app.run(frames=3, script={
+            0: [E(pygame.MOUSEBUTTONDOWN, pos=start, button=1)],
+            1: [E(pygame.MOUSEMOTION, pos=end, rel=(0, 0), buttons=(1, 0, 0))],
+            2: [E(pygame.MOUSEBUTTONUP, pos=end, button=1)],
+        })  # fmt: skip
+        assert sb.env.target_offset[1] == pytest.approx(0.2, abs=0.01)
+        assert [e["kind"] for e in sb.log] == ["target"]
+        moved = sb.env.target.bounds
+        sb.step()
+        sb.seek(0)
+        sb.seek(sb.length)  # the edit replays with the run
+        assert sb.env.target.bounds == pytest.approx(moved)
+    finally:
+        app.close()
