@@ -226,12 +226,13 @@ class MADDPG:
         self._np_actor = None
 
 
-def optimizer_step(opt: torch.optim.Optimizer, params: Any, loss: torch.Tensor, grad_clip: float = 0.5) -> None:
-    """Backpropagate ``loss``, clip the gradient norm, take one step."""
+def optimizer_step(opt: torch.optim.Optimizer, params: Any, loss: torch.Tensor, grad_clip: float = 0.5) -> float:
+    """Backpropagate ``loss``, clip the gradient norm, take one step; returns the norm before clipping."""
     opt.zero_grad()
     loss.backward()
-    nn.utils.clip_grad_norm_(params, grad_clip)
+    norm = nn.utils.clip_grad_norm_(params, grad_clip)
     opt.step()
+    return float(norm)
 
 
 def critic_loss(algo: MADDPG, b: Batch, gamma: float, reward_scale: float) -> tuple[torch.Tensor, torch.Tensor]:

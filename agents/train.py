@@ -13,7 +13,9 @@ step (Eq. 11) and soft-update the target networks. Training uses the fast
 Files in the output folder: ``train_state.pt`` is the one consistent point
 of a run (networks, optimizers, replay buffers, RNG states, episode counter
 and the log rows, written atomically in one file); ``actor.pt``,
-``log.csv``, ``learning_curve.png`` and the ``actor_epN.pt`` snapshots are
+``log.csv``, ``learning_curve.png``, ``updates.csv`` and ``diagnostics.png``
+(critic loss, Q against the returns earned, actor entropy, gradient norms,
+collisions: ``agents.diagnostics``) and the ``actor_epN.pt`` snapshots are
 written from it right after. A checkpoint is taken every
 ``checkpoint_every`` episodes, at the end of every tenth of the run, and on
 SIGINT or SIGTERM (after the running episode), so a resumed run equals one
@@ -42,6 +44,7 @@ from .config import TrainConfig
 
 #: files of a run in its output folder (``actor_epN.pt`` snapshots besides)
 RUN_FILES = ("train_state.pt", "actor.pt", "log.csv", "learning_curve.png", "actor_warmstart.pt")
+RUN_FILES += ("updates.csv", "diagnostics.png", "eval.csv")  # the learners' diagnostics and evaluations
 
 
 def write_log(path: Path, rows: list[dict[str, Any]], fields: tuple[str, ...] = LOG_FIELDS) -> None:
@@ -159,6 +162,7 @@ def train(
     from sandbox.core.env import CoverageEnv
 
     from . import checkpoint, imitation
+    from .diagnostics import MADDPG_FIELDS, discounted_mean, plot_diagnostics
     from .maddpg import MADDPG, ReplayBuffer, actor_objective, critic_loss, optimizer_step
     from .rollout import Episode
     from .targets import random_scenario
@@ -192,7 +196,7 @@ def train(
     algo = MADDPG(m, cfg.hidden, cfg.lr)
     buffer = ReplayBuffer(cfg.buffer_size, m)
     demos = ReplayBuffer(cfg.demo_capacity(), m) if cfg.demo_capacity() else None
-    start, rows, total_steps, elapsed0, cpu0 = 0, [], 0, 0.0, 0.0
+    start, rows, updates, total_steps, elapsed0, cpu0 = 0, [], [], 0, 0.0, 0.0
     if st is not None:
         try:
             algo.load_state(st["learner"])
@@ -203,7 +207,7 @@ def train(
             torch.set_rng_state(st["torch_rng"])
         except (KeyError, TypeError, ValueError, RuntimeError) as exc:
             raise UserError(f"{state_path}: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
-        start, rows = st["episode"], list(st["log"])
+        start, rows, updates = st["episode"], list(st["log"]), list(st.get("updates", []))
         total_steps, elapsed0, cpu0 = int(st["total_steps"]), float(st["elapsed"]), float(st["cpu"])
     clear_run(out, overwrite)
     out.mkdir(parents=True, exist_ok=True)
@@ -249,14 +253,18 @@ def train(
             "numpy_rng": json.dumps(rng.bit_generator.state),
             "torch_rng": torch.get_rng_state(),
             "log": rows,
+            "updates": updates,
         }
         checkpoint.save(state, state_path)  # the consistent point; everything below is derived from it
         meta = {"scenarios": [Path(s.source).name for s in scenarios], "config": config, "figures": figures}
         actor = checkpoint.actor_checkpoint(algo.actor, meta)
         checkpoint.save(actor, actor_path)
         write_log(log_path, rows)
+        write_log(out / "updates.csv", updates, MADDPG_FIELDS)
         if rows:
             plot_curve(out / "learning_curve.png", rows, f"MADDPG on {len(scenarios)} scenario(s) + random targets")
+        if updates:
+            plot_diagnostics(out / "diagnostics.png", updates, "MADDPG: critic, actor and swarm over training")
         if episode in cfg.snapshots:
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
 
@@ -290,6 +298,7 @@ def train(
             env, label = pick_env()
             ep_start = time.perf_counter()
             ep = Episode(env, rng, m, cfg.failure_prob)
+            diag = dict.fromkeys(MADDPG_FIELDS[1:], 0.0) | {"n": 0}
             while not ep.done:
                 # collect: the shared actor's Gumbel-softmax weights for every live slot
                 obs, alive = ep.observe()
@@ -309,7 +318,7 @@ def train(
                     loss_q, q = critic_loss(algo, b, cfg.gamma, cfg.reward_scale)
                     if not torch.isfinite(loss_q):
                         raise _diverged("the critic loss", loss_q.item(), episode + 1, start)
-                    optimizer_step(algo.critic_opt, algo.critic.parameters(), loss_q)
+                    diag["critic_grad_norm"] += optimizer_step(algo.critic_opt, algo.critic.parameters(), loss_q)
                     # actor loss (Eq. 11), with the demonstrations' BC term in the imitation recipe
                     q_pi, reg = actor_objective(algo, b)
                     if demo is None:
@@ -318,11 +327,24 @@ def train(
                         loss_pi = imitation.bc_actor_loss(algo.actor, q_pi, q, b.alive, demo, cfg.bc_alpha) + reg
                     if not torch.isfinite(loss_pi):
                         raise _diverged("the actor loss", loss_pi.item(), episode + 1, start)
-                    optimizer_step(algo.actor_opt, algo.actor.parameters(), loss_pi)
+                    diag["actor_grad_norm"] += optimizer_step(algo.actor_opt, algo.actor.parameters(), loss_pi)
                     algo.actor_changed()
+                    with torch.no_grad():  # what the run logs about this update (updates.csv)
+                        logp = torch.log_softmax(algo.actor(b.obs), -1)
+                        n_alive = b.alive.sum().clamp(min=1.0)
+                        diag["entropy"] += float((-(logp.exp() * logp).sum(-1) * b.alive).sum() / n_alive)
+                        diag["q_mean"] += float((q * b.alive).sum() / n_alive) / cfg.reward_scale
+                    diag["critic_loss"] += loss_q.item()
+                    diag["n"] += 1
                     # soft update of both target networks
                     algo.soft_update(cfg.tau)
             res = ep.summary()
+            if diag["n"]:
+                k = diag.pop("n")
+                diag = {key: round(v / k, 6) for key, v in diag.items()}
+                diag["return_mean"] = round(discounted_mean(ep.rewards, cfg.gamma), 4)
+                diag["collisions_per_step"] = round(res["collisions"] / max(1, ep.t), 4)
+                updates.append({"episode": episode + 1, **diag})
             rows.append(
                 {
                     "episode": episode + 1,

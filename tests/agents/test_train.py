@@ -311,3 +311,21 @@ def test_demonstrations_warm_start_the_actor(tmp_path):
         total += len(names)
         obs, *_ = env.step(teacher.act(env, obs))
     assert agree / total > 0.5
+
+
+def test_maddpg_logs_its_critic_actor_and_swarm_per_episode_and_resume_keeps_them(tmp_path):
+    from agents.diagnostics import MADDPG_FIELDS, discounted_mean
+
+    assert discounted_mean([1.0, 1.0], 0.5) == pytest.approx((1.5 + 1.0) / 2)
+    straight, split = tmp_path / "straight", tmp_path / "split"
+    cfg = _cfg(4, checkpoint_every=100)
+    train(cfg, straight, progress=False)
+    rows = _log(straight / "updates.csv")
+    assert rows and tuple(rows[0]) == MADDPG_FIELDS and (straight / "diagnostics.png").stat().st_size > 1000
+    for r in rows:
+        assert float(r["critic_loss"]) >= 0 and 0 < float(r["entropy"]) <= np.log(5) + 1e-6
+        assert float(r["critic_grad_norm"]) > 0 and float(r["actor_grad_norm"]) > 0
+        assert np.isfinite(float(r["q_mean"])) and float(r["return_mean"]) >= 0
+    train(cfg, split, progress=False, stop_after=2)
+    train(cfg, split, resume=True, progress=False)
+    assert _log(split / "updates.csv") == rows
