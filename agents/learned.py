@@ -37,6 +37,9 @@ class LearnedPolicy:
         if not path.is_file():
             raise UserError(f"{path}: actor checkpoint not found")
         actor, meta = load_actor(path)
+        # a net this small runs fastest on one thread: more only add synchronisation (the app at
+        # 100 UAVs spent 21 ms a step in two-thread forwards on a busy 2-core machine)
+        torch.set_num_threads(1)
         return cls(actor, meta, str(path))
 
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
