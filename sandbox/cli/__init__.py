@@ -25,7 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("sandbox.cli.run", "headless run of a scenario that prints coverage"),
     "check": ("sandbox.cli.check", "validate scenario files and print a summary of each"),
     "gif": ("sandbox.cli.gif", "record a scenario headlessly to a GIF (or MP4)"),
-    "train": ("sandbox.cli.train", "train a MADDPG actor on one or more scenarios"),
+    "train": ("sandbox.cli.train", "train an actor (MADDPG or MAPPO) on one or more scenarios"),
     "eval": ("sandbox.cli.eval", "evaluate a policy over episodes and print coverage figures"),
     "drill": ("sandbox.cli.drill", "failure-injection campaign: seeded trials of faults, recovery per policy"),
     "bench": ("sandbox.cli.bench", "print speed benchmarks (env steps/s, frame rates)"),
