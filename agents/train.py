@@ -31,6 +31,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -179,12 +180,8 @@ def train(
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
     st = checkpoint.read_train_state(state_path) if found else None
     if st is not None:
-        for key in ("hidden", "max_agents", "buffer_size", "demo_episodes", "dagger_rounds", "dagger_episodes"):
-            saved, asked = st["config"].get(key), json.loads(json.dumps(asdict(cfg)))[key]
-            if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
-                raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
-        if st["episode"] > cfg.episodes:
-            raise UserError(f"--episodes: the run in {str(out)!r} already has {st['episode']} episodes")
+        keys = ("hidden", "max_agents", "buffer_size", "demo_episodes", "dagger_rounds", "dagger_episodes")
+        check_resumable(st, cfg, keys, state_path, out)
         _check_log_file(log_path)
     elif resume:
         print(f"{state_path} not found: starting a new run", file=sys.stderr)
@@ -391,6 +388,18 @@ def train(
         "out": str(out),
         "signal": None,
     }
+
+
+def check_resumable(st: dict[str, Any], cfg: Any, keys: Sequence[str], state_path: Path, out: Path) -> None:
+    """A saved run continues only with the sizes it was made with (``keys`` of its config), and
+    only when it has not already run past the episodes asked for; else one UserError line."""
+    asked_cfg = json.loads(json.dumps(asdict(cfg)))
+    for key in keys:
+        saved, asked = st["config"].get(key), asked_cfg[key]
+        if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
+            raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
+    if st["episode"] > cfg.episodes:
+        raise UserError(f"--episodes: the run in {str(out)!r} already has {st['episode']} episodes")
 
 
 def _check_log_file(path: Path) -> None:

@@ -34,7 +34,7 @@ import numpy as np
 from sandbox.core.errors import UserError
 
 from .config import TrainConfig
-from .train import _check_log_file, _diverged, check_out, clear_run, plot_curve, write_log
+from .train import _check_log_file, _diverged, check_out, check_resumable, clear_run, plot_curve, write_log
 
 #: columns of ``updates.csv``: one row per rollout
 UPDATE_FIELDS = (
@@ -94,12 +94,7 @@ def train_mappo(
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
     st = checkpoint.read_train_state(state_path, checkpoint.MAPPO_KIND) if found else None
     if st is not None:
-        for key in ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"):
-            saved, asked = st["config"].get(key), json.loads(json.dumps(asdict(cfg)))[key]
-            if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
-                raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
-        if st["episode"] > cfg.episodes:
-            raise UserError(f"--episodes: the run in {str(out)!r} already has {st['episode']} episodes")
+        check_resumable(st, cfg, ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"), state_path, out)
         _check_log_file(log_path)
     elif resume:
         print(f"{state_path} not found: starting a new run", file=sys.stderr)
