@@ -14,13 +14,18 @@ Actor file (``format`` "ddmdac-actor", ``format_version`` 1): ``obs_layout``,
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import pickle
+import signal
 import zipfile
+from collections.abc import Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from sandbox.core.env import OBS_LAYOUT_ID, OBS_SIZE
@@ -277,3 +282,32 @@ def annotate(src: str | os.PathLike[str], dst: str | os.PathLike[str], extra: di
     """
     actor, meta = load_actor(src)
     return save(actor_checkpoint(actor, {**meta, **extra}), dst)
+
+
+def catch_stop_signals() -> tuple[list[int], dict[int, Any]]:
+    """SIGINT and SIGTERM append their number to the list the loop checks at the end of an episode
+    (it then saves and stops); a second signal stops at once, the last checkpoint stays. Returns
+    (that list, the handlers to put back); outside the main thread signals keep their handlers."""
+    caught: list[int] = []
+
+    def on_signal(signum: int, frame: Any) -> None:
+        if caught:
+            raise KeyboardInterrupt
+        caught.append(signum)
+
+    try:
+        return caught, {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:
+        return caught, {}
+
+
+def check_resumable(st: dict[str, Any], cfg: Any, keys: Sequence[str], state_path: Path, out: Path) -> None:
+    """A saved run continues only with the sizes it was made with (``keys`` of its config), and
+    only when it has not already run past the episodes asked for; else one UserError line."""
+    asked_cfg = json.loads(json.dumps(asdict(cfg)))
+    for key in keys:
+        saved, asked = st["config"].get(key), asked_cfg[key]
+        if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
+            raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
+    if st["episode"] > cfg.episodes:
+        raise UserError(f"--episodes: the run in {str(out)!r} already has {st['episode']} episodes")

@@ -31,7 +31,6 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -181,7 +180,7 @@ def train(
     st = checkpoint.read_train_state(state_path) if found else None
     if st is not None:
         keys = ("hidden", "max_agents", "buffer_size", "demo_episodes", "dagger_rounds", "dagger_episodes")
-        check_resumable(st, cfg, keys, state_path, out)
+        checkpoint.check_resumable(st, cfg, keys, state_path, out)
         _check_log_file(log_path)
     elif resume:
         print(f"{state_path} not found: starting a new run", file=sys.stderr)
@@ -265,17 +264,7 @@ def train(
         if episode in cfg.snapshots:
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
 
-    caught: list[int] = []
-
-    def on_signal(signum: int, frame: Any) -> None:
-        if caught:  # a second signal: stop at once, the last checkpoint stays
-            raise KeyboardInterrupt
-        caught.append(signum)
-
-    try:
-        handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread: signals keep their handlers
-        handlers = {}
+    caught, handlers = checkpoint.catch_stop_signals()
     try:
         if demos is not None and start == 0:
             if not imitation.warm_start(
@@ -388,18 +377,6 @@ def train(
         "out": str(out),
         "signal": None,
     }
-
-
-def check_resumable(st: dict[str, Any], cfg: Any, keys: Sequence[str], state_path: Path, out: Path) -> None:
-    """A saved run continues only with the sizes it was made with (``keys`` of its config), and
-    only when it has not already run past the episodes asked for; else one UserError line."""
-    asked_cfg = json.loads(json.dumps(asdict(cfg)))
-    for key in keys:
-        saved, asked = st["config"].get(key), asked_cfg[key]
-        if np.atleast_1d(saved).tolist() != np.atleast_1d(asked).tolist():
-            raise UserError(f"{state_path}: {key}: the saved run used {saved!r}, this run asks for {asked!r}")
-    if st["episode"] > cfg.episodes:
-        raise UserError(f"--episodes: the run in {str(out)!r} already has {st['episode']} episodes")
 
 
 def _check_log_file(path: Path) -> None:

@@ -34,7 +34,14 @@ import numpy as np
 from sandbox.core.errors import UserError
 
 from .config import TrainConfig
-from .train import _check_log_file, _diverged, check_out, check_resumable, clear_run, plot_curve, write_log
+from .train import (
+    _check_log_file,
+    _diverged,
+    check_out,
+    clear_run,
+    plot_curve,
+    write_log,
+)
 
 #: columns of ``updates.csv``: one row per rollout
 UPDATE_FIELDS = (
@@ -94,7 +101,9 @@ def train_mappo(
     state_path, actor_path, log_path = out / "train_state.pt", out / "actor.pt", out / "log.csv"
     st = checkpoint.read_train_state(state_path, checkpoint.MAPPO_KIND) if found else None
     if st is not None:
-        check_resumable(st, cfg, ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"), state_path, out)
+        checkpoint.check_resumable(
+            st, cfg, ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"), state_path, out
+        )
         _check_log_file(log_path)
     elif resume:
         print(f"{state_path} not found: starting a new run", file=sys.stderr)
@@ -189,17 +198,7 @@ def train_mappo(
         if episode in cfg.snapshots:
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
 
-    caught: list[int] = []
-
-    def on_signal(signum: int, frame: Any) -> None:
-        if caught:  # a second signal: stop at once, the last checkpoint stays
-            raise KeyboardInterrupt
-        caught.append(signum)
-
-    try:
-        handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread: signals keep their handlers
-        handlers = {}
+    caught, handlers = checkpoint.catch_stop_signals()
     if done == 0 and 0 in cfg.snapshots:
         checkpoint.save(checkpoint.actor_checkpoint(algo.actor, {"algo": "mappo", "episodes": 0}), out / "actor_ep0.pt")
     marks = _boundaries(cfg)
