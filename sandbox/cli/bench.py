@@ -210,8 +210,8 @@ def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
     from agents.policies import default_policy
 
     from ..session import Session
-    from ..viewer.app import App
     from ..viewer.media import DEFAULT_FPS, record, write_frames
+    from ..viewer.studio_bench import studio_benchmarks, studio_fps
     from .args import policy_factory
 
     rows: list[tuple[str, float, str]] = []
@@ -220,15 +220,7 @@ def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
 
     def fps(n: int, pol: str, per_frame: int | None) -> float:
         scenario = base if n == base.count else base.with_changes(count=n, spawn="random", name=f"{n} UAVs")
-        session = Session(scenario, policy=policy_factory(pol, seed=0), seed=0)
-        app = App(session, size=(800, 800), window=False, realtime=per_frame is None, fps=0, steps_per_frame=per_frame)
-        app.run(frames=5)  # warm-up: caches, first policy call
-        frames, t0 = 0, time.perf_counter()
-        while time.perf_counter() - t0 < seconds:
-            frames += app.run(frames=5)
-        rate = frames / (time.perf_counter() - t0)
-        app.close()
-        return rate
+        return studio_fps(scenario, policy_factory(pol, seed=0), seconds, per_frame, panels=False)
 
     for n in (8, 100):
         rows.append((f"N={n} {policy}, 1 step/frame", fps(n, policy, 1), "fps"))
@@ -242,7 +234,6 @@ def frame_benchmarks(seconds: float = 1.5) -> list[tuple[str, float, str]]:
     with tempfile.TemporaryDirectory() as tmp:
         write_frames(Path(tmp) / "bench.gif", frames_out, DEFAULT_FPS)
     rows.append((f"export 150 frames 480x480 GIF, N=8 {policy}", time.perf_counter() - t0, "s"))
-    from ..viewer.studio_bench import studio_benchmarks
 
     studio = studio_benchmarks(base, policy_factory(policy, seed=0), seconds)
     for n in (8, 100):

@@ -19,19 +19,26 @@ from typing import Any
 
 
 def studio_fps(
-    scenario: Any, policy: Callable[[Any], Any], seconds: float = 1.5, per_frame: int | None = None, size: int = 800
+    scenario: Any,
+    policy: Callable[[Any], Any],
+    seconds: float = 1.5,
+    per_frame: int | None = None,
+    size: int = 800,
+    panels: bool = True,
 ) -> float:
-    """Frames per second of the app with the plot, legend and inspector open (``per_frame`` steps per frame,
-    or 1x real time when None)."""
+    """Frames per second of the app (``per_frame`` steps per frame, or 1x real time when None), with the
+    plot, legend and inspector open unless ``panels=False``."""
     from ..session import Session
     from .app import App
 
     session = Session(scenario, policy=policy, seed=0)
     app = App(session, size=(size, size), window=False, realtime=per_frame is None, fps=0, steps_per_frame=per_frame)
-    app.show_plot = app.show_legend = True
-    app.selected = session.env.agents[0]
+    if panels:
+        app.show_plot = app.show_legend = True
+        app.selected = session.env.agents[0]
     app.run(frames=5)  # warm-up: caches, the first policy call, the panels' layout
-    assert app.side_panels() == ["inspector", "plot", "legend"]
+    if panels:
+        assert app.side_panels() == ["inspector", "plot", "legend"]
     frames, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         frames += app.run(frames=5)
