@@ -8,7 +8,9 @@
 Trial ``i`` uses seed ``S + i`` for every policy; the same seed gives the same
 figures whatever ``--workers`` and ``--engine``. ``--out`` writes
 ``trials.csv`` (one row per trial and policy), ``summary.json`` and
-``recovery-times.png`` (histograms per policy).
+``recovery-times.png`` (histograms per policy). ``--bench`` runs the
+campaign twice, in one process and on the chosen engine, and prints the wall
+time and trials/s of both, their ratio, and whether the summaries agree.
 """
 
 from __future__ import annotations
@@ -45,12 +47,17 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--out", default=None, metavar="DIR", help="write trials.csv, summary.json and plots here")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--bench",
+        action="store_true",
+        help="speed: run the campaign in one process, then on the chosen engine and workers; print both and the ratio",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     from agents.policies import POLICIES, make_policy
 
-    from ..drill import Trial, default_workers, format_table, has_faults, run_trials, summarize
+    from ..drill import Trial, default_workers, format_table, has_faults, summarize
 
     scenario = with_kills(with_faults(load(args.scenario), args.fault), args.kill)
     policies = [p.strip() for p in args.policy.split(",") if p.strip()]
@@ -77,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--within: must be in 1..{scenario.max_steps} (the episode length), got {args.within}")
     if not has_faults(scenario):
         raise UserError(f"{scenario.source}: no fault to drill: add [[events]]/[[faults]], --fault or --kill")
+    if args.bench and args.out is not None:
+        raise UserError("--bench: measures speed and writes nothing; drop --out")
     out = _out_dir(args.out)
     if args.engine == "ray":
         _check_ray()
@@ -87,26 +96,25 @@ def run(args: argparse.Namespace) -> int:
         for i in range(args.trials)
         for name in policies
     ]  # fmt: skip
-    from tqdm import tqdm
+    quiet = args.quiet or args.json
 
-    rows = []
-    t0 = time.perf_counter()
-    bar = tqdm(total=len(trials), desc="drill", unit="trial", disable=args.quiet or args.json, leave=False)
-    try:
-        for row in run_trials(trials, args.engine, workers, args.ray_address):
-            rows.append(row)
-            bar.update(1)
-    finally:
-        bar.close()
-    took = time.perf_counter() - t0
-    summary = {
-        "scenario": scenario.name,
-        "trials": args.trials,
-        "seed": args.seed,
-        "recover_to": args.recover_to,
-        "within": args.within,
-        "policies": summarize(rows, policies),
-    }
+    def summary_of(rows: list[dict[str, Any]]) -> dict[str, Any]:
+        return {
+            "scenario": scenario.name,
+            "trials": args.trials,
+            "seed": args.seed,
+            "recover_to": args.recover_to,
+            "within": args.within,
+            "policies": summarize(rows, policies),
+        }
+
+    if args.bench:
+        one = _campaign(trials, "local", 1, None, quiet, "1 process")
+        many = _campaign(trials, args.engine, workers, args.ray_address, quiet, f"{args.engine}, {workers} workers")
+        _speed_report(one, many, summary_of, args, workers)
+        return 0
+    rows, took = _campaign(trials, args.engine, workers, args.ray_address, quiet, "drill")
+    summary = summary_of(rows)
     if out is not None:
         _write(out, rows, summary)
     if args.json:
@@ -122,6 +130,51 @@ def run(args: argparse.Namespace) -> int:
         if out is not None:
             print(f"wrote {out}/: trials.csv, summary.json, recovery-times.png, one trial's plot per policy")
     return 0
+
+
+def _campaign(
+    trials: list[Any], engine: str, workers: int, address: str | None, quiet: bool, label: str
+) -> tuple[list[dict[str, Any]], float]:
+    """Every trial's row, in order, and the wall time it took (engine start included)."""
+    from tqdm import tqdm
+
+    from ..drill import run_trials
+
+    rows = []
+    t0 = time.perf_counter()
+    bar = tqdm(total=len(trials), desc=label, unit="trial", disable=quiet, leave=False)
+    try:
+        for row in run_trials(trials, engine, workers, address):
+            rows.append(row)
+            bar.update(1)
+    finally:
+        bar.close()
+    return rows, time.perf_counter() - t0
+
+
+def _speed_report(one: tuple, many: tuple, summary_of: Any, args: argparse.Namespace, workers: int) -> None:
+    """``--bench``: both runs' wall time and trials/s, the ratio, and whether their summaries agree."""
+    (rows1, t1), (rows_k, t_k) = one, many
+    same = summary_of(rows1) == summary_of(rows_k)
+    n = len(rows1)
+    figures = {
+        "trials": n,
+        "one_process_s": t1,
+        "one_process_trials_per_s": n / t1,
+        "engine": args.engine,
+        "workers": workers,
+        "engine_s": t_k,
+        "engine_trials_per_s": n / t_k,
+        "speedup": t1 / t_k,
+        "same_summary": same,
+    }
+    if args.json:
+        print(json.dumps(figures))
+        return
+    print(f"{n} trials ({args.trials} per policy), {args.scenario or 'default'}, wall time:")
+    for label, t in (("local, 1 process", t1), (f"{args.engine}, {workers} workers", t_k)):
+        print(f"  {label:<24s}{t:8.1f} s  {n / t:6.2f} trials/s  {t1 / t:.2f}x")
+    print(f"summaries identical: {'yes' if same else 'NO'}")
 
 
 def _out_dir(arg: str | None) -> Path | None:

@@ -72,6 +72,7 @@ def test_out_writes_csv_summary_and_plots(tmp_path, capsys):
         (["--fault", "jam_zone:polygon=0;0/1;1/1;0/0;1"], "polygon"),
         (["--fault", "kill_where:when=coverage>>3,rule=highest_degree"], "METRIC OP NUMBER"),
         (["--policy", "genius", "--kill", "5:uav_1"], "--policy"),
+        (["--bench", "--kill", "5:uav_1"], "--bench"),
         (["--kill", "5:uav_1", "--recover-to", "2"], "--recover-to"),
         ([], "no fault to drill"),
     ],
@@ -88,3 +89,12 @@ def test_a_background_fault_process_does_not_hide_the_event(capsys):
     r = _drill(capsys, "--policy", "lloyd", "--fault", "link_dropout:p=0.1", "--fault", "kill_random:step=40,count=2")
     before = r["policies"]["lloyd"]["metrics"]["coverage_before"]
     assert before["p10"] > 0.4  # measured at the kill (step 40), not at the dropout's start (step 0)
+
+
+def test_bench_runs_both_engines_and_compares_their_summaries(capsys):
+    r = _drill(capsys, "--policy", "lloyd", "--fault", "kill_random:step=40,count=1", "--workers", "2", "--bench")
+    assert r["trials"] == 3 and r["workers"] == 2 and r["engine"] == "local"
+    assert r["same_summary"] is True
+    assert r["one_process_s"] > 0 and r["engine_s"] > 0
+    assert r["speedup"] == pytest.approx(r["one_process_s"] / r["engine_s"])
+    assert r["engine_trials_per_s"] == pytest.approx(3 / r["engine_s"])
