@@ -30,6 +30,7 @@ test: kernel
 bench: kernel
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements-bench.txt
 	$(HEADLESS) $(PY) main.py bench
+	$(HEADLESS) $(PY) main.py train --bench
 
 check: $(STAMP)
 	$(PY) main.py check scenarios/*.toml

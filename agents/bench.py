@@ -113,3 +113,92 @@ def bench_learners(cfg: TrainConfig, seconds: float = 3.0, widths: tuple[int, ..
     out["mappo_updates_per_s"] = n / dt
     print(f"MAPPO   updates {n / dt:8.1f} /s (minibatch of {size} frames x {m} UAVs)")
     return out
+
+
+#: Batch sizes of the batched-rollout comparison with VMAS (issue 10: VMAS's figure is at 1,024).
+VMAS_BATCHES = (1, 64, 1024)
+
+
+def random_discrete_act(obs: np.ndarray, alive: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """An :data:`agents.vec_rollout.ActFn` flying a uniformly random ``Discrete(5)`` action in every slot."""
+    k, m = alive.shape
+    a = rng.integers(5, size=(k, m))
+    weights = np.zeros((k, m, 5), dtype=np.float32)
+    np.put_along_axis(weights, a[..., None], 1.0, axis=-1)
+    zeros = np.zeros((k, m), dtype=np.float32)
+    return a, weights, zeros, zeros
+
+
+def batched_rollout_steps_per_s(batch: int, scenario_name: str = "paper-exp1-n8", steps: int | None = None) -> float:
+    """Env-steps/s of :func:`agents.vec_rollout.collect` over ``batch`` lockstep episodes, random actions.
+
+    One rollout flies every episode to its end (``max_steps`` steps, or ``steps``
+    when given); env-steps are ``batch * steps``.
+    """
+    from sandbox.core.catalog import load
+    from sandbox.core.env import CoverageEnv
+
+    from .rollout import Episode
+    from .vec_rollout import collect
+
+    scenario = load(scenario_name)
+    if steps is not None:
+        scenario = scenario.with_changes(max_steps=steps)
+    rng = np.random.default_rng(0)
+    envs = [CoverageEnv(scenario) for _ in range(batch)]
+    t0 = time.perf_counter()
+    collect([Episode(env, rng, scenario.count, 0.0) for env in envs], random_discrete_act, rng)
+    return batch * scenario.max_steps / (time.perf_counter() - t0)
+
+
+def vmas_steps_per_s(batch: int, n_agents: int = 8, steps: int = 100) -> float | None:
+    """Env-steps/s of VMAS ``simple_spread`` on the CPU (``batch`` envs, random discrete actions), or None
+    when VMAS is not installed. Env-steps are ``batch * steps``, as for our batched rollout."""
+    try:
+        import vmas
+    except Exception:  # ImportError, or a broken optional install
+        return None
+    import torch
+
+    env = vmas.make_env(
+        scenario="simple_spread", num_envs=batch, device="cpu", continuous_actions=False, seed=0, n_agents=n_agents
+    )
+    env.reset()
+    for _ in range(3):  # warm-up
+        env.step([env.get_random_action(a) for a in env.agents])
+    t0 = time.perf_counter()
+    with torch.no_grad():
+        for _ in range(steps):
+            env.step([env.get_random_action(a) for a in env.agents])
+    return batch * steps / (time.perf_counter() - t0)
+
+
+def bench_vmas(batches: tuple[int, ...] = VMAS_BATCHES, steps: int = 150) -> dict[str, float | None]:
+    """Print and return our batched rollout's env-steps/s beside VMAS's at the same batch sizes, same run.
+
+    Both fly 8 agents with uniformly random discrete actions on the CPU: ours
+    ``paper-exp1-n8`` (pymunk bodies, the comm graph, the fast reward, every
+    observation), VMAS ``simple_spread``.
+    """
+    import torch
+
+    threads = torch.get_num_threads()
+    # one thread for both: ours is one process, and VMAS's torch on two threads of a 2-core machine that
+    # is doing anything else fell to 135 env-steps/s at batch 64 (4,400 on one thread, same moment)
+    torch.set_num_threads(1)
+    out: dict[str, float | None] = {}
+    print(
+        f"batched rollout vs VMAS simple_spread: 8 agents, random discrete actions, CPU, one thread each, "
+        f"{steps} steps per batch"
+    )
+    for b in batches:
+        ours = batched_rollout_steps_per_s(b, steps=steps)
+        theirs = vmas_steps_per_s(b, steps=steps)
+        out[f"ours_steps_per_s_b{b}"], out[f"vmas_steps_per_s_b{b}"] = ours, theirs
+        ratio = (
+            f"{ours / theirs:6.2f}x VMAS" if theirs else "VMAS not installed (pip install -r requirements-bench.txt)"
+        )
+        vm = f"{theirs:9.0f}" if theirs else "        -"
+        print(f"  batch {b:5d}: ours {ours:9.0f} env-steps/s   VMAS {vm} env-steps/s   {ratio}")
+    torch.set_num_threads(threads)
+    return out

@@ -130,7 +130,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--bench",
         action="store_true",
-        help="instead of training, print each learner's updates/s and its rollout's env-steps/s (a short run)",
+        help="instead of training, print each learner's updates/s, its rollout's env-steps/s, and the batched rollout "
+        "beside VMAS's at batches 1, 64 and 1,024 (a short run)",
     )
     p.add_argument("--no-progress", action="store_true")
 
@@ -153,9 +154,10 @@ def run(args: argparse.Namespace) -> int:
     opts |= {"scenarios": list(args.scenarios), "hidden": tuple(args.hidden), "snapshots": args.snapshots}
     cfg = TrainConfig.for_algo(opts.pop("algo"), **opts)
     if args.bench:
-        from agents.bench import bench_learners
+        from agents.bench import bench_learners, bench_vmas
 
         bench_learners(cfg)
+        bench_vmas()
         return 0
     if args.out is None:
         raise UserError("--out: required (the folder the run is written to)")

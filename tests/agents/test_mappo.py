@@ -227,3 +227,30 @@ def test_the_bundled_scratch_actor_is_mappo_from_scratch_and_flies_as_the_mappo_
     assert policy.name == "mappo"
     acts = policy.act(env, obs)
     assert set(acts) == set(env.agents) and all(np.isfinite(a).all() for a in acts.values())
+
+
+def test_batched_rollout_bench_counts_every_env_step():
+    from agents.bench import batched_rollout_steps_per_s, random_discrete_act
+
+    rng = np.random.default_rng(0)
+    a, w, lp, v = random_discrete_act(np.zeros((3, 4, 80)), np.ones((3, 4)), rng)
+    assert a.shape == (3, 4) and np.array_equal(w.argmax(-1), a) and np.array_equal(w.sum(-1), np.ones((3, 4)))
+    assert not lp.any() and not v.any()
+    assert batched_rollout_steps_per_s(2, "paper-exp1-n4", steps=5) > 0
+
+
+def test_the_default_actor_is_the_bundled_mappo_actor_and_the_menu_lists_each_actor_once():
+    from agents.learned import BUNDLED
+    from agents.policies import available_policies, bundled_twin, make_policy
+
+    assert BUNDLED["learned"].read_bytes() == BUNDLED["mappo"].read_bytes()  # README: the better on generalisation
+    _, meta = load_actor(BUNDLED["imitation"])
+    assert meta["config"] and '"teacher": "lloyd-fine"' in meta["config"]
+    menu = available_policies()
+    assert menu[0] == "learned" and "mappo" not in menu and "imitation" in menu
+    assert {"lloyd", "lloyd-fine"} <= set(menu)
+    assert bundled_twin("learned") == "mappo" and bundled_twin("imitation") is None
+    env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
+    assert make_policy("learned", env).label == "learned (mappo)"
+    assert make_policy("imitation", env).label == "imitation"
+    assert make_policy("learned", env, actor=str(BUNDLED["imitation"])).label == "learned"
