@@ -15,8 +15,11 @@ fractions of the target area):
 * collisions per step;
 * with failures (``--kill`` or the scenario's ``[[events]]``): connected
   coverage just before the first failure;
-* the limit ``min(1, N pi r^2 / area)`` and coverage as a share of it (for
-  failures, the limit of the survivors).
+* the limit ``min(1, N pi r^2 / area)`` and coverage as a share of it,
+  episode by episode with the UAVs alive at the end (after kills and
+  additions, the limit of that swarm);
+* the share of episodes that end as one component, at 90% of that limit or
+  more, and both (the recovery check: one component at 90% of the limit).
 """
 
 from __future__ import annotations
@@ -91,6 +94,7 @@ def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]
         "collisions": collisions / s.max_steps,  # at least 1 (scenario check)
         "alive": m["alive"],
         "components": m["components"],
+        "final_limit": coverage_limit(s, m["alive"]) if env.target_area else 0.0,
         **rec,
     }
 
@@ -167,10 +171,10 @@ def evaluate(
     def col(key: str) -> np.ndarray:
         return np.array([r[key] for r in rows], dtype=float)
 
-    dead = doomed
     limit = coverage_limit(scenario)
-    final_limit = coverage_limit(scenario, scenario.count - len(dead))
-    cov = col("coverage")
+    cov, limits = col("coverage"), col("final_limit")  # the limit of the UAVs alive at the end, per episode
+    final_limit = float(limits.mean())
+    share = np.divide(cov, limits, out=np.zeros_like(cov), where=limits > 0)
     out: dict[str, Any] = {
         "scenario": scenario.name,
         "source": source if source is not None else scenario.source,
@@ -186,7 +190,13 @@ def evaluate(
         "collisions_mean": float(col("collisions").mean()),
         "limit": limit,
         "final_limit": final_limit,
-        "coverage_of_limit": float(cov.mean()) / final_limit if final_limit > 0 else 0.0,
+        "coverage_of_limit": float(share.mean()),
+        # the episodes that end as one component, at RECOVER_TO of that limit or more, and both at once
+        "one_component_fraction": float((col("components") == 1).mean()),
+        "at_recover_to_of_limit_fraction": float((share >= RECOVER_TO - 1e-12).mean()),
+        "one_component_at_recover_to_fraction": float(
+            ((col("components") == 1) & (share >= RECOVER_TO - 1e-12)).mean()
+        ),
     }
     if scenario.events or scenario.faults:
         before = col("coverage_before_kill")
@@ -223,7 +233,7 @@ def format_report(r: dict[str, Any]) -> str:
         "",
         f"{'':24s}{'mean':>8s}{'std':>8s}{'of limit':>10s}",
         f"{'connected coverage':24s}{pct(r['coverage_mean']):>8s}{pct(r['coverage_std']):>8s}"
-        f"{pct(r['coverage_mean'] / lim if lim else 0.0):>10s}",
+        f"{pct(r['coverage_of_limit']):>10s}",
         f"{'total coverage':24s}{pct(r['total_coverage_mean']):>8s}{pct(r['total_coverage_std']):>8s}",
         f"{'connected fraction':24s}{pct(r['connected_fraction_mean']):>8s}",
         f"{'collisions per step':24s}{r['collisions_mean']:8.3f}",
@@ -240,5 +250,8 @@ def format_report(r: dict[str, Any]) -> str:
             f"{'steps to recover':24s}{steps(r['time_to_recover_mean']):>8s}  (to {r['recover_to']:g} x the level "
             f"before, or of the survivors' limit; {pct(r['recovered_fraction']).strip()} of episodes recovered)",
             f"{'area-time lost':24s}{r['area_time_lost_mean'] or 0.0:8.2f}  (summed coverage deficit x steps)",
+            f"{'at the last step':24s}one component in {pct(r['one_component_fraction']).strip()} of episodes, "
+            f"at {r['recover_to']:g} x the limit or more in {pct(r['at_recover_to_of_limit_fraction']).strip()}, "
+            f"both in {pct(r['one_component_at_recover_to_fraction']).strip()}",
         ]
     return "\n".join(lines)

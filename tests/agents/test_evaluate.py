@@ -149,3 +149,27 @@ def test_bundled_actor_beats_random_on_default():
     learned = evaluate("default", "learned", episodes=3, reward_path="fast")
     rand = evaluate("default", "random", episodes=3, reward_path="fast")
     assert learned["coverage_mean"] > rand["coverage_mean"] + 0.15
+
+
+def test_the_limit_follows_random_kills_and_additions():
+    from sandbox.cli.args import with_faults
+
+    base = load("default")
+    killed = evaluate(with_faults(base, ["kill_random:step=5,count=2"]), "idle", episodes=2, reward_path="fast")
+    assert killed["final_limit"] == pytest.approx(coverage_limit(base, base.count - 2))
+    added = evaluate(with_faults(base, ["add:step=5,at=0;0/0.2;0.2"]), "idle", episodes=1, reward_path="fast")
+    assert added["final_limit"] == pytest.approx(coverage_limit(base, base.count + 2))
+    assert added["coverage_of_limit"] == pytest.approx(added["coverage_mean"] / added["final_limit"])
+
+
+def test_the_end_state_check_counts_components_and_the_share_of_the_limit():
+    from sandbox.cli.args import with_faults
+
+    s = with_faults(load("paper-exp1-n8"), ["kill_random:step=40,count=2"])
+    lloyd = evaluate(s, "lloyd", episodes=2, reward_path="fast")
+    idle = evaluate(s, "idle", episodes=2, reward_path="fast")
+    assert lloyd["one_component_at_recover_to_fraction"] == 1.0  # lloyd re-forms 6 UAVs within 110 steps
+    assert idle["at_recover_to_of_limit_fraction"] == 0.0  # idle UAVs never spread
+    for r in (lloyd, idle):
+        both = r["one_component_at_recover_to_fraction"]
+        assert both <= min(r["one_component_fraction"], r["at_recover_to_of_limit_fraction"])
