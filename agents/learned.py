@@ -15,11 +15,17 @@ from sandbox.core.errors import UserError
 from .checkpoint import load_actor
 from .maddpg import Actor, soft_to_thrust
 
-#: The bundled actor that ``learned`` flies when no checkpoint is given: a behaviour-cloning and
-#: DAgger student of ``lloyd-fine``, fine-tuned with MADDPG and a BC term (docs/training.md).
-DEFAULT_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "default_actor.pt"
+ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
-SCRATCH_ACTOR = Path(__file__).resolve().parent.parent / "assets" / "scratch_actor.pt"
+SCRATCH_ACTOR = ASSETS / "scratch_actor.pt"
+#: The bundled behaviour-cloning and DAgger student of ``lloyd-fine``, fine-tuned with MADDPG and a BC
+#: term (docs/training.md); the ``imitation`` policy.
+IMITATION_ACTOR = ASSETS / "imitation_actor.pt"
+#: What ``learned`` flies when no checkpoint is given: a copy of whichever bundled actor does better on
+#: the generalisation set (README, docs/training.md): today the from-scratch MAPPO actor.
+DEFAULT_ACTOR = ASSETS / "default_actor.pt"
+#: Policy name -> the bundled actor file it flies.
+BUNDLED = {"learned": DEFAULT_ACTOR, "mappo": SCRATCH_ACTOR, "imitation": IMITATION_ACTOR}
 
 
 class LearnedPolicy:
@@ -29,6 +35,7 @@ class LearnedPolicy:
 
     def __init__(self, actor: Actor, meta: dict[str, Any] | None = None, source: str = "") -> None:
         self.actor, self.meta, self.source = actor, meta or {}, source
+        self.label = self.name  # what the HUD shows; make_policy adds which bundled actor ``learned`` is
 
     @classmethod
     def from_checkpoint(cls, path: str | Path | None) -> LearnedPolicy:

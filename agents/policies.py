@@ -13,7 +13,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "mappo", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = ("learned", "mappo", "imitation", "lloyd", "lloyd-fine", "random", "idle")
 
 
 class Policy(Protocol):
@@ -57,13 +57,31 @@ class IdlePolicy:
 
 
 def available_policies() -> list[str]:
-    """Policy names, best first: the bundled actor (``learned``) ships with the package."""
-    return list(POLICIES)
+    """Policy names for menus (the app's P), best first: every bundled actor once (``learned``, the
+    default, first; a bundled file that is the default's copy is left out), then the baselines."""
+    from .learned import BUNDLED
+
+    default = _bytes(BUNDLED["learned"])
+    return [n for n in POLICIES if n == "learned" or n not in BUNDLED or _bytes(BUNDLED[n]) != default]
+
+
+def _bytes(path: Any) -> bytes | None:
+    return path.read_bytes() if path.is_file() else None
 
 
 def default_policy() -> str:
-    """``learned``: the bundled actor, a student of ``lloyd-fine`` fine-tuned with MADDPG."""
+    """``learned``: the default bundled actor (assets/default_actor.pt)."""
     return POLICIES[0]
+
+
+def bundled_twin(name: str) -> str | None:
+    """The other policy name whose bundled file is the same actor as ``name``'s (``learned`` -> ``mappo``
+    when the default is the from-scratch actor), or None."""
+    from .learned import BUNDLED
+
+    if name not in BUNDLED or (mine := _bytes(BUNDLED[name])) is None:
+        return None
+    return next((n for n, p in BUNDLED.items() if n != name and _bytes(p) == mine), None)
 
 
 def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int | None = None) -> Policy:
@@ -72,7 +90,7 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
     if name not in POLICIES:
         raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
-    if actor is not None and name != "learned":  # "mappo" is one bundled file
+    if actor is not None and name != "learned":  # "mappo" and "imitation" are bundled files
         raise UserError(f"--actor: only used with --policy learned, not {name!r}")
     if name == "random":
         return RandomPolicy(seed)
@@ -82,10 +100,13 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .lloyd import LloydPolicy
 
         return LloydPolicy(fine=name == "lloyd-fine")
-    from .learned import SCRATCH_ACTOR, LearnedPolicy
+    from .learned import BUNDLED, LearnedPolicy
 
-    if name == "mappo":
-        policy = LearnedPolicy.from_checkpoint(SCRATCH_ACTOR)
-        policy.name = "mappo"  # the bundled from-scratch MAPPO actor, named on the HUD and in eval tables
+    if name != "learned":  # a bundled actor, named on the HUD and in eval tables
+        policy = LearnedPolicy.from_checkpoint(BUNDLED[name])
+        policy.name = policy.label = name
         return policy
-    return LearnedPolicy.from_checkpoint(actor)
+    policy = LearnedPolicy.from_checkpoint(actor)
+    if actor is None and (twin := bundled_twin("learned")) is not None:
+        policy.label = f"learned ({twin})"  # the HUD says which bundled actor the default is
+    return policy

@@ -108,7 +108,7 @@ class Actions:
             except UserError as exc:
                 self.say(str(exc))
                 continue
-            self.say(f"policy {name}", 90)
+            self.say(f"policy {getattr(self.sb.policy, 'label', name)}", 90)
             return
 
     # -- new sessions -----------------------------------------------------------------

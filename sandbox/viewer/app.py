@@ -278,7 +278,14 @@ class App(Actions):
         surf = r.surface
         shown = self.display_positions()
         state = studio_state(self.sb.env)
-        r.draw(surf, state, positions=shown, policy=self.sb.policy_name, fps=self.fps, title=self.scenario.name)
+        r.draw(
+            surf,
+            state,
+            positions=shown,
+            policy=getattr(self.sb.policy, "label", self.sb.policy_name),
+            fps=self.fps,
+            title=self.scenario.name,
+        )
         if self.selected is not None:
             self.inspection().draw_field(r, surf, shown)
         if self.dragging is not None:
