@@ -228,7 +228,15 @@ class LloydPolicy:
         if len(polys) != len(pos):  # GEOS merged near-duplicates: match by containment
             pts = shapely.points(pos)
             polys = [next((c for c in vor.geoms if c.covers(p)), shapely.Polygon()) for p in pts]
-        return list(shapely.intersection(np.array(polys, dtype=object), target))
+        cells = np.array(polys, dtype=object)
+        try:
+            return list(shapely.intersection(cells, target))
+        except shapely.errors.GEOSException:
+            # cocircular points (a symmetric swarm) can give self-intersecting Voronoi cells, which the
+            # overlay refuses: repair those cells and intersect again
+            bad = ~shapely.is_valid(cells)
+            cells[bad] = shapely.make_valid(cells[bad])
+            return list(shapely.intersection(cells, target))
 
     @staticmethod
     def _cell_goal(p: np.ndarray, region: shapely.Geometry, target: shapely.Geometry, radius: float) -> np.ndarray:

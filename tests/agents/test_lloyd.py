@@ -152,3 +152,37 @@ def test_lloyd_fine_uses_partial_thrust_and_covers_more():
     norms = {round(float(np.hypot(*a)), 2) for a in acts}
     assert {0.25, 0.5} & norms  # fractional thrust was used
     assert fine >= plain - 0.005
+
+
+#: A swarm met on gen-n16-square (16 UAVs plus 4 added on a grid): four cocircular points make GEOS's
+#: Voronoi diagram hand back two self-intersecting cells.
+COCIRCULAR = [
+    (-0.340399710242743, -0.0014009468661769938),
+    (0.0701821149943102, -0.4074445285784146),
+    (-0.42957399832972926, 0.4505552881581065),
+    (-0.32648528708084495, -0.46478914057535536),
+    (0.36285840420603066, 0.36317886881998585),
+    (-0.3808780387592088, -0.23135275529167698),
+    (0.1891906290875873, -0.18245149983340234),
+    (-0.4488925410481001, 0.17862271695273405),
+    (0.07705013556881181, 0.40419578454234106),
+    (0.36101928819112994, 0.09520602160785109),
+    (0.42607366505675914, -0.19307754863470297),
+    (-0.14921249363146466, -0.1584927867636312),
+    (-0.15792208238772731, 0.1776948896611442),
+    (-0.13334151417988366, 0.33282380894025126),
+    (0.3324529941892741, -0.34003214143295907),
+    (-0.19060267772275738, -0.43233890848461376),
+    (0.0, 0.0),
+    (0.20672469879500333, 0.0),
+    (0.0, 0.20672469879500333),
+    (0.20672469879500333, 0.2067246987950033),
+]
+
+
+def test_cocircular_points_still_partition_the_target():
+    target = shapely.box(-0.5, -0.5, 0.5, 0.5)
+    cells = LloydPolicy._cells(np.array(COCIRCULAR), target, (-1.0, -1.0, 1.0, 1.0))
+    assert len(cells) == len(COCIRCULAR) and all(c.is_valid for c in cells)
+    assert sum(c.area for c in cells) == pytest.approx(target.area, rel=1e-9)
+    assert shapely.union_all(cells).symmetric_difference(target).area < 1e-9
