@@ -52,6 +52,7 @@ class TrainConfig:
     max_agents: int = 8
     random_targets: float = 0.5
     failure_prob: float = 0.2
+    add_prob: float = 0.0
     checkpoint_every: int = 250
     snapshots: tuple[int, ...] = (1000, 2000, 5000)
     lr_final: float = 0.001
@@ -133,6 +134,7 @@ class TrainConfig:
             "tau": (0.0, 1.0, False),
             "random_targets": (0.0, 1.0, True),
             "failure_prob": (0.0, 1.0, True),
+            "add_prob": (0.0, 1.0, True),
             "clip": (0.0, 1.0, False),
             "gae_lambda": (0.0, 1.0, True),
         }

@@ -4,7 +4,9 @@ The env speaks dicts keyed by agent name; the learner wants arrays with UAV
 ``uav_i`` in slot ``i`` of ``max_agents`` slots, zeros and ``alive = 0`` in
 the slots of dead or absent UAVs. :class:`Episode` does that translation and
 the failure injection of training (with probability ``failure_prob`` some
-UAVs are killed at a random step).
+UAVs are killed at a random step; with probability ``add_prob`` 1 to
+:data:`MAX_ADDED` UAVs join at a random step, at random places in the world,
+as far as the free slots allow).
 """
 
 from __future__ import annotations
@@ -17,18 +19,31 @@ from sandbox.core.env import CoverageEnv
 
 from .maddpg import ACTION_COUNT, soft_to_thrust
 
+#: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
+MAX_ADDED = 4
+
 
 class Episode:
     """A reset env seen as slot arrays; :meth:`observe` then :meth:`step` until :attr:`done`."""
 
     def __init__(
-        self, env: CoverageEnv, rng: np.random.Generator, max_agents: int, failure_prob: float, reward: str = "eq9"
+        self,
+        env: CoverageEnv,
+        rng: np.random.Generator,
+        max_agents: int,
+        failure_prob: float,
+        reward: str = "eq9",
+        add_prob: float = 0.0,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward) or ``difference`` (:mod:`agents.rewards`) as the training reward."""
         self.env, self.rng, self.m = env, rng, max_agents
-        n = len(env.possible_agents)
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
+        n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
+        self.add_step, self.add_count = -1, 0
+        if add_prob > 0 and rng.random() < add_prob:  # no draw at all without additions: older runs unchanged
+            self.add_step = int(rng.integers(20, 130))
+            self.add_count = min(int(rng.integers(1, MAX_ADDED + 1)), max_agents - n)
         self.size = next(iter(self.obs_d.values())).shape[0]
         self.t, self.rewards, self.collisions = 0, [], 0
         self.names: list[str] = []
@@ -49,6 +64,12 @@ class Episode:
         if self.t == self.kill_step:
             doomed = self.rng.choice(n, size=int(self.rng.integers(1, max(2, n // 3) + 1)), replace=False)
             env.kill_agents([f"uav_{v}" for v in doomed])
+            self.obs_d = env.observe_all()
+        if self.t == self.add_step and self.add_count > 0:
+            x0, y0, x1, y1 = env.scenario.bounds
+            pad = env.scenario.body_radius
+            for x, y in self.rng.uniform((x0 + pad, y0 + pad), (x1 - pad, y1 - pad), size=(self.add_count, 2)):
+                env.add_agent((float(x), float(y)))
             self.obs_d = env.observe_all()
         self.names = [a for a in env.agents if a in self.obs_d]
         self.idx = np.array([int(a[4:]) for a in self.names], dtype=np.int64)

@@ -89,7 +89,7 @@ def train_mappo(
     from . import checkpoint
     from .curve_eval import EVAL_FIELDS, evaluate_actor
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss
-    from .rollout import Episode
+    from .rollout import MAX_ADDED, Episode
     from .targets import random_scenario, wide_scenario
     from .vec_rollout import collect
 
@@ -179,7 +179,12 @@ def train_mappo(
             "teacher": None,
             "episodes": episode,
             "scenarios": [Path(s.source).name for s in scenarios],
-            "mix": {"random_targets": cfg.random_targets, "random_mix": cfg.random_mix, "failures": cfg.failure_prob},
+            "mix": {
+                "random_targets": cfg.random_targets,
+                "random_mix": cfg.random_mix,
+                "failures": cfg.failure_prob,
+                "additions": cfg.add_prob,
+            },
             "reward": cfg.reward,
             "dist": cfg.dist,
             "config": config,
@@ -210,8 +215,8 @@ def train_mappo(
             # collect: k episodes in lockstep, every live UAV's action sampled from the shared actor
             t_roll = time.perf_counter()
             picked = [pick_env(e) for e in range(k)]
-            m = max(len(env.possible_agents) for env, _ in picked)
-            episodes = [Episode(env, rng, m, cfg.failure_prob, cfg.reward) for env, _ in picked]
+            m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
+            episodes = [Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob) for env, _ in picked]
             roll = collect(episodes, algo.act, rng)
             steps = sum(ep.t for ep in episodes)
             total_steps += steps

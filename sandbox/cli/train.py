@@ -56,6 +56,12 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=d.failure_prob,
         help="fraction of episodes in which some UAVs are killed mid-run",
     )
+    p.add_argument(
+        "--add-prob",
+        type=float,
+        default=d.add_prob,
+        help="fraction of episodes in which 1-4 UAVs join mid-run at random places (default 0)",
+    )
     p.add_argument("--max-agents", type=int, default=d.max_agents, help="UAV slots of the critic, 2..256")
     p.add_argument(
         "--checkpoint-every",

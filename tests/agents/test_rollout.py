@@ -1,0 +1,35 @@
+"""Training episodes in fixed slots: UAVs that join mid-episode take free slots and are flown and paid."""
+
+import numpy as np
+
+from agents.mappo import MAPPO
+from agents.rollout import MAX_ADDED, Episode
+from agents.vec_rollout import collect
+from sandbox import CoverageEnv, load_scenario
+from tests.helpers import ROOT
+
+N4 = ROOT / "scenarios" / "paper-exp1-n4.toml"
+
+
+def _rollout(slots, add_prob, seed=3, algo=None):
+    rng = np.random.default_rng(seed)
+    ep = Episode(CoverageEnv(load_scenario(N4)), rng, slots, 0.0, "eq9", add_prob)
+    roll = collect([ep], (algo or MAPPO((8,), dist="categorical")).act, rng)
+    return ep, roll
+
+
+def test_added_uavs_take_the_free_slots_from_their_step_on():
+    ep, roll = _rollout(4 + MAX_ADDED, 1.0)
+    k, t = ep.add_count, ep.add_step
+    assert 1 <= k <= MAX_ADDED and 20 <= t < 130
+    live = roll.alive[:, 0].sum(-1)
+    assert (live[:t] == 4).all() and (live[t:] == 4 + k).all()
+    assert (roll.alive[t:, 0, 4 : 4 + k] == 1).all() and (roll.alive[:, 0, 4 + k :] == 0).all()
+    assert (roll.rew[t:, 0, 4 : 4 + k] != 0).any()  # the newcomers are paid (Eq. 9) once they fly
+    assert len(ep.env.possible_agents) == 4 + k
+
+
+def test_no_free_slot_no_addition():
+    ep, roll = _rollout(4, 1.0)
+    assert ep.add_count == 0 and (roll.alive[:, 0].sum(-1) == 4).all()
+    assert ep.env.possible_agents == [f"uav_{i}" for i in range(4)]
