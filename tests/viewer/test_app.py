@@ -163,3 +163,26 @@ def test_play_without_a_display_writes_the_demo_gif(tmp_path, capsys):
     import imageio.v3 as iio
 
     assert iio.imread(out, index=None).shape == (5, 480, 480, 3)
+
+
+def test_p_cycles_every_bundled_actor_and_baseline_naming_each(tmp_path, monkeypatch):
+    from sandbox.cli.play import policy_menu
+
+    a = App(
+        session("default", policy="idle"), policies=policy_menu("learned", None, 0), size=(320, 320), window=True,
+        realtime=False, out_dir=tmp_path,
+    )  # fmt: skip
+    drawn = []
+    draw = a.renderer.draw
+    monkeypatch.setattr(a.renderer, "draw", lambda *args, **kw: drawn.append(kw.get("policy")) or draw(*args, **kw))
+    seen, toasts = [], []
+    try:
+        for _ in range(7):
+            a.run(frames=1, script={0: [key(pygame.K_p, "p")]})
+            seen.append(a.sb.policy_name)
+            toasts.append(a.toast[0])
+    finally:
+        a.close()
+    assert seen[:6] == ["learned", "imitation", "lloyd", "lloyd-fine", "random", "idle"] and seen[6] == "learned"
+    assert toasts[0] == "policy learned (mappo)" and toasts[1] == "policy imitation"
+    assert "learned (mappo)" in drawn and "imitation" in drawn and "lloyd-fine" in drawn
