@@ -1,7 +1,8 @@
 """Lesson 3: the learned actor against Lloyd, on the same seed and the same failures.
 
-Left: the bundled actor (it sees 80 local numbers per UAV); right: the Lloyd
-controller (it sees the whole state). Both lose uav_2 and uav_5 at step 75.
+Left: the default bundled actor, MAPPO trained from scratch (it sees 80 local
+numbers per UAV); right: the Lloyd controller (it sees the whole state). Both
+lose uav_2 and uav_5 at step 75.
 
     python docs/lessons/lesson3_learned_vs_lloyd.py
 """
