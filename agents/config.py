@@ -158,8 +158,6 @@ class TrainConfig:
 
         if self.reward not in REWARDS:
             raise UserError(f"--reward: unknown reward {self.reward!r} (choose from {', '.join(REWARDS)})")
-        if self.algo != "mappo" and self.reward != "eq9":
-            raise UserError("--reward: the reward options are MAPPO's (--algo mappo); MADDPG trains on Eq. 9")
         if self.dist not in ("gaussian", "categorical"):
             raise UserError(f"--dist: unknown action distribution {self.dist!r} (choose from gaussian, categorical)")
         if self.random_mix not in RANDOM_MIXES:

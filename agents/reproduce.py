@@ -73,7 +73,9 @@ def _train_one(plan: Plan, scenario: str, seed: int, out: Path) -> Path:
         train_mappo(cfg, out, overwrite=True, progress=False)
     else:
         warm = min(10_000, plan.episodes * 150 // 4)
-        cfg = TrainConfig.for_algo("maddpg", **opts, warmup=warm, checkpoint_every=max(1, plan.episodes))
+        cfg = TrainConfig.for_algo(
+            "maddpg", **opts, warmup=warm, checkpoint_every=max(1, plan.episodes), reward=plan.reward
+        )
         train(cfg, out, overwrite=True, progress=False)
     return out / "actor.pt"
 
@@ -119,7 +121,7 @@ def results_markdown(results: dict[str, Any]) -> str:
         "# The paper's experiments 1-3, trained from scratch",
         "",
         f"Learner: {p['algo'].upper()} from scratch (no demonstrations, no teacher), training reward `{p['reward']}`"
-        f" (MAPPO only; MADDPG trains on Eq. 9), {p['episodes']} episodes per scenario, hidden {p['hidden']}, "
+        f", {p['episodes']} episodes per scenario, hidden {p['hidden']}, "
         f"{p['seeds']} seed(s) (mean +- std over seeds); each actor flown deterministically over "
         f"{p['eval_episodes']} seeded episodes on the {p['reward_path']} reward path; `lloyd` and `lloyd-fine` "
         "on the same seeds. Coverage is the connected coverage of the target at the last step (Eq. 9's "

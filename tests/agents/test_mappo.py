@@ -145,7 +145,6 @@ def test_train_cli_selects_mappo_and_refuses_what_only_the_other_learner_has(tmp
     assert load_actor(out / "actor.pt")[1]["algo"] == "mappo"
     capsys.readouterr()
     for extra, needle in [
-        (["--algo", "maddpg", "--reward", "difference"], "--reward: the reward options are MAPPO's"),
         (["--algo", "mappo", "--demo-episodes", "3"], "--demo-episodes: the imitation recipe is MADDPG's"),
         (["--algo", "mappo", "--clip", "0"], "--clip: must be in (0, 1]"),
         (["--algo", "maddpg", "--eval-every", "5"], "--eval-every: the periodic evaluation is MAPPO's"),

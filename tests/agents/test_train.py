@@ -329,3 +329,14 @@ def test_maddpg_logs_its_critic_actor_and_swarm_per_episode_and_resume_keeps_the
     train(cfg, split, progress=False, stop_after=2)
     train(cfg, split, resume=True, progress=False)
     assert _log(split / "updates.csv") == rows
+
+
+def test_maddpg_trains_on_the_difference_reward_when_asked(tmp_path):
+    train(_cfg(3, scenarios=["paper-exp1-n4"], random_targets=0.0), tmp_path / "eq9", progress=False)
+    train(_cfg(3, scenarios=["paper-exp1-n4"], random_targets=0.0, reward="difference"), tmp_path / "d", progress=False)
+    a, _ = load_actor(tmp_path / "eq9" / "actor.pt")
+    b, meta = load_actor(tmp_path / "d" / "actor.pt")
+    assert '"reward": "difference"' in meta["config"]
+    diff = [not torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values())]
+    assert any(diff)  # same seed, same episodes: only the critic's rewards differ
+    assert all(float(r["mean_reward"]) > 0 for r in _log(tmp_path / "d" / "log.csv"))  # the log stays Eq. 9's
