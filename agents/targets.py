@@ -106,21 +106,27 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32)
     that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``),
     as far as the 2 x 2 world allows; rotation, placement and spawn are random.
     """
+    import shapely
+
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
     radius = float(rng.uniform(0.05, 0.15))
     comm = float(rng.uniform(2 * radius, 1.0))
-    ring, holes = random_target(rng)
-    pts = np.array(ring)
-    import shapely
-
-    area = shapely.Polygon(ring, holes).area
-    want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
-    scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
-    scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
-    ring = (pts * scale).round(4).tolist()
-    holes = [(np.array(h) * scale).round(4).tolist() for h in holes]
-    if not shapely.Polygon(ring, holes).is_valid:
-        holes = []
+    for _ in range(100):
+        ring, holes = random_target(rng)
+        pts = np.array(ring)
+        area = shapely.Polygon(ring, holes).area
+        want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
+        scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
+        scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
+        ring = (pts * scale).round(4).tolist()
+        holes = [(np.array(h) * scale).round(4).tolist() for h in holes]
+        if not shapely.Polygon(ring).is_valid:  # rounding the shrunk ring closed a thin part: draw again
+            continue
+        if not shapely.Polygon(ring, holes).is_valid:
+            holes = []
+        break
+    else:
+        ring, holes = [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),
