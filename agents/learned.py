@@ -21,11 +21,14 @@ SCRATCH_ACTOR = ASSETS / "scratch_actor.pt"
 #: The bundled behaviour-cloning and DAgger student of ``lloyd-fine``, fine-tuned with MADDPG and a BC
 #: term (docs/training.md); the ``imitation`` policy.
 IMITATION_ACTOR = ASSETS / "imitation_actor.pt"
+#: The bundled actor trained from scratch with MADDPG (the paper's learner) on the difference reward; the
+#: ``maddpg`` policy.
+MADDPG_ACTOR = ASSETS / "maddpg_actor.pt"
 #: What ``learned`` flies when no checkpoint is given: a copy of whichever bundled actor does better on
 #: the generalisation set (README, docs/training.md): today the from-scratch MAPPO actor.
 DEFAULT_ACTOR = ASSETS / "default_actor.pt"
 #: Policy name -> the bundled actor file it flies.
-BUNDLED = {"learned": DEFAULT_ACTOR, "mappo": SCRATCH_ACTOR, "imitation": IMITATION_ACTOR}
+BUNDLED = {"learned": DEFAULT_ACTOR, "mappo": SCRATCH_ACTOR, "maddpg": MADDPG_ACTOR, "imitation": IMITATION_ACTOR}
 
 
 class LearnedPolicy:

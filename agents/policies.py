@@ -13,7 +13,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "mappo", "imitation", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = ("learned", "mappo", "maddpg", "imitation", "lloyd", "lloyd-fine", "random", "idle")
 
 
 class Policy(Protocol):
@@ -90,7 +90,7 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
     if name not in POLICIES:
         raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
-    if actor is not None and name != "learned":  # "mappo" and "imitation" are bundled files
+    if actor is not None and name != "learned":  # "mappo", "maddpg" and "imitation" are bundled files
         raise UserError(f"--actor: only used with --policy learned, not {name!r}")
     if name == "random":
         return RandomPolicy(seed)

@@ -246,9 +246,12 @@ def test_the_default_actor_is_the_bundled_mappo_actor_and_the_menu_lists_each_ac
     _, meta = load_actor(BUNDLED["imitation"])
     assert meta["config"] and '"teacher": "lloyd-fine"' in meta["config"]
     menu = available_policies()
-    assert menu[0] == "learned" and "mappo" not in menu and "imitation" in menu
+    assert menu[0] == "learned" and "mappo" not in menu and {"maddpg", "imitation"} <= set(menu)
     assert {"lloyd", "lloyd-fine"} <= set(menu)
-    assert bundled_twin("learned") == "mappo" and bundled_twin("imitation") is None
+    assert bundled_twin("learned") == "mappo" and bundled_twin("imitation") is None and bundled_twin("maddpg") is None
+    _, meta = load_actor(BUNDLED["maddpg"])
+    assert meta["algo"] == "maddpg" and meta["demo_episodes"] == 0 and meta["teacher"] is None
+    assert '"reward": "difference"' in meta["config"] and len(meta["eval"]["scenarios"]) == 19
     env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
     assert make_policy("learned", env).label == "learned (mappo)"
     assert make_policy("imitation", env).label == "imitation"
