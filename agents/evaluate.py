@@ -34,6 +34,7 @@ import numpy as np
 from sandbox.core.catalog import load, resolve_scenario
 from sandbox.core.env import REWARD_PATHS, CoverageEnv
 from sandbox.core.errors import UserError
+from sandbox.core.recovery import coverage_limit as disk_limit
 from sandbox.core.recovery import recovery
 from sandbox.core.scenario import Scenario
 
@@ -44,10 +45,10 @@ MAX_EPISODES = 10_000
 
 
 def coverage_limit(scenario: Scenario, count: int | None = None) -> float:
-    """``min(1, N pi r^2 / area(T))``: the best any placement of ``count`` disks can do."""
+    """``min(1, N pi r^2 / area(T))`` for ``scenario``'s target and ``count`` disks (default: its swarm);
+    :func:`sandbox.core.recovery.coverage_limit` of the scenario's numbers."""
     n = scenario.count if count is None else count
-    area = scenario.target_polygon().area
-    return min(1.0, n * math.pi * scenario.coverage_radius**2 / area)
+    return disk_limit(n, scenario.coverage_radius, scenario.target_polygon().area)
 
 
 def shown_path(path: os.PathLike[str] | str) -> str:
@@ -94,7 +95,7 @@ def run_episode(env: CoverageEnv, policy: Policy, seed: int) -> dict[str, float]
         "collisions": collisions / s.max_steps,  # at least 1 (scenario check)
         "alive": m["alive"],
         "components": m["components"],
-        "final_limit": coverage_limit(s, m["alive"]) if env.target_area else 0.0,
+        "final_limit": coverage_limit(s, m["alive"]),
         **rec,
     }
 
@@ -111,7 +112,7 @@ def _recovery(env: CoverageEnv, coverage: list[float], components: list[int]) ->
     step = min(events + starts)
     before_at = step if step in events or step == 0 else step - 1
     before = env.history[before_at]["connected_coverage"]
-    limit = coverage_limit(env.scenario, env.metrics()["alive"]) if env.target_area else 0.0
+    limit = coverage_limit(env.scenario, env.metrics()["alive"])
     r = recovery(coverage, components, step, before, limit, RECOVER_TO)
     nan = lambda v: math.nan if v is None else float(v)  # noqa: E731
     return {

@@ -6,6 +6,7 @@ A policy maps the env's current observations to one action per live agent.
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Protocol
 
 import numpy as np
@@ -65,7 +66,9 @@ def available_policies() -> list[str]:
     return [n for n in POLICIES if n == "learned" or n not in BUNDLED or _bytes(BUNDLED[n]) != default]
 
 
+@functools.cache
 def _bytes(path: Any) -> bytes | None:
+    """A bundled file's bytes, read once per process (menus and ``learned``'s label compare them)."""
     return path.read_bytes() if path.is_file() else None
 
 

@@ -35,14 +35,13 @@ from .inspector import Inspection
 from .keys import HELP, on_key
 from .overlays import studio_state
 from .panels import Studio
+from .scripted import Script, frame_events
 
 __all__ = ["App", "HELP", "SPEEDS", "MAX_STEPS_PER_FRAME", "MAX_RECORDING", "RECORD_SIZE"]
 
 MAX_STEPS_PER_FRAME = 4
 #: A press that moves less than this many pixels before release is a click (inspect), not a drag.
 CLICK_SLOP = 4.0
-
-Script = Mapping[int, Sequence[Any]] | Callable[[int], Sequence[Any]]
 
 
 class App(Actions):
@@ -143,10 +142,7 @@ class App(Actions):
         start = self.frame_count
         while self.running and (frames is None or self.frame_count - start < frames):
             k = self.frame_count - start
-            events: list[Any] = list(pg.event.get()) if pg.display.get_init() else []
-            if script is not None:
-                extra = script(k) if callable(script) else script.get(k, ())
-                events.extend(extra)
+            events = frame_events(pg, script, k)
             self._handle_events(events)
             if self.realtime:
                 dt = self.clock.tick(self.fps_cap) / 1000.0

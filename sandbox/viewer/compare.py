@@ -10,10 +10,11 @@ panels differ only by their policy.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from .media import draw_captioned
+from .scripted import Script, frame_events
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 HELP = (
@@ -25,8 +26,6 @@ HELP = (
     ("R", "reset every panel (same seed)"),
     ("Esc or Q", "quit"),
 )
-
-Script = Mapping[int, Sequence[Any]] | Callable[[int], Sequence[Any]]
 
 
 class CompareApp:
@@ -72,9 +71,7 @@ class CompareApp:
         start = self.frame_count
         while self.running and (frames is None or self.frame_count - start < frames):
             k = self.frame_count - start
-            events = list(pg.event.get()) if pg.display.get_init() else []
-            if script is not None:
-                events.extend(script(k) if callable(script) else script.get(k, ()))
+            events = frame_events(pg, script, k)
             self._handle_events(events)
             dt = self.clock.tick(self.fps_cap) / 1000.0 if self.realtime else 1.0 / (self.fps_cap or 60)
             self._update(dt)

@@ -36,6 +36,7 @@ from ..core.scenario_fields import ScenarioError
 from ..core.scenario_toml import scenario_to_toml
 from ..files import atomic_write_bytes
 from .editor_sketch import Point, Ref, Sketch
+from .scripted import Script, frame_events
 
 #: The help overlay: (keys, what they do).
 EDIT_HELP: tuple[tuple[str, str], ...] = (
@@ -55,8 +56,6 @@ EDIT_HELP: tuple[tuple[str, str], ...] = (
 PICK_PX = 9.0
 #: Frames a message stays up: notes, and problems (longer, they need reading).
 NOTE_FRAMES, PROBLEM_FRAMES = 150, 600
-
-Script = Mapping[int, Sequence[Any]] | Callable[[int], Sequence[Any]]
 
 
 class Editor:
@@ -151,9 +150,7 @@ class Editor:
         start = self.frame_count
         while self.running and (frames is None or self.frame_count - start < frames):
             k = self.frame_count - start
-            events: list[Any] = list(pg.event.get()) if pg.display.get_init() else []
-            if script is not None:
-                events.extend(script(k) if callable(script) else script.get(k, ()))
+            events = frame_events(pg, script, k)
             if self.mode == "run":
                 self._run_frame(events)
             else:

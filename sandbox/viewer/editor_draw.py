@@ -15,6 +15,7 @@ import numpy as np
 import pygame
 
 from .editor_sketch import DRAFT
+from .sprites import grid_step
 from .theme import (
     BACKGROUND,
     GRID,
@@ -84,7 +85,7 @@ def _field(r: Any, surface: pygame.Surface) -> None:
     rect = r.field_rect
     surface.fill(WORLD, rect)
     xmin, ymin, xmax, ymax = r.bounds
-    step = _grid_step(max(xmax - xmin, ymax - ymin))
+    step = grid_step(max(xmax - xmin, ymax - ymin))
     for gx in np.arange(np.ceil(xmin / step) * step, xmax + 1e-9, step):
         x = r.to_screen(np.array([gx, ymin]))[0]
         pygame.draw.line(surface, GRID, (x, rect.top), (x, rect.bottom - 1))
@@ -206,13 +207,3 @@ def _help(ed: Any, surface: pygame.Surface, fs: int) -> None:
         box.blit(kt, (16, y0 + k * lh))
         box.blit(st, (16 + kw + 18, y0 + k * lh))
     surface.blit(box, ((w - bw) // 2, max(0, (h - bh) // 2)))
-
-
-def _grid_step(extent: float) -> float:
-    """A round grid spacing giving roughly 8 cells across ``extent``."""
-    raw = extent / 8.0
-    mag = 10 ** np.floor(np.log10(raw))
-    for m in (1, 2, 2.5, 5, 10):
-        if raw <= m * mag:
-            return float(m * mag)
-    return float(10 * mag)
