@@ -27,6 +27,10 @@ ALGO_DEFAULTS: dict[str, dict[str, object]] = {
 }
 
 
+#: the largest Gaussian exploration spread of MAPPO (``--std-max``'s default; no cap in practice)
+STD_MAX = 1.65
+
+
 @dataclass
 class TrainConfig:
     """Every knob of a run; the paper's settings (Section 3.2) are the defaults.
@@ -76,6 +80,7 @@ class TrainConfig:
     eval_episodes: int = 4
     reward: str = "eq9"
     dist: str = "gaussian"
+    std_max: float = STD_MAX
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -148,6 +153,8 @@ class TrainConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise UserError(f"{opt(name)}: must be a finite number above 0, got {v}")
+        if not (math.isfinite(self.std_max) and 0.05 <= self.std_max <= STD_MAX):
+            raise UserError(f"--std-max: must be in [0.05, {STD_MAX}], got {self.std_max}")
         for name in ("ent_coef", "vf_coef"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):

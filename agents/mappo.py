@@ -27,6 +27,7 @@ from torch import nn
 
 from sandbox.core.env import OBS_SIZE
 
+from .config import STD_MAX
 from .maddpg import ACTION_COUNT, Actor, mlp
 
 
@@ -89,14 +90,21 @@ DISTS = ("gaussian", "categorical")
 
 
 class ThrustStd(nn.Module):
-    """The state-independent log standard deviation of the Gaussian thrust policy (x and y)."""
+    """The state-independent log standard deviation of the Gaussian thrust policy (x and y).
 
-    def __init__(self, std: float = 0.5) -> None:
+    The spread flown is the learned one clamped to [e^-3, ``cap``]: a cap
+    below the learned spread fixes the spread at the cap (the clamp passes no
+    gradient), which is how a run lowers its exploration to sharpen the mean
+    thrust that the deterministic actor flies.
+    """
+
+    def __init__(self, std: float = 0.5, cap: float = STD_MAX) -> None:
         super().__init__()
         self.log_std = nn.Parameter(torch.full((2,), math.log(std)))
+        self.log_cap = math.log(cap)
 
     def forward(self) -> torch.Tensor:
-        return self.log_std.clamp(-3.0, 0.5)
+        return self.log_std.clamp(-3.0, self.log_cap)
 
 
 def mean_thrust(logits: torch.Tensor) -> torch.Tensor:
@@ -117,10 +125,12 @@ class MAPPO:
 
     NETS = ("actor", "value", "norm", "std", "opt")
 
-    def __init__(self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4, dist: str = "gaussian") -> None:
+    def __init__(
+        self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4, dist: str = "gaussian", std_max: float = STD_MAX
+    ) -> None:
         self.dist = dist
         self.actor, self.value, self.norm = Actor(hidden=hidden), CentralValue(hidden=hidden), ValueNorm()
-        self.std = ThrustStd()
+        self.std = ThrustStd(cap=std_max)
         layer_init(self.actor.net, 0.01)  # near-uniform first policy
         layer_init(self.value.net, 1.0)
         self.opt = torch.optim.Adam(self.parameters(), lr=lr, eps=1e-5)

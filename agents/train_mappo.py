@@ -111,7 +111,7 @@ def train_mappo(
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist)
+    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
     if st is not None:
         try:

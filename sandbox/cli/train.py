@@ -112,6 +112,13 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="exploration: gaussian (a thrust drawn around the softmax thrust the flown actor applies; default) "
         "or categorical (one of the five actions drawn from the softmax)",
     )
+    g.add_argument(
+        "--std-max",
+        type=float,
+        default=d.std_max,
+        help="cap on the Gaussian exploration spread (default 1.65, no cap in practice; a lower cap sharpens the "
+        "flown mean thrust, e.g. to fine-tune a run with --resume)",
+    )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
         "--random-mix",

@@ -256,3 +256,25 @@ def test_the_default_actor_is_the_bundled_mappo_actor_and_the_menu_lists_each_ac
     assert make_policy("learned", env).label == "learned (mappo)"
     assert make_policy("imitation", env).label == "imitation"
     assert make_policy("learned", env, actor=str(BUNDLED["imitation"])).label == "learned"
+
+
+def test_std_max_caps_the_exploration_spread_and_resumes_a_run_with_the_cap(tmp_path, capsys):
+    capped = MAPPO((8,), std_max=0.1)
+    assert np.allclose(capped.std().exp().detach().numpy(), 0.1)  # the learned 0.5 is clamped to the cap
+    assert np.allclose(MAPPO((8,)).std().exp().detach().numpy(), 0.5)  # the default cap leaves it alone
+    rng = np.random.default_rng(3)
+    obs = rng.normal(size=(50, 4, OBS_SIZE)).astype(np.float32)
+    a, *_ = capped.act(obs, np.ones((50, 4), dtype=np.float32), rng)
+    with torch.no_grad():
+        from agents.mappo import mean_thrust
+
+        mean = mean_thrust(capped.actor(torch.from_numpy(obs))).numpy()
+    assert 0.08 < np.std(a - mean) < 0.12
+    out = tmp_path / "run"
+    train_mappo(_cfg(4, checkpoint_every=2), out, progress=False)
+    train_mappo(_cfg(6, checkpoint_every=2, std_max=0.2), out, resume=True, progress=False)
+    state = torch.load(out / "train_state.pt", weights_only=True)
+    assert state["episode"] == 6 and '"std_max": 0.2' in state["config"]
+    rc = main(["train", "paper-exp1-n4", "--algo", "mappo", "--std-max", "0", "--out", str(tmp_path / "x")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "--std-max: must be in [0.05, 1.65]" in err and "\n" not in err and not (tmp_path / "x").exists()
