@@ -74,7 +74,7 @@ def safe_load(path: str | os.PathLike[str], what: str = "checkpoint") -> Any:
         raise UserError(
             f"{path}: refused to load: the file holds Python objects, not just tensors ({_first_line(exc)})"
         ) from None
-    except (RuntimeError, EOFError, zipfile.BadZipFile, ValueError, OSError) as exc:
+    except (RuntimeError, EOFError, zipfile.BadZipFile, ValueError, OSError, IndexError, KeyError, TypeError) as exc:
         raise UserError(f"{path}: truncated or not a torch {what} ({_first_line(exc)})") from None
 
 
@@ -129,6 +129,15 @@ def layout_size(layout: str) -> int | None:
         return None
 
 
+def layout_fits(saved: str, env_layout: str) -> bool:
+    """Whether an actor saved for observations ``saved`` flies on ``env_layout``'s: the same layout, or
+    an earlier one whose fields ``env_layout`` starts with (v3 appends the gap view to v2)."""
+    if saved == env_layout:
+        return True
+    mine, theirs = saved.partition(":")[2].split(","), env_layout.partition(":")[2].split(",")
+    return saved.startswith("ddmdac-obs-") and len(mine) < len(theirs) and theirs[: len(mine)] == mine
+
+
 def _expected_shapes(obs_size: int, hidden: tuple[int, ...]) -> dict[str, tuple[int, ...]]:
     """The parameter shapes of ``Actor(obs_size, hidden)``, computed without building it."""
     shapes: dict[str, tuple[int, ...]] = {}
@@ -147,13 +156,13 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
     version = data.get("format_version")
     if version != ACTOR_VERSION:
         raise UserError(f"{path}: format_version: {version!r} is not supported (this build reads {ACTOR_VERSION})")
-    if data.get("obs_layout") != obs_layout:
+    saved = data.get("obs_layout")
+    if not isinstance(saved, str) or not layout_fits(saved, obs_layout):
         raise UserError(
-            f"{path}: obs_layout: the checkpoint expects observations '{data.get('obs_layout')}', "
-            f"the env produces '{obs_layout}'"
+            f"{path}: obs_layout: the checkpoint expects observations '{saved}', the env produces '{obs_layout}'"
         )
     obs_size = data.get("obs_size")
-    want_size = layout_size(obs_layout) if obs_layout != OBS_LAYOUT_ID else OBS_SIZE
+    want_size = OBS_SIZE if saved == OBS_LAYOUT_ID else layout_size(saved)
     if isinstance(obs_size, bool) or not isinstance(obs_size, int) or obs_size != want_size:
         raise UserError(f"{path}: obs_size: {obs_size!r} disagrees with the observation layout ({want_size} values)")
     if data.get("action_count") != ACTION_COUNT:

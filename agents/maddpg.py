@@ -49,7 +49,12 @@ def mlp(inp: int, hidden: tuple[int, ...], out: int) -> nn.Sequential:
 
 
 class Actor(nn.Module):
-    """``mu_theta(o_i)``: one UAV's local observation -> logits over the five actions."""
+    """``mu_theta(o_i)``: one UAV's local observation -> logits over the five actions.
+
+    It reads the first ``obs_size`` values of what it is given: an actor
+    saved for an earlier observation layout that the env's extends (v2, no
+    gap view) flies on today's observations.
+    """
 
     def __init__(self, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64)) -> None:
         super().__init__()
@@ -57,7 +62,7 @@ class Actor(nn.Module):
         self.net = mlp(obs_size, self.hidden, ACTION_COUNT)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.net(obs)
+        return self.net(obs[..., : self.obs_size])
 
 
 class Critic(nn.Module):

@@ -14,11 +14,10 @@ env's exact Eq. 9 figures.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
+from sandbox.core.observation import grid_points
 
 REWARDS = ("eq9", "difference")
 #: sample points inside the target on which the difference reward counts coverage
@@ -27,13 +26,7 @@ POINTS = 1000
 
 def target_points(env: CoverageEnv, count: int = POINTS) -> np.ndarray:
     """(P, 2) points of a regular grid inside the env's (placed) target, about ``count`` of them."""
-    import shapely
-
-    xmin, ymin, xmax, ymax = env.target.bounds
-    step = math.sqrt(env.target.area / count)
-    xs, ys = np.meshgrid(np.arange(xmin + step / 2, xmax, step), np.arange(ymin + step / 2, ymax, step))
-    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
-    return pts[shapely.contains_xy(env.target, pts[:, 0], pts[:, 1])]
+    return grid_points(env.target, count)
 
 
 def _components(adj: np.ndarray) -> np.ndarray:

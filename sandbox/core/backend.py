@@ -8,7 +8,8 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
 * ``evaluate(pv, tab, pairs, ...)``: the covered areas (``coverage.areas``),
   the agents per component, the target sensor
   (:func:`sandbox.core.observation.target_sensor`), the observations
-  (:func:`sandbox.core.observation.build_observations`), the penalty and reward
+  (:func:`sandbox.core.observation.build_observations`, without the gap view
+  that the env appends), the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
   component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
 
@@ -43,7 +44,7 @@ class Outcome(NamedTuple):
     own: np.ndarray  # (n,) mu(T & own disk) per agent
     total: float  # mu(T & all disks)
     sizes: np.ndarray  # (count,) int64 agents per component
-    obs: np.ndarray  # (n, OBS_SIZE) float32 observations
+    obs: np.ndarray  # (n, BASE_OBS_SIZE) float32 observations (layout v2: no gap view)
     reward: np.ndarray  # (n,) Eq. 9
     hits: np.ndarray  # (n,) int64 collision pairs each agent is in
     largest: int  # the largest component (graph.largest_component's order), -1 when there is none
@@ -119,9 +120,9 @@ class _Work:
 
     def __init__(self, ffi: Any, cap: int, k: int) -> None:
         m = len(observation.sensor_offsets(1.0))
-        obs_size = observation.OBS_SIZE
+        obs_size = observation.BASE_OBS_SIZE
         if obs_size != 15 + m + 5 * k:
-            raise ValueError(f"C kernel: OBS_SIZE {obs_size} does not fit {m} sensor points and {k} neighbours")
+            raise ValueError(f"C kernel: BASE_OBS_SIZE {obs_size} does not fit {m} sensor points and {k} neighbours")
         dense = min(cap, graph.DENSE_LIMIT)
         links = max(1, dense * (dense - 1) // 2)
         self.cap, self.k = cap, k

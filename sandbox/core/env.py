@@ -27,7 +27,17 @@ from .env_target import MovingTarget
 from .graph import Graph, without_links
 from .inputs import N_ACTIONS, action_thrust, check_point, check_points, check_seed
 from .motion import MotionState
-from .observation import NEIGHBOURS, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SIZE, OBS_SLICES, sensor_offsets
+from .observation import (
+    GAP_POINTS,
+    NEIGHBOURS,
+    OBS_LAYOUT,
+    OBS_LAYOUT_ID,
+    OBS_SIZE,
+    OBS_SLICES,
+    gap_view,
+    grid_points,
+    sensor_offsets,
+)
 from .placement import place_target, random_spawn, rotated
 from .raster import RasterCoverage
 from .scenario import Scenario
@@ -80,6 +90,7 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         self._sensor = sensor_offsets(scenario.coverage_radius)
         self._disk_area = math.pi * scenario.coverage_radius**2
         self._coverage_for: dict[float, Any] = {}  # per target rotation: the coverage object in the target's frame
+        self._coverage: Any = None
         self._renderer: Any = None
         self.world: World | None = None
         self.t = 0
@@ -221,6 +232,8 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         comp, own, total, sizes, obs, reward, hits, big = b.evaluate(  # Eqs. 3-9, the observations
             pv, tab, pairs, *scene, s.collision_discount
         )
+        gaps = gap_view(pos - self.target_offset, labels, self._gap_points, s.coverage_radius, self._gap_area)
+        obs = np.concatenate([obs, gaps], axis=1)
         group = comp[labels]
         member_sizes = sizes[labels]
         if self._faults.has_sensing:  # what the UAVs observe, not what is
@@ -275,7 +288,10 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
             poly = rotated(self._base_target, angle)
             cov = ExactCoverage if self.reward_path == "exact" else RasterCoverage
             self._coverage_for = {angle: cov(poly, s.coverage_radius)}
-        self._coverage = self._coverage_for[angle]
+        if self._coverage is not self._coverage_for[angle]:
+            self._coverage = self._coverage_for[angle]
+            self._gap_points = grid_points(self._coverage.target, GAP_POINTS)  # the gap view's, target frame
+            self._gap_area = self._coverage.target.area / max(1, len(self._gap_points))
         self._local_target = self._coverage.target
         self._motion = MotionState(s.motion, self._local_target.centroid.coords[0]) if s.motion else None
         self._set_offset(offset)

@@ -3,8 +3,12 @@
 Only what the paper lets a UAV know: its own state, where the target is
 (Assumption 1: the target's position is known), what its own coverage disk sees
 of the target, and the states of the agents it can reach through the comm
-graph (Section 2.4; Algorithm 1's ``G_i^C``), nearest first. The layout is
-:data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved actors.
+graph (Section 2.4; Algorithm 1's ``G_i^C``), nearest first, and the gap
+view: where the target lies that no other UAV of its group covers
+(:func:`gap_view`; the group's disks are what Eq. 6's ``mu(z_i)`` already
+tells it). The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in
+saved actors. Layout v3 is v2 with the gap view appended, so an actor saved
+for v2 reads the first :data:`BASE_OBS_SIZE` values of a v3 observation.
 """
 
 from __future__ import annotations
@@ -20,7 +24,12 @@ NEIGHBOURS = 8
 #: Target sensor: the UAV's centre plus 8 directions at r/2, r and 2r.
 SENSOR_DIRS = 8
 SENSOR_RINGS = (0.5, 1.0, 2.0)
-OBS_LAYOUT: tuple[tuple[str, int], ...] = (
+#: Gap view: 8 sectors (from east, counter-clockwise) times distance bands with these outer edges, in radii.
+GAP_SECTORS = 8
+GAP_BANDS = (2.0, 4.0, 8.0, math.inf)
+#: points of the grid inside the target on which the gap view counts area
+GAP_POINTS = 600
+BASE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("self_pos", 2),  # position, world centre = 0, half-extent = 1
     ("self_vel", 2),  # velocity / top speed
     ("target_centroid", 2),  # centroid of the target minus own position
@@ -32,8 +41,11 @@ OBS_LAYOUT: tuple[tuple[str, int], ...] = (
     ("ranges", 2),  # coverage radius, comm range
     ("neighbours", 5 * NEIGHBOURS),  # dx, dy, dvx / top speed, dvy / top speed, present; nearest first
 )
+OBS_LAYOUT = BASE_LAYOUT + (("gaps", GAP_SECTORS * len(GAP_BANDS)),)  # a / (1 + a): a the gap area in disk areas
+#: the values the backends compute (layout v2); the env appends the gap view
+BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -90,7 +102,7 @@ def build_observations(
     group_size: np.ndarray,
     frame: Frame,
 ) -> np.ndarray:
-    """(n, OBS_SIZE) float32 observations of the live agents.
+    """(n, BASE_OBS_SIZE) float32 observations of the live agents, without the gap view.
 
     ``pv``: (n, 4) rows of x, y, vx, vy; ``near``: the neighbour table
     (:func:`sandbox.core.graph.neighbour_table`, -1 pads); ``sensor``: (n, 25)
@@ -98,7 +110,7 @@ def build_observations(
     values of those OBS_LAYOUT entries (see its comments).
     """
     n = len(pv)
-    out = np.empty((n, OBS_SIZE))
+    out = np.empty((n, BASE_OBS_SIZE))
     s = OBS_SLICES
     out[:, s["self_pos"].start : s["self_vel"].stop] = (pv - frame.shift) / frame.scale
     out[:, s["target_centroid"].start : s["target_box"].stop] = frame.target - pv[:, [0, 1, 0, 1, 0, 1]]
@@ -113,3 +125,48 @@ def build_observations(
     rel[~present] = 0.0
     out[:, s["neighbours"]] = np.concatenate([rel, present[:, :, None]], axis=2).reshape(n, -1)
     return out.astype(np.float32)
+
+
+def grid_points(target: shapely.Geometry, count: int) -> np.ndarray:
+    """(P, 2) points of a regular grid inside ``target``, about ``count`` of them (each stands for area / P)."""
+    xmin, ymin, xmax, ymax = target.bounds
+    step = math.sqrt(target.area / count)
+    xs, ys = np.meshgrid(np.arange(xmin + step / 2, xmax, step), np.arange(ymin + step / 2, ymax, step))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    return pts[shapely.contains_xy(target, pts[:, 0], pts[:, 1])]
+
+
+def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float) -> np.ndarray:
+    """(n, 32) the gap view: for each UAV i, the target that no other UAV of i's component covers.
+
+    ``points`` (P, 2) sample the target, each standing for ``point_area``; a
+    point is a gap for i when it lies in no other member's coverage disk
+    (Eq. 3's disks, members by Eq. 2's comm graph: the set whose coverage is
+    Eq. 6's ``z_i``). Gap points are counted per sector around i (8, from
+    east, counter-clockwise) and distance band (:data:`GAP_BANDS` radii);
+    each count becomes an area ``a`` in disk areas, reported as
+    ``a / (1 + a)``. Column ``sector * 4 + band``. Positions, labels and
+    points share one frame.
+    """
+    n, width = len(pos), GAP_SECTORS * len(GAP_BANDS)
+    if n == 0 or len(points) == 0:
+        return np.zeros((n, width), dtype=np.float32)
+    pts, p32 = points.astype(np.float32), pos.astype(np.float32)
+    dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
+    dy = pts[None, :, 1] - p32[:, 1:2]
+    dist2 = dx * dx + dy * dy
+    cover = dist2 < radius * radius
+    member = (labels[:, None] == labels[None, :]).astype(np.float32)  # (n, n) same component
+    others = member @ cover.astype(np.float32) - cover  # (n, P): other members covering the point
+    steep = np.abs(dy) > np.abs(dx)
+    sector = _OCTANT[(dy < 0) * 4 + (dx < 0) * 2 + steep]
+    band = sum((dist2 >= (e * radius) ** 2).astype(np.int64) for e in GAP_BANDS[:-1])
+    cell = np.arange(n)[:, None] * width + sector * len(GAP_BANDS) + band
+    counts = np.bincount(cell[others < 0.5], minlength=n * width).reshape(n, width)
+    area = counts * (point_area / (math.pi * radius**2))
+    return (area / (1.0 + area)).astype(np.float32)
+
+
+#: the sector (45 degrees each, from east, counter-clockwise) of a direction, indexed by
+#: 4 * (dy < 0) + 2 * (dx < 0) + (|dy| > |dx|)
+_OCTANT = np.array([0, 1, 3, 2, 7, 6, 4, 5])

@@ -62,7 +62,7 @@ BAD = {
     "nan weights": (lambda c: c["state_dict"]["net.2.weight"].fill_(float("nan")), "net.2.weight: holds NaN"),
     "inf bias": (lambda c: c["state_dict"]["net.0.bias"].fill_(float("inf")), "net.0.bias: holds NaN or infinite"),
     "meta not a dict": (lambda c: c.update(meta=[1, 2]), "meta: expected a dict, got list"),
-    "obs_size off": (lambda c: c.update(obs_size=81), "obs_size: 81 disagrees with the observation layout (80"),
+    "obs_size off": (lambda c: c.update(obs_size=81), "obs_size: 81 disagrees with the observation layout (112"),
     "obs_size text": (lambda c: c.update(obs_size="80"), "obs_size: '80' disagrees"),
     "huge hidden": (lambda c: c.update(hidden=[20000, 20000]), "hidden: layer widths must be integers in 1..4096"),
     "hidden not a list": (lambda c: c.update(hidden=64), "hidden: expected 1 to 8 layer widths"),
@@ -106,6 +106,10 @@ def test_truncated_and_foreign_files(tmp_path):
         load_actor(tmp_path / "empty.pt")
     with pytest.raises(UserError, match="not a regular file"):
         load_actor(tmp_path)
+    for k, text in enumerate(["episode,scenario\n1,paper-exp1-n4\n", "}"]):  # text given by mistake
+        (tmp_path / f"text{k}.pt").write_text(text)
+        with pytest.raises(UserError, match="truncated or not a torch checkpoint"):
+            load_actor(tmp_path / f"text{k}.pt")
 
 
 def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
@@ -116,3 +120,18 @@ def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
     assert rc == 2 and len(err) == 1
     assert err[0] == f"error: {bad}: state_dict: net.0.weight: holds NaN or infinite values"
     assert sorted((p.name, p.read_bytes()) for p in tmp_path.iterdir()) == before
+
+
+def test_an_actor_saved_for_the_v2_layout_flies_on_v3_observations_by_their_first_values():
+    from agents.checkpoint import layout_fits
+    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT_ID, OBS_SIZE
+
+    v2 = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in BASE_LAYOUT)
+    assert layout_fits(v2, OBS_LAYOUT_ID) and layout_fits(OBS_LAYOUT_ID, OBS_LAYOUT_ID)
+    assert not layout_fits(OBS_LAYOUT_ID, v2) and not layout_fits("ddmdac-obs-v2:self_pos=3", OBS_LAYOUT_ID)
+    assert not layout_fits("other:" + v2.partition(":")[2], OBS_LAYOUT_ID)
+    actor, _ = load_actor(ROOT / "assets" / "imitation_actor.pt")
+    assert actor.obs_size == BASE_OBS_SIZE < OBS_SIZE
+    obs = torch.randn(6, OBS_SIZE)
+    assert torch.equal(actor(obs), actor(obs[:, :BASE_OBS_SIZE]))
+    assert not torch.equal(actor(obs), actor(torch.cat([obs[:, :1] + 1, obs[:, 1:]], 1)))

@@ -5,6 +5,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 from sandbox import OBS_SIZE, CoverageEnv, load_scenario
+from sandbox.core.observation import OBS_SLICES
 from sandbox.core.world import STAY
 from tests.helpers import SCENARIOS
 
@@ -49,7 +50,7 @@ def test_kill_removes_agent_and_neighbours_forget_it():
     path = [p for p in SCENARIOS if p.stem == "default"][0]
     env = CoverageEnv(load_scenario(path))
     obs, _ = env.reset(seed=0, options={"positions": positions})
-    nb = slice(OBS_SIZE - 40, OBS_SIZE)
+    nb = OBS_SLICES["neighbours"]
     assert obs["uav_0"][nb][4] == 1.0  # uav_1 is its nearest neighbour
     env.kill("uav_1")
     assert "uav_1" not in env.agents

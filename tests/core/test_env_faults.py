@@ -7,6 +7,7 @@ from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.events import Event
 from sandbox.core.faults import parse_fault_spec
+from sandbox.core.observation import OBS_SLICES
 
 LINE = [(-0.6 + 0.15 * i, 0.0) for i in range(8)]  # a chain: each UAV links only to its neighbours
 
@@ -57,7 +58,7 @@ def test_link_cut_of_a_bridge_splits_the_chain_in_two():
     assert g.labels.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
     assert env.failed_links.tolist() == [[3, 4]]
     # the observation follows: uav_3 sees only its own side
-    near = env.observe_all()["uav_3"][-40:].reshape(8, 5)
+    near = env.observe_all()["uav_3"][OBS_SLICES["neighbours"]].reshape(8, 5)
     assert near[:, 4].sum() == 3
 
 
