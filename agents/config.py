@@ -81,6 +81,7 @@ class TrainConfig:
     reward: str = "eq9"
     dist: str = "gaussian"
     std_max: float = STD_MAX
+    warm_start: str = ""
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -171,6 +172,8 @@ class TrainConfig:
             raise UserError(f"--random-mix: unknown mix {self.random_mix!r} (choose from {', '.join(RANDOM_MIXES)})")
         if self.algo != "mappo" and self.eval_every:
             raise UserError("--eval-every: the periodic evaluation is MAPPO's (--algo mappo)")
+        if self.algo != "mappo" and self.warm_start:
+            raise UserError("--warm-start: starts MAPPO (--algo mappo) from a MAPPO run's train_state.pt")
         if self.algo == "mappo" and self.demo_episodes:
             raise UserError("--demo-episodes: the imitation recipe is MADDPG's; MAPPO learns from scratch only")
         if not (math.isfinite(self.bc_alpha) and self.bc_alpha >= 0):

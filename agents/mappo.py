@@ -190,8 +190,29 @@ class MAPPO:
         return {key: getattr(self, key).state_dict() for key in self.NETS}
 
     def load_state(self, state: dict[str, Any]) -> None:
+        """Restore the parts in ``state`` (all of :data:`NETS` to resume; a warm start has no ``opt``)."""
         for key in self.NETS:
-            getattr(self, key).load_state_dict(state[key])
+            if key in state:
+                getattr(self, key).load_state_dict(state[key])
+
+
+def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
+    """A MAPPO learner ``state`` (:meth:`MAPPO.state`) made for ``old`` observation values, for ``new``.
+
+    The new inputs (a layout that appends values, such as v3's gap view) get
+    zero weights in the actor's and the value's first layers, so the widened
+    nets compute exactly what they did; training then learns to use them.
+    The optimizer's moments do not carry over (``opt`` is left out).
+    """
+
+    def pad(w: torch.Tensor, at: int) -> torch.Tensor:
+        return torch.cat([w[:, :at], w.new_zeros(w.shape[0], new - old), w[:, at:]], dim=1)
+
+    actor, value = dict(state["actor"]), dict(state["value"])
+    actor["net.0.weight"] = pad(actor["net.0.weight"], old)
+    value["encode.0.weight"] = pad(value["encode.0.weight"], old)
+    value["net.0.weight"] = pad(value["net.0.weight"], old)  # own observation first, then the pooled encoding
+    return {"actor": actor, "value": value, "norm": state["norm"], "std": state["std"]}
 
 
 def gae(

@@ -71,6 +71,28 @@ def _boundaries(cfg: TrainConfig) -> list[int]:
     return sorted(marks)
 
 
+def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
+    """Load ``cfg.warm_start``'s networks into ``algo`` (widened to today's observation); what the
+    checkpoints' ``meta`` records of it."""
+    from sandbox.core.env import OBS_SIZE
+
+    from . import checkpoint
+    from .mappo import widen_inputs
+
+    path = cfg.warm_start
+    st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
+    learner = st["learner"]
+    try:
+        old = int(learner["actor"]["net.0.weight"].shape[1])
+        if old > OBS_SIZE:
+            raise ValueError(f"made for {old} observation values, the env has {OBS_SIZE}")
+        part = widen_inputs(learner, old, OBS_SIZE) if old < OBS_SIZE else {k: learner[k] for k in algo.NETS[:-1]}
+        algo.load_state(part)
+    except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
+        raise UserError(f"{path}: learner: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
+    return {"from": str(path), "episodes": int(st["episode"]), "obs_size": old, "reward": st["config"].get("reward")}
+
+
 def train_mappo(
     cfg: TrainConfig,
     out: Path,
@@ -113,6 +135,7 @@ def train_mappo(
     rng = np.random.default_rng(cfg.seed)
     algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
+    warm = _warm_start(algo, cfg) if cfg.warm_start else None
     if st is not None:
         try:
             algo.load_state(st["learner"])
@@ -187,6 +210,7 @@ def train_mappo(
             },
             "reward": cfg.reward,
             "dist": cfg.dist,
+            "warm_start": warm,
             "config": config,
             "figures": figures,
         }

@@ -119,6 +119,13 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="cap on the Gaussian exploration spread (default 1.65, no cap in practice; a lower cap sharpens the "
         "flown mean thrust, e.g. to fine-tune a run with --resume)",
     )
+    g.add_argument(
+        "--warm-start",
+        default=d.warm_start,
+        metavar="RUN/train_state.pt",
+        help="start from another MAPPO run's networks (new observation inputs get zero weights; a fresh "
+        "optimizer and episode count; recorded in the checkpoints' meta)",
+    )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
         "--random-mix",

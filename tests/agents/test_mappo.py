@@ -278,3 +278,46 @@ def test_std_max_caps_the_exploration_spread_and_resumes_a_run_with_the_cap(tmp_
     rc = main(["train", "paper-exp1-n4", "--algo", "mappo", "--std-max", "0", "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "--std-max: must be in [0.05, 1.65]" in err and "\n" not in err and not (tmp_path / "x").exists()
+
+
+def test_warm_start_widens_a_v2_run_to_the_gap_view_and_flies_as_it_did(tmp_path, capsys):
+    from agents.checkpoint import read_train_state, save
+    from sandbox.core.observation import BASE_OBS_SIZE
+
+    src = tmp_path / "src"
+    train_mappo(_cfg(2, checkpoint_every=2), src, progress=False)
+    state = torch.load(src / "train_state.pt", weights_only=True)
+    learner = state["learner"]  # narrowed to the v2 observation: the run W was made with
+    learner["actor"]["net.0.weight"] = learner["actor"]["net.0.weight"][:, :BASE_OBS_SIZE].clone()
+    learner["value"]["encode.0.weight"] = learner["value"]["encode.0.weight"][:, :BASE_OBS_SIZE].clone()
+    w = learner["value"]["net.0.weight"]
+    learner["value"]["net.0.weight"] = torch.cat([w[:, :BASE_OBS_SIZE], w[:, OBS_SIZE:]], 1).clone()
+    save(state, src / "narrow.pt")
+    read_train_state(src / "narrow.pt", "mappo-shared-deepsets-value")
+    out = tmp_path / "warm"
+    train_mappo(_cfg(2, warm_start=str(src / "narrow.pt"), snapshots=(0,)), out, progress=False)
+    first, meta = load_actor(out / "actor_ep0.pt")
+    narrow = torch.nn.Linear(BASE_OBS_SIZE, 16)
+    obs = torch.randn(7, OBS_SIZE)
+    with torch.no_grad():
+        narrow.weight.copy_(learner["actor"]["net.0.weight"]), narrow.bias.copy_(learner["actor"]["net.0.bias"])
+        assert torch.allclose(first.net[0](obs), narrow(obs[:, :BASE_OBS_SIZE]), atol=1e-6)
+    final_meta = load_actor(out / "actor.pt")[1]
+    assert final_meta["warm_start"]["episodes"] == 2 and final_meta["warm_start"]["obs_size"] == BASE_OBS_SIZE
+    assert final_meta["demo_episodes"] == 0 and final_meta["teacher"] is None
+    rc = main(["train", "paper-exp1-n4", "--warm-start", str(src / "narrow.pt"), "--out", str(tmp_path / "x")])
+    assert rc == 2 and "--warm-start: starts MAPPO (--algo mappo)" in capsys.readouterr().err
+    rc = main(
+        [
+            "train",
+            "paper-exp1-n4",
+            "--algo",
+            "mappo",
+            "--warm-start",
+            str(src / "log.csv"),
+            "--out",
+            str(tmp_path / "y"),
+        ]
+    )
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "log.csv: truncated or not a torch training state" in err and "\n" not in err
