@@ -29,6 +29,8 @@ GAP_SECTORS = 8
 GAP_BANDS = (2.0, 4.0, 8.0, math.inf)
 #: points of the grid inside the target on which the gap view counts area
 GAP_POINTS = 600
+#: most (UAV, point) pairs a gap view examines: larger swarms count on every k-th point (each worth k)
+GAP_PAIRS = 200_000
 BASE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("self_pos", 2),  # position, world centre = 0, half-extent = 1
     ("self_vel", 2),  # velocity / top speed
@@ -146,27 +148,38 @@ def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: fl
     east, counter-clockwise) and distance band (:data:`GAP_BANDS` radii);
     each count becomes an area ``a`` in disk areas, reported as
     ``a / (1 + a)``. Column ``sector * 4 + band``. Positions, labels and
-    points share one frame.
+    points share one frame. Past :data:`GAP_PAIRS` (UAV, point) pairs (more
+    than 333 UAVs on 600 points) every k-th point is counted, worth k, so
+    that the cost stays linear in the swarm.
     """
     n, width = len(pos), GAP_SECTORS * len(GAP_BANDS)
     if n == 0 or len(points) == 0:
         return np.zeros((n, width), dtype=np.float32)
+    stride = -(-n * len(points) // GAP_PAIRS)
+    if stride > 1:
+        points, point_area = points[::stride], point_area * stride
     pts, p32 = points.astype(np.float32), pos.astype(np.float32)
     dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
     dy = pts[None, :, 1] - p32[:, 1:2]
     dist2 = dx * dx + dy * dy
     cover = dist2 < radius * radius
-    member = (labels[:, None] == labels[None, :]).astype(np.float32)  # (n, n) same component
-    others = member @ cover.astype(np.float32) - cover  # (n, P): other members covering the point
-    steep = np.abs(dy) > np.abs(dx)
-    sector = _OCTANT[(dy < 0) * 4 + (dx < 0) * 2 + steep]
-    band = sum((dist2 >= (e * radius) ** 2).astype(np.int64) for e in GAP_BANDS[:-1])
-    cell = np.arange(n)[:, None] * width + sector * len(GAP_BANDS) + band
-    counts = np.bincount(cell[others < 0.5], minlength=n * width).reshape(n, width)
+    n_pts = len(points)
+    who, where = np.nonzero(cover)  # a point lies in few disks: count coverers per (component, point)
+    per_comp = np.bincount(labels[who] * n_pts + where, minlength=(int(labels.max()) + 1) * n_pts)
+    capped = np.minimum(per_comp, 2).astype(np.uint8).reshape(-1, n_pts)
+    gap = capped[labels] == cover  # (n, P): no other member covers the point (all coverers are i, or none)
+    key = (dy < 0).view(np.uint8) * np.uint8(4) + (dx < 0).view(np.uint8) * np.uint8(2)
+    key += (np.abs(dy) > np.abs(dx)).view(np.uint8)
+    local = _OCTANT[key]  # sector * bands + band, one byte per (UAV, point); width where no gap
+    for edge in GAP_BANDS[:-1]:
+        local += (dist2 >= (edge * radius) ** 2).view(np.uint8)
+    local[~gap] = width
+    flat = local + (np.arange(n, dtype=np.int32) * (width + 1))[:, None]
+    counts = np.bincount(flat.ravel(), minlength=n * (width + 1)).reshape(n, width + 1)[:, :width]
     area = counts * (point_area / (math.pi * radius**2))
     return (area / (1.0 + area)).astype(np.float32)
 
 
-#: the sector (45 degrees each, from east, counter-clockwise) of a direction, indexed by
-#: 4 * (dy < 0) + 2 * (dx < 0) + (|dy| > |dx|)
-_OCTANT = np.array([0, 1, 3, 2, 7, 6, 4, 5])
+#: the first column (sector * bands) of a direction's sector (45 degrees each, from east,
+#: counter-clockwise), indexed by 4 * (dy < 0) + 2 * (dx < 0) + (|dy| > |dx|)
+_OCTANT = np.array([0, 1, 3, 2, 7, 6, 4, 5], dtype=np.uint8) * np.uint8(len(GAP_BANDS))

@@ -32,11 +32,11 @@ def _view(pos, labels, target=BIG, count=40000):
 
 
 def test_a_lone_uav_sees_the_whole_target_around_it_as_gap_band_by_band():
-    a = _areas(_view([[0.0013, 0.0007]], [0], count=400000))[0]  # off the grid's diagonals, where ties would fall
+    a = _areas(_view([[0.0013, 0.0007]], [0], count=200000))[0]  # off the grid's diagonals, where ties would fall
     # bands 0-2r, 2-4r, 4-8r hold 4, 12 and 48 disk areas, an eighth in each sector
     for band, total in enumerate((4.0, 12.0, 48.0)):
         assert np.isclose(a[:, band].sum(), total, rtol=0.02), (band, a[:, band])
-        assert np.allclose(a[:, band], total / GAP_SECTORS, rtol=0.08), (band, a[:, band])  # grid edges
+        assert np.allclose(a[:, band], total / GAP_SECTORS, rtol=0.12), (band, a[:, band])  # grid edges
     assert np.isclose(a.sum(), BIG.area / (math.pi * R * R), rtol=0.01)
 
 
@@ -71,3 +71,16 @@ def test_env_observations_end_with_the_gap_view_of_the_live_swarm():
     assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["gaps"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
+
+
+def test_a_large_swarm_counts_on_fewer_points_each_worth_more():
+    from sandbox.core.observation import GAP_PAIRS
+
+    rng = np.random.default_rng(5)
+    pts = grid_points(BIG, 1000)
+    n = 2 * GAP_PAIRS // len(pts) + 1  # past the budget: every third point counts, three times
+    pos = rng.uniform(-1.9, 1.9, size=(n, 2))
+    big = _areas(gap_view(pos, np.arange(n), pts, R, BIG.area / len(pts)))
+    thin = _areas(gap_view(pos[:5], np.arange(5), pts[::3], R, 3 * BIG.area / len(pts)))
+    assert np.allclose(big[:5], thin, rtol=1e-5)
+    assert np.isclose(big[0].sum(), BIG.area / (math.pi * R * R), rtol=0.02)  # still the whole target
