@@ -2,12 +2,15 @@
 
 Star-shaped polygons and unions of 2-3 rectangles (L, T, U, Z shapes), some
 with a hole, scaled to 0.3-1.0 plane units^2 and centred, so that 4-8 UAVs
-face both targets they can fill and ones too large to fill.
+face both targets they can fill and ones too large to fill. The ``rooms``
+mix adds thin targets drawn at the swarm's scale: corridors that turn 1-4
+times and 2-3 rooms joined by narrow passages, a few disks wide.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -82,6 +85,56 @@ def _random_star(rng: np.random.Generator) -> np.ndarray | None:
     return ring
 
 
+def _corridor(rng: np.random.Generator, radius: float) -> Any:
+    """A corridor 2.2r-4r wide along a path of 2-5 straight runs, each turning 90 degrees from the last."""
+    import shapely
+
+    width = rng.uniform(2.2, 4.0) * radius
+    pts, heading = [np.zeros(2)], rng.uniform(0, 2 * np.pi)
+    for _ in range(int(rng.integers(2, 6))):
+        step = rng.uniform(0.3, 0.9) * np.array([np.cos(heading), np.sin(heading)])
+        pts.append(pts[-1] + step)
+        heading += rng.choice([-np.pi / 2, np.pi / 2])
+    return shapely.LineString(pts).buffer(width / 2, cap_style="square", join_style="mitre")
+
+
+def _rooms(rng: np.random.Generator, radius: float) -> Any:
+    """2-3 rectangular rooms in a row (each turning or not), joined by passages 2.2r-3.5r wide."""
+    import shapely
+
+    parts, centre, heading = [], np.zeros(2), rng.uniform(0, 2 * np.pi)
+    size = rng.uniform(0.25, 0.6, size=2)
+    parts.append(shapely.box(*(centre - size / 2), *(centre + size / 2)))
+    for _ in range(int(rng.integers(1, 3))):
+        nxt = rng.uniform(0.25, 0.6, size=2)
+        axis = np.array([np.cos(heading), np.sin(heading)])
+        gap = rng.uniform(0.15, 0.4)
+        far = centre + axis * (np.max(size) / 2 + gap + np.max(nxt) / 2)
+        width = rng.uniform(2.2, 3.5) * radius
+        parts.append(shapely.LineString([centre, far]).buffer(width / 2, cap_style="flat"))
+        parts.append(shapely.box(*(far - nxt / 2), *(far + nxt / 2)))
+        centre, size = far, nxt
+        heading += rng.choice([-np.pi / 2, 0.0, np.pi / 2])
+    return shapely.union_all(parts)
+
+
+def thin_target(rng: np.random.Generator, radius: float) -> tuple[list[list[float]], float] | None:
+    """A corridor or rooms-and-passages target for disks of ``radius`` (centred, rounded, fitting the
+    world at any rotation) and its area, or None when the draw is unusable."""
+    import shapely
+
+    shape = _corridor(rng, radius) if rng.random() < 0.5 else _rooms(rng, radius)
+    shape = shapely.simplify(shape, 1e-4)
+    if shape.geom_type != "Polygon" or len(shape.interiors):
+        return None
+    ring = np.array(shape.exterior.coords[:-1]) - np.array(shape.centroid.coords[0])
+    if np.max(np.hypot(*ring.T)) > 0.95:
+        return None
+    out = ring.round(4).tolist()
+    poly = shapely.Polygon(out)
+    return (out, float(poly.area)) if poly.is_valid else None
+
+
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
     """``base`` with a random free-form target, 4..``max_agents`` UAVs, a random comm range, spawn and rotation."""
     ring, holes = random_target(rng)
@@ -99,19 +152,31 @@ def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -
     )
 
 
-def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32) -> Scenario:
+def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32, thin: float = 0.0) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0.
 
     The target is a random free-form shape (:func:`random_target`) rescaled so
     that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``),
     as far as the 2 x 2 world allows; rotation, placement and spawn are random.
+    With probability ``thin`` it is a corridor or rooms target instead
+    (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
+    chosen for the same 40-160%.
     """
     import shapely
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
     radius = float(rng.uniform(0.05, 0.15))
     comm = float(rng.uniform(2 * radius, 1.0))
-    for _ in range(100):
+    drawn = None
+    if thin and rng.random() < thin:
+        for _ in range(100):
+            drawn = thin_target(rng, radius)
+            if drawn is not None:
+                break
+    if drawn is not None:
+        ring, holes = drawn[0], []
+        count = int(np.clip(round(drawn[1] * rng.uniform(0.4, 1.6) / (math.pi * radius**2)), 2, max_count))
+    for _ in range(0 if drawn is not None else 100):
         ring, holes = random_target(rng)
         pts = np.array(ring)
         area = shapely.Polygon(ring, holes).area
@@ -126,7 +191,8 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32)
             holes = []
         break
     else:
-        ring, holes = [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
+        if drawn is None:
+            ring, holes = [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),

@@ -61,6 +61,10 @@ UPDATE_FIELDS = (
 )
 
 
+#: the share of the ``rooms`` mix's random targets that are corridors or rooms joined by passages
+THIN_SHARE = 1 / 3
+
+
 def _boundaries(cfg: TrainConfig) -> list[int]:
     """The episodes a rollout must end at: checkpoints, tenths of the run, snapshots, evaluations, the end."""
     marks = {cfg.episodes} | {-(-k * cfg.episodes // 10) for k in range(1, 11)}
@@ -156,7 +160,10 @@ def train_mappo(
     def pick_env(slot: int) -> tuple[CoverageEnv, str]:
         """A scenario for the rollout's env ``slot``: a shipped one (env cached) or a fresh random target."""
         if not scenarios or rng.random() < cfg.random_targets:
-            s = wide_scenario(base, rng) if cfg.random_mix == "wide" else random_scenario(base, rng, cfg.max_agents)
+            if cfg.random_mix == "paper":
+                s = random_scenario(base, rng, cfg.max_agents)
+            else:  # wide; rooms: a third of the wide draws thin (corridors, rooms and passages)
+                s = wide_scenario(base, rng, thin=THIN_SHARE if cfg.random_mix == "rooms" else 0.0)
             return CoverageEnv(s), "random"
         k = int(rng.integers(len(scenarios)))
         if (labels[k], slot) not in envs:

@@ -16,3 +16,17 @@ def test_a_wide_target_that_rounding_would_break_is_drawn_again(monkeypatch):
     monkeypatch.setattr(targets, "random_target", lambda rng: next(drawn))
     s = targets.wide_scenario(load("paper-exp1-n4"), np.random.default_rng(0))
     assert shapely.Polygon(s.target).is_valid and len(s.target) == 4
+
+
+def test_thin_targets_are_corridors_and_rooms_a_few_disks_wide_that_fit_the_world():
+    rng = np.random.default_rng(4)
+    base = load("paper-exp1-n4")
+    corridors = 0
+    for _ in range(60):
+        s = targets.wide_scenario(base, rng, thin=1.0)
+        poly, r = s.target_polygon(), s.coverage_radius
+        assert poly.is_valid and not s.holes and np.max(np.hypot(*np.array(s.target).T)) <= 0.95 + 1e-9
+        assert 0.4 - 0.05 <= s.count * np.pi * r * r / poly.area <= 1.6 + 0.05 or s.count in (2, 32)
+        corridors += poly.buffer(-2 * r).is_empty  # no room: a corridor at most 4r wide
+        assert not poly.buffer(-1.05 * r).is_empty  # a disk fits inside (passages are 2.2r and up)
+    assert 15 <= corridors <= 45  # about half corridors, half rooms
