@@ -1,7 +1,8 @@
 """The hot computations of a step, chosen once per env: numpy, or the C kernel.
 
-A step's evaluation has two calls, with the comm-link faults and pymunk's
-contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
+A step's evaluation has three calls, with the comm-link faults and pymunk's
+contacts between the first two (they change the tables, see
+``CoverageEnv._evaluate``):
 
 * ``tables(pos, ...)``: comm graph, reachable sets, collision pairs and the
   neighbour table (:func:`sandbox.core.graph.tables`);
@@ -11,14 +12,17 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
   (:func:`sandbox.core.observation.build_observations`, without the gap view
   that the env appends), the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
-  component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
+  component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`;
+* ``gap_view(pos, labels, ...)``: the gap view the env appends to those
+  observations (:func:`sandbox.core.observation.gap_view`).
 
 :class:`NumpyBackend` is the reference: it calls those functions.
 :class:`CBackend` runs the same computations with ``_kernel.c`` where they
 apply, on one set of buffers it allocates and checks once (:class:`_Work`) and
 reuses every step; the C code checks ``n`` and the index values against the
-sizes recorded with the buffers before it writes. ``tests/core/test_backend.py``
-holds the two to ``np.allclose`` on single calls and on whole episodes.
+sizes recorded with the buffers before it writes; ``ddm_gap_view``
+(``_gap_kernel.c``) checks its labels. ``tests/core/test_backend.py`` holds
+the two to ``np.allclose`` on single calls and on whole episodes.
 """
 
 from __future__ import annotations
@@ -92,6 +96,12 @@ class NumpyBackend:
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
         largest = int(np.argmax(component_key(sizes, comp))) if count else -1
         return Outcome(comp, own, total, sizes, obs, reward, hits, largest)
+
+    def gap_view(
+        self, pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float
+    ) -> np.ndarray:
+        """The gap view (:func:`sandbox.core.observation.gap_view`) of the agents at ``pos`` (the target's frame)."""
+        return observation.gap_view(pos, labels, points, radius, point_area)
 
 
 _F64, _F32, _I64, _BOOL = (np.dtype(t) for t in (np.float64, np.float32, np.int64, np.bool_))
@@ -189,6 +199,7 @@ class CBackend(NumpyBackend):
         self._work: _Work | None = None
         self._rasters: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
         self._rings: tuple[Any, Any, Any] | None = None  # (target, offsets, ddm_sensor's constant arguments)
+        self._gap_points: tuple[Any, Any, Any] | None = None  # (the env's points, their C copy, its buffer)
 
     def _work_for(self, n: int, k: int) -> _Work:
         """Buffers for ``n`` agents and ``k`` neighbour slots (grown to the next power of two when short)."""
@@ -274,6 +285,28 @@ class CBackend(NumpyBackend):
             w.hits[0, :n].copy(),
             S.largest,
         )
+
+    def gap_view(
+        self, pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float
+    ) -> np.ndarray:
+        n = len(pos)
+        if n == 0 or len(points) == 0:
+            return super().gap_view(pos, labels, points, radius, point_area)
+        pts, area = observation.gap_sample(n, points, point_area)
+        if self._gap_points is None or self._gap_points[0] is not pts:  # one target placement: kept
+            q = _f64(pts, (len(pts), 2), "gap points")
+            self._gap_points = (pts, q, self.ffi.from_buffer("double[]", q))
+        f = self.ffi.from_buffer
+        p = _f64(pos, (n, 2), "gap pos")
+        lab = _checked(np.ascontiguousarray(labels, dtype=_I64), _I64, (n,), "gap labels")
+        out = np.empty((n, observation.GAP_SECTORS * len(observation.GAP_BANDS)), dtype=_F32)
+        _, q, q_buf = self._gap_points
+        code = self.lib.ddm_gap_view(
+            f("double[]", p), n, f("int64_t[]", lab), q_buf, len(q), radius, area, f("float[]", out)
+        )
+        if code < 0:
+            raise MemoryError("ddm_gap_view: out of memory") if code == -1 else ValueError("ddm_gap_view: labels")
+        return out
 
     def _attach(self, w: _Work, coverage: Any, offsets: np.ndarray, frame: Frame) -> tuple:
         """Point ``w`` at the constants of this coverage, sensor and frame; ``w.attached`` becomes

@@ -34,7 +34,6 @@ from .observation import (
     OBS_LAYOUT_ID,
     OBS_SIZE,
     OBS_SLICES,
-    gap_view,
     grid_points,
     sensor_offsets,
 )
@@ -232,7 +231,7 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         comp, own, total, sizes, obs, reward, hits, big = b.evaluate(  # Eqs. 3-9, the observations
             pv, tab, pairs, *scene, s.collision_discount
         )
-        gaps = gap_view(pos - self.target_offset, labels, self._gap_points, s.coverage_radius, self._gap_area)
+        gaps = b.gap_view(pos - self.target_offset, labels, self._gap_points, s.coverage_radius, self._gap_area)
         obs = np.concatenate([obs, gaps], axis=1)
         group = comp[labels]
         member_sizes = sizes[labels]

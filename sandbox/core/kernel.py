@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 SOURCE = Path(__file__).with_name("_kernel.c")
+#: every C file of the module, compiled as one unit in this order
+SOURCES = (SOURCE, Path(__file__).with_name("_gap_kernel.c"))
 MODULE = "_ddmdac_kernel"
 
 CDEF = """
@@ -49,6 +51,8 @@ struct ddm_work {
 };
 int64_t ddm_work_tables(struct ddm_work *W, int64_t n);
 int64_t ddm_work_finish(struct ddm_work *W, int64_t n);
+int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const double *pts, int64_t m,
+                     double radius, double point_area, float *out);
 const char *ddm_digest(void);
 """
 
@@ -57,7 +61,7 @@ CFLAGS = ["-O2", "-std=c99"]
 
 def source_digest() -> str:
     """Hash of what the built module is made from (C source, declarations, flags)."""
-    h = hashlib.sha256(SOURCE.read_bytes())
+    h = hashlib.sha256(b"".join(path.read_bytes() for path in SOURCES))
     h.update(CDEF.encode())
     h.update(" ".join(CFLAGS).encode())
     return h.hexdigest()[:16]
@@ -69,7 +73,8 @@ def build(verbose: bool = False) -> Path:
 
     ffi = cffi.FFI()
     ffi.cdef(CDEF)
-    src = SOURCE.read_text() + f'\nconst char *ddm_digest(void) {{ return "{source_digest()}"; }}\n'
+    src = "\n".join(path.read_text() for path in SOURCES)
+    src += f'\nconst char *ddm_digest(void) {{ return "{source_digest()}"; }}\n'
     ffi.set_source(MODULE, src, extra_compile_args=CFLAGS, libraries=["m"])
     here = Path(__file__).parent
     with tempfile.TemporaryDirectory(prefix="ddmdac-kernel-") as tmp:
@@ -105,7 +110,7 @@ def _find() -> tuple[Any, str]:
         return None, "not built (run `make kernel`): numpy backend"
     built = mod.ffi.string(mod.lib.ddm_digest()).decode()
     if built != source_digest():
-        return None, "stale (older than sandbox/core/_kernel.c; run `make kernel`): numpy backend"
+        return None, "stale (older than sandbox/core/_kernel.c or _gap_kernel.c; run `make kernel`): numpy backend"
     return mod, f"C kernel {built}"
 
 

@@ -138,6 +138,13 @@ def grid_points(target: shapely.Geometry, count: int) -> np.ndarray:
     return pts[shapely.contains_xy(target, pts[:, 0], pts[:, 1])]
 
 
+def gap_sample(n: int, points: np.ndarray, point_area: float) -> tuple[np.ndarray, float]:
+    """The points (and the area each stands for) a gap view of ``n`` UAVs counts on: all of them, or every
+    k-th, worth k, past :data:`GAP_PAIRS` (UAV, point) pairs."""
+    stride = -(-n * len(points) // GAP_PAIRS)
+    return (points[::stride], point_area * stride) if stride > 1 else (points, point_area)
+
+
 def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float) -> np.ndarray:
     """(n, 32) the gap view: for each UAV i, the target that no other UAV of i's component covers.
 
@@ -155,9 +162,7 @@ def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: fl
     n, width = len(pos), GAP_SECTORS * len(GAP_BANDS)
     if n == 0 or len(points) == 0:
         return np.zeros((n, width), dtype=np.float32)
-    stride = -(-n * len(points) // GAP_PAIRS)
-    if stride > 1:
-        points, point_area = points[::stride], point_area * stride
+    points, point_area = gap_sample(n, points, point_area)
     pts, p32 = points.astype(np.float32), pos.astype(np.float32)
     dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
     dy = pts[None, :, 1] - p32[:, 1:2]

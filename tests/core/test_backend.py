@@ -210,6 +210,24 @@ def _episode(scenario, path: str, which: str, seed: int = 0) -> tuple[list, list
 
 
 @needs_kernel
+def test_gap_view_matches_numpy_exactly(c):
+    rng = np.random.default_rng(8)
+    for _ in range(60):
+        n = int(rng.integers(1, 50))
+        pos, labels = rng.uniform(-1, 1, (n, 2)), rng.integers(0, max(1, n // 3), n)
+        pts = rng.uniform(-1, 1, (int(rng.integers(1, 700)), 2))
+        r, area = float(rng.uniform(0.03, 0.3)), float(rng.uniform(1e-4, 1e-2))
+        want = observation.gap_view(pos, labels, pts, r, area)
+        assert np.array_equal(c.gap_view(pos, labels, pts, r, area), want)
+    big = rng.uniform(-1, 1, (500, 2))  # past GAP_PAIRS: both count on the same every-k-th points
+    pts = observation.grid_points(shapely.box(-1, -1, 1, 1), 600)
+    assert np.array_equal(c.gap_view(big, np.arange(500), pts, 0.05, 4 / len(pts)),
+                          observation.gap_view(big, np.arange(500), pts, 0.05, 4 / len(pts)))  # fmt: skip
+    with pytest.raises(ValueError, match="labels"):
+        c.gap_view(pos, np.full(len(pos), len(pos)), pts, 0.1, 0.01)
+
+
+@needs_kernel
 @pytest.mark.parametrize("path", ["fast", "exact"])
 @pytest.mark.parametrize("name", list(EPISODES))
 def test_whole_episodes_c_and_numpy_agree(name, path):
