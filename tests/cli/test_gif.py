@@ -151,7 +151,7 @@ def test_lesson_gif_is_small_and_close_to_the_drawn_frames(tmp_path):
     """150 frames at 480x480 of ``failure-drill``: at most 600 KB (1.2 MB with one palette per frame).
 
     The size depends on how much moves between frames, so the policy is fixed: the imitation actor, whose
-    swarm settles (the default MAPPO actor keeps correcting its hover and gives about 680 KB).
+    swarm settles (the MAPPO actors keep correcting their hover: about 555 KB for the default, 680 KB for run W).
     """
     from sandbox.cli.args import policy_factory
     from sandbox.session import Session
