@@ -254,11 +254,21 @@ def test_policy_and_actor_rules_hold_for_run(capsys):
 # -- interrupts --------------------------------------------------------------------------------------
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT back to its default, so Python installs Ctrl-C's handler even when the test
+    run itself ignores SIGINT (a job a non-interactive shell started with ``&`` inherits SIG_IGN)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_gif(out: Path) -> subprocess.Popen[str]:
     env = dict(os.environ, SDL_VIDEODRIVER="dummy", SDL_AUDIODRIVER="dummy")
     cmd = [sys.executable, str(ROOT / "main.py"), "gif", "default", "--policy", "random", "--steps", "100000"]
     cmd += ["--size", "64x64", "--out", str(out), "--quiet"]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    return subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, preexec_fn=_default_sigint
+    )
 
 
 def _wait_for_temp_file(folder: Path, proc: subprocess.Popen[str]) -> None:
