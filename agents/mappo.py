@@ -189,15 +189,14 @@ class MAPPO:
     def state(self) -> dict[str, Any]:
         return {key: getattr(self, key).state_dict() for key in self.NETS}
 
-    def load_state(self, state: dict[str, Any]) -> None:
-        """Restore the parts in ``state`` (all of :data:`NETS` to resume; a warm start has no ``opt``)."""
-        for key in self.NETS:
-            if key in state:
-                getattr(self, key).load_state_dict(state[key])
+    def load_state(self, state: dict[str, Any], parts: tuple[str, ...] = NETS) -> None:
+        """Restore ``parts`` from ``state`` (all of :data:`NETS` to resume; a warm start leaves out ``opt``)."""
+        for key in parts:
+            getattr(self, key).load_state_dict(state[key])
 
 
 def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
-    """A MAPPO learner ``state`` (:meth:`MAPPO.state`) made for ``old`` observation values, for ``new``.
+    """A MAPPO learner ``state`` (:meth:`MAPPO.state`) made for ``old`` observation values, for ``new`` (>= old).
 
     The new inputs (a layout that appends values, such as v3's gap view) get
     zero weights in the actor's and the value's first layers, so the widened
@@ -213,6 +212,10 @@ def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
     value["encode.0.weight"] = pad(value["encode.0.weight"], old)
     value["net.0.weight"] = pad(value["net.0.weight"], old)  # own observation first, then the pooled encoding
     return {"actor": actor, "value": value, "norm": state["norm"], "std": state["std"]}
+
+
+#: what a warm start takes from another run: everything but the optimizer
+WARM_PARTS = ("actor", "value", "norm", "std")
 
 
 def gae(

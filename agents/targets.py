@@ -152,6 +152,28 @@ def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -
     )
 
 
+def _scaled_free_form(
+    rng: np.random.Generator, count: int, radius: float
+) -> tuple[list[list[float]], list[list[list[float]]]]:
+    """A :func:`random_target` scaled so that ``count`` disks of ``radius`` could cover 40-160% of it, as
+    far as the world allows (a 1 x 0.5 rectangle if 100 draws all fail)."""
+    import shapely
+
+    for _ in range(100):
+        ring, holes = random_target(rng)
+        pts = np.array(ring)
+        area = shapely.Polygon(ring, holes).area
+        want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
+        scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
+        scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
+        ring = (pts * scale).round(4).tolist()
+        holes = [(np.array(h) * scale).round(4).tolist() for h in holes]
+        if not shapely.Polygon(ring).is_valid:  # rounding the shrunk ring closed a thin part: draw again
+            continue
+        return ring, holes if shapely.Polygon(ring, holes).is_valid else []
+    return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
+
+
 def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32, thin: float = 0.0) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0.
 
@@ -162,7 +184,6 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32,
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
     chosen for the same 40-160%.
     """
-    import shapely
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
     radius = float(rng.uniform(0.05, 0.15))
@@ -174,25 +195,10 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32,
             if drawn is not None:
                 break
     if drawn is not None:
-        ring, holes = drawn[0], []
-        count = int(np.clip(round(drawn[1] * rng.uniform(0.4, 1.6) / (math.pi * radius**2)), 2, max_count))
-    for _ in range(0 if drawn is not None else 100):
-        ring, holes = random_target(rng)
-        pts = np.array(ring)
-        area = shapely.Polygon(ring, holes).area
-        want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
-        scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
-        scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
-        ring = (pts * scale).round(4).tolist()
-        holes = [(np.array(h) * scale).round(4).tolist() for h in holes]
-        if not shapely.Polygon(ring).is_valid:  # rounding the shrunk ring closed a thin part: draw again
-            continue
-        if not shapely.Polygon(ring, holes).is_valid:
-            holes = []
-        break
+        (ring, area), holes = drawn, []
+        count = int(np.clip(round(area * rng.uniform(0.4, 1.6) / (math.pi * radius**2)), 2, max_count))
     else:
-        if drawn is None:
-            ring, holes = [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
+        ring, holes = _scaled_free_form(rng, count, radius)
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),

@@ -76,12 +76,12 @@ def _boundaries(cfg: TrainConfig) -> list[int]:
 
 
 def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
-    """Load ``cfg.warm_start``'s networks into ``algo`` (widened to today's observation); what the
-    checkpoints' ``meta`` records of it."""
+    """What the checkpoints' ``meta`` records of ``cfg.warm_start``; its networks, widened to today's
+    observation, go into ``algo`` unless it is None (a resumed run restores its own)."""
     from sandbox.core.env import OBS_SIZE
 
     from . import checkpoint
-    from .mappo import widen_inputs
+    from .mappo import WARM_PARTS, widen_inputs
 
     path = cfg.warm_start
     st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
@@ -90,8 +90,8 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
         old = int(learner["actor"]["net.0.weight"].shape[1])
         if old > OBS_SIZE:
             raise ValueError(f"made for {old} observation values, the env has {OBS_SIZE}")
-        part = widen_inputs(learner, old, OBS_SIZE) if old < OBS_SIZE else {k: learner[k] for k in algo.NETS[:-1]}
-        algo.load_state(part)
+        if algo is not None:
+            algo.load_state(widen_inputs(learner, old, OBS_SIZE), WARM_PARTS)
     except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
         raise UserError(f"{path}: learner: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
     return {"from": str(path), "episodes": int(st["episode"]), "obs_size": old, "reward": st["config"].get("reward")}
@@ -139,7 +139,7 @@ def train_mappo(
     rng = np.random.default_rng(cfg.seed)
     algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
-    warm = _warm_start(algo, cfg) if cfg.warm_start else None
+    warm = _warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
     if st is not None:
         try:
             algo.load_state(st["learner"])

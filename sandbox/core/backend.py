@@ -199,7 +199,7 @@ class CBackend(NumpyBackend):
         self._work: _Work | None = None
         self._rasters: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
         self._rings: tuple[Any, Any, Any] | None = None  # (target, offsets, ddm_sensor's constant arguments)
-        self._gap_points: tuple[Any, Any, Any] | None = None  # (the env's points, their C copy, its buffer)
+        self._gap_points: tuple[Any, Any, Any] | None = None  # (the env's points, as float32, their buffer)
 
     def _work_for(self, n: int, k: int) -> _Work:
         """Buffers for ``n`` agents and ``k`` neighbour slots (grown to the next power of two when short)."""
@@ -293,9 +293,9 @@ class CBackend(NumpyBackend):
         if n == 0 or len(points) == 0:
             return super().gap_view(pos, labels, points, radius, point_area)
         pts, area = observation.gap_sample(n, points, point_area)
-        if self._gap_points is None or self._gap_points[0] is not pts:  # one target placement: kept
-            q = _f64(pts, (len(pts), 2), "gap points")
-            self._gap_points = (pts, q, self.ffi.from_buffer("double[]", q))
+        if self._gap_points is None or self._gap_points[0] is not pts:  # once per target placement
+            q = _checked(np.ascontiguousarray(pts, dtype=_F32), _F32, (len(pts), 2), "gap points")
+            self._gap_points = (pts, q, self.ffi.from_buffer("float[]", q))
         f = self.ffi.from_buffer
         p = _f64(pos, (n, 2), "gap pos")
         lab = _checked(np.ascontiguousarray(labels, dtype=_I64), _I64, (n,), "gap labels")

@@ -51,7 +51,7 @@ struct ddm_work {
 };
 int64_t ddm_work_tables(struct ddm_work *W, int64_t n);
 int64_t ddm_work_finish(struct ddm_work *W, int64_t n);
-int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const double *pts, int64_t m,
+int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *pts, int64_t m,
                      double radius, double point_area, float *out);
 const char *ddm_digest(void);
 """
