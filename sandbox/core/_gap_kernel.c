@@ -9,14 +9,14 @@
 #define GAP_BANDS 4
 
 /* The gap view of n UAVs at pos ((n, 2) rows, the target's frame) with component labels, on the m
- * target points pts ((m, 2) float32 rows, as numpy casts them), each standing for point_area: out is (n, 32) float32, column
- * sector * 4 + band. The arithmetic is numpy's: float32 offsets and squared distances against
- * float32 thresholds, then a = count * point_area / (pi r^2) and a / (1 + a) in double. Returns 0,
+ * target points (px, py) (float32, as numpy casts them), each standing for point_area: the 32 values
+ * of UAV i, column sector * 4 + band, go to out[i * stride ...] as float32. The arithmetic is
+ * numpy's: float32 offsets and squared distances against float32 thresholds, then
+ * a = count * point_area / (pi r^2) and a / (1 + a) in double. Called by ddm_work_finish. Returns 0,
  * -1 when out of memory, -3 when a label is outside 0 .. n - 1. */
-int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *pts, int64_t m,
-                     double radius, double point_area, float *out)
+int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
+                     int64_t m, double radius, double point_area, float *out, int64_t stride)
 {
-    static const int octant[8] = {0, 1, 3, 2, 7, 6, 4, 5}; /* by 4 (dy < 0) + 2 (dx < 0) + (|dy| > |dx|) */
     const int64_t width = GAP_SECTORS * GAP_BANDS;
     int64_t count = 0;
     for (int64_t i = 0; i < n; i++) {
@@ -25,13 +25,15 @@ int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const 
         if (labels[i] >= count)
             count = labels[i] + 1;
     }
-    memset(out, 0, sizeof(float) * (size_t)(n * width));
-    if (n == 0 || m == 0)
+    if (n == 0 || m == 0) {
+        for (int64_t i = 0; i < n; i++)
+            memset(out + i * stride, 0, sizeof(float) * (size_t)width);
         return 0;
+    }
     uint8_t *per = calloc((size_t)(count * m), 1); /* coverers per (component, point), capped at 2 */
-    int64_t *counts = calloc((size_t)(n * width), sizeof(int64_t));
-    if (!per || !counts) {
-        free(per), free(counts);
+    uint8_t *cell = malloc((size_t)m); /* one UAV's cell for each point */
+    if (!per || !cell) {
+        free(per), free(cell);
         return -1;
     }
     const float r2 = (float)(radius * radius);
@@ -40,31 +42,40 @@ int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const 
         double e = (double)(2 << b) * radius; /* band edges at 2r, 4r, 8r */
         edge2[b] = (float)(e * e);
     }
+    const float e0 = edge2[0], e1 = edge2[1], e2 = edge2[2];
+    const double unit = point_area / (M_PI * (radius * radius)); /* one point's area in disk areas */
     for (int64_t i = 0; i < n; i++) {
         const float xi = (float)pos[2 * i], yi = (float)pos[2 * i + 1];
         uint8_t *row = per + labels[i] * m;
         for (int64_t p = 0; p < m; p++) {
-            const float dx = pts[2 * p] - xi, dy = pts[2 * p + 1] - yi;
+            const float dx = px[p] - xi, dy = py[p] - yi;
             row[p] += (uint8_t)((dx * dx + dy * dy < r2) & (row[p] < 2)); /* branch-free: vectorizable */
         }
     }
     for (int64_t i = 0; i < n; i++) {
         const float xi = (float)pos[2 * i], yi = (float)pos[2 * i + 1];
         const uint8_t *row = per + labels[i] * m;
-        int64_t *cell = counts + i * width;
-        for (int64_t p = 0; p < m; p++) {
-            const float dx = pts[2 * p] - xi, dy = pts[2 * p + 1] - yi;
+        for (int64_t p = 0; p < m; p++) { /* branch-free int32 arithmetic, so that it vectorizes */
+            const float dx = px[p] - xi, dy = py[p] - yi;
             const float d2 = dx * dx + dy * dy;
-            const int key = 4 * (dy < 0) + 2 * (dx < 0) + (fabsf(dy) > fabsf(dx));
-            const int band = (d2 >= edge2[0]) + (d2 >= edge2[1]) + (d2 >= edge2[2]);
-            cell[octant[key] * GAP_BANDS + band] += row[p] == (uint8_t)(d2 < r2); /* 0 where another member covers it */
+            const int32_t s = dy < 0.0f, t = dx < 0.0f, u = fabsf(dy) > fabsf(dx);
+            const int32_t sector = 4 * s + 2 * (t ^ s) + (u ^ t ^ s); /* 45 degrees each, from east, counter-clockwise */
+            const int32_t band = (d2 >= e0) + (d2 >= e1) + (d2 >= e2);
+            const int32_t gap = (int32_t)row[p] == (int32_t)(d2 < r2); /* 0 where another member covers it */
+            const int32_t at = sector * GAP_BANDS + band;
+            cell[p] = (uint8_t)(at + (1 - gap) * ((int32_t)width - at)); /* width: not a gap */
+        }
+        int64_t hist[4][GAP_SECTORS * GAP_BANDS + 1] = {{0}}; /* four histograms: no chains of stores to one count */
+        int64_t p = 0;
+        for (; p + 4 <= m; p += 4)
+            hist[0][cell[p]]++, hist[1][cell[p + 1]]++, hist[2][cell[p + 2]]++, hist[3][cell[p + 3]]++;
+        for (; p < m; p++)
+            hist[0][cell[p]]++;
+        for (int64_t c = 0; c < width; c++) {
+            const double a = (double)(hist[0][c] + hist[1][c] + hist[2][c] + hist[3][c]) * unit;
+            out[i * stride + c] = (float)(a / (1.0 + a));
         }
     }
-    const double unit = point_area / (M_PI * (radius * radius));
-    for (int64_t c = 0; c < n * width; c++) {
-        const double a = (double)counts[c] * unit;
-        out[c] = (float)(a / (1.0 + a));
-    }
-    free(per), free(counts);
+    free(per), free(cell);
     return 0;
 }

@@ -5,6 +5,7 @@
  *   ddm_fill_obs   sandbox.core.observation.build_observations
  *   ddm_raster     sandbox.core.raster.RasterCoverage.areas
  *   ddm_sensor     sandbox.core.observation.target_sensor (shapely.contains_xy)
+ *   ddm_gap_view   sandbox.core.observation.gap_view (in _gap_kernel.c, compiled after this file)
  * ddm_work_tables and ddm_work_finish, the two entry points, run them on one set of buffers
  * (struct ddm_work) that the caller (CBackend) allocates, checks once and reuses; ddm_work_finish
  * also computes what NumpyBackend.evaluate adds around them (agents per component, the three
@@ -16,6 +17,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
+                     int64_t m, double radius, double point_area, float *out, int64_t stride);
 
 /* Comm graph (Eq. 2), reachable sets (Algorithm 1), collision pairs (Eq. 8) and the
  * neighbour table for n agents; pos is (n, 2) rows of x, y. Returns the number
@@ -103,19 +107,19 @@ static int64_t ddm_tables(const double *pos, int64_t n, double cr2, double cb2, 
     return count;
 }
 
-/* The observations (OBS_LAYOUT of sandbox/core/observation.py), as float32 rows of obs_size.
+/* The observations (BASE_LAYOUT of sandbox/core/observation.py), as the first values of float32 rows of stride.
  * head = shift[4], scale[4], target[6] (observation.Frame.flat); sensor is (n, n_sensor) 0/1 bytes;
  * own_cov, group_cov and group_size are the three per-agent scalars; near is (n, k), -1 pads. */
 static void ddm_fill_obs(const double *pv, int64_t n, const int64_t *near, int64_t k, const uint8_t *sensor,
                   int64_t n_sensor, const double *own_cov, const double *group_cov, const double *group_size,
-                  const double *head, double radius, double comm_range, double vmax, int64_t obs_size,
+                  const double *head, double radius, double comm_range, double vmax, int64_t stride,
                   float *out)
 {
     static const int xy3[6] = {0, 1, 0, 1, 0, 1};
     const double div[4] = {1.0, 1.0, vmax, vmax};
     for (int64_t i = 0; i < n; i++) {
         const double *me = pv + 4 * i;
-        float *o = out + i * obs_size;
+        float *o = out + i * stride;
         int64_t c = 0;
         for (int q = 0; q < 4; q++)
             o[c++] = (float)((me[q] - head[q]) / head[4 + q]);
@@ -340,6 +344,10 @@ static void ddm_sensor(const double *pos, int64_t n, const double *ox, const dou
  * allocates every buffer for cap agents, k neighbour slots and n_sensor sensor points). */
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
+    /* observation rows: obs_stride = obs_size values, then the gap view's 32 on the n_gap points */
+    int64_t obs_stride, n_gap;
+    const float *gap_x, *gap_y;
+    double gap_area;
     /* tables: squared comm range, squared collision distance, collision distance */
     double cr2, cb2, rr;
     /* the target's frame and the scalars' divisors */
@@ -360,7 +368,7 @@ struct ddm_work {
     double *comp, *own; /* cap each */
     double *scalars;    /* 3 x cap: own_cov, group_cov, group_size */
     uint8_t *sensor;    /* cap x n_sensor */
-    float *obs;         /* cap x obs_size */
+    float *obs;         /* cap x obs_stride */
     int64_t *hits;      /* 2 x cap: collisions per agent, then those with reachable agents */
     double *reward;     /* cap */
     int64_t max_pairs;  /* rows of pairs (and of edges) */
@@ -385,7 +393,8 @@ int64_t ddm_work_tables(struct ddm_work *W, int64_t n)
 /* After the tables (W->labels, W->near, W->count and the collision pairs W->pairs, from
  * ddm_work_tables or written by the caller): the raster areas (when W->raster is set; else the
  * caller wrote comp, own and total), the target sensor (when W->ox is set; else the caller wrote
- * it), the agents per component, the observations, collisions per agent, the penalty and reward
+ * it), the agents per component, the observations with the gap view on W->gap_x, gap_y (n_gap
+ * points, each standing for gap_area), collisions per agent, the penalty and reward
  * (Eqs. 7-9, as sandbox.core.reward) and the largest component (graph.component_key's order),
  * from W->pv[0 .. n). Returns 0; -1 when out of memory, -2 when n or the sizes disagree with the
  * buffers, -3 when a label, neighbour or pair index is out of range. */
@@ -393,7 +402,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
 {
     if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
         return -2;
-    if (W->obs_size != 15 + W->n_sensor + 5 * W->k)
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride != W->obs_size + 32 || W->n_gap < 0)
         return -2;
     const int64_t count = W->count, k = W->k;
     for (int64_t i = 0; i < n; i++) {
@@ -428,7 +437,11 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
         group_size[i] = (double)(W->sizes[W->labels[i]] - 1) / (double)k;
     }
     ddm_fill_obs(W->pv, n, W->near, k, W->sensor, W->n_sensor, own_cov, group_cov, group_size, W->head, W->radius,
-                 W->comm_range, W->vmax, W->obs_size, W->obs);
+                 W->comm_range, W->vmax, W->obs_stride, W->obs);
+    int64_t gap = ddm_gap_view(W->local, n, W->labels, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
+                               W->obs + W->obs_size, W->obs_stride);
+    if (gap < 0)
+        return gap;
     int64_t *hits = W->hits, *reach = W->hits + W->cap;
     for (int64_t i = 0; i < n; i++)
         hits[i] = reach[i] = 0;

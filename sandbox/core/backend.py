@@ -1,27 +1,24 @@
 """The hot computations of a step, chosen once per env: numpy, or the C kernel.
 
-A step's evaluation has three calls, with the comm-link faults and pymunk's
-contacts between the first two (they change the tables, see
-``CoverageEnv._evaluate``):
+A step's evaluation has two calls, with the comm-link faults and pymunk's
+contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
 
 * ``tables(pos, ...)``: comm graph, reachable sets, collision pairs and the
   neighbour table (:func:`sandbox.core.graph.tables`);
 * ``evaluate(pv, tab, pairs, ...)``: the covered areas (``coverage.areas``),
   the agents per component, the target sensor
   (:func:`sandbox.core.observation.target_sensor`), the observations
-  (:func:`sandbox.core.observation.build_observations`, without the gap view
-  that the env appends), the penalty and reward
+  (:func:`sandbox.core.observation.build_observations`, then the gap view,
+  :func:`sandbox.core.observation.gap_view`), the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
-  component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`;
-* ``gap_view(pos, labels, ...)``: the gap view the env appends to those
-  observations (:func:`sandbox.core.observation.gap_view`).
+  component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
 
 :class:`NumpyBackend` is the reference: it calls those functions.
 :class:`CBackend` runs the same computations with ``_kernel.c`` where they
 apply, on one set of buffers it allocates and checks once (:class:`_Work`) and
 reuses every step; the C code checks ``n`` and the index values against the
-sizes recorded with the buffers before it writes; ``ddm_gap_view``
-(``_gap_kernel.c``) checks its labels. ``tests/core/test_backend.py`` holds
+sizes recorded with the buffers before it writes (the gap view's C code,
+``_gap_kernel.c``, runs inside ``ddm_work_finish``). ``tests/core/test_backend.py`` holds
 the two to ``np.allclose`` on single calls and on whole episodes.
 """
 
@@ -74,12 +71,14 @@ class NumpyBackend:
         disk_area: float,
         target_area: float,
         discount: float,
+        gaps: tuple[np.ndarray, float],
     ) -> Outcome:
         """Everything after the tables for the agents ``pv`` ((n, 4) x, y, vx, vy), see :class:`Outcome`.
 
         ``pairs``: the colliding pairs (Eq. 8); ``coverage`` works in the target's
         frame (world positions less ``offset``); ``offsets`` are the sensor's sample
-        points (:func:`sandbox.core.observation.sensor_offsets`).
+        points (:func:`sandbox.core.observation.sensor_offsets`); ``gaps``: the gap
+        view's points in the target's frame and the area each stands for.
         """
         labels, count = tab.graph.labels, tab.graph.count
         local = pv[:, 0:2] - offset
@@ -91,17 +90,12 @@ class NumpyBackend:
         obs = observation.build_observations(
             pv, tab.near, sensor, own / disk_area, group / target_area, (sizes[labels] - 1) / k, frame
         )
+        obs = np.concatenate([obs, observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
         largest = int(np.argmax(component_key(sizes, comp))) if count else -1
         return Outcome(comp, own, total, sizes, obs, reward, hits, largest)
-
-    def gap_view(
-        self, pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float
-    ) -> np.ndarray:
-        """The gap view (:func:`sandbox.core.observation.gap_view`) of the agents at ``pos`` (the target's frame)."""
-        return observation.gap_view(pos, labels, points, radius, point_area)
 
 
 _F64, _F32, _I64, _BOOL = (np.dtype(t) for t in (np.float64, np.float32, np.int64, np.bool_))
@@ -130,14 +124,15 @@ class _Work:
 
     def __init__(self, ffi: Any, cap: int, k: int) -> None:
         m = len(observation.sensor_offsets(1.0))
-        obs_size = observation.BASE_OBS_SIZE
-        if obs_size != 15 + m + 5 * k:
-            raise ValueError(f"C kernel: BASE_OBS_SIZE {obs_size} does not fit {m} sensor points and {k} neighbours")
+        obs_size, stride = observation.BASE_OBS_SIZE, observation.OBS_SIZE
+        if obs_size != 15 + m + 5 * k or stride != obs_size + 32:
+            raise ValueError(f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps")
         dense = min(cap, graph.DENSE_LIMIT)
         links = max(1, dense * (dense - 1) // 2)
         self.cap, self.k = cap, k
         S = self.struct = ffi.new("struct ddm_work *")
         S.cap, S.dense_cap, S.k, S.n_sensor, S.obs_size, S.max_pairs = cap, dense, k, m, obs_size, links
+        S.obs_stride = stride
         specs = {
             "pos": (_F64, (cap, 2), "double[]"),
             "pv": (_F64, (cap, 4), "double[]"),
@@ -151,7 +146,7 @@ class _Work:
             "own": (_F64, (cap,), "double[]"),
             "scalars": (_F64, (3, cap), "double[]"),
             "sensor": (_BOOL, (cap, m), "uint8_t[]"),
-            "obs": (_F32, (cap, obs_size), "float[]"),
+            "obs": (_F32, (cap, stride), "float[]"),
             "hits": (_I64, (2, cap), "int64_t[]"),
             "reward": (_F64, (cap,), "double[]"),
         }
@@ -167,6 +162,8 @@ class _Work:
         self.rings: tuple[Any, Any, bool] | None = None
         self.frame: Frame | None = None  # the frame whose head is attached
         self.attached: tuple | None = None  # see CBackend._attach
+        #: (the env's gap points, how many are counted, those as a (2, m) float32 array gap_x and gap_y point into)
+        self.gaps: tuple[Any, int, np.ndarray] | None = None
 
     def hold_pairs(self, pairs: np.ndarray) -> None:
         """Copy ``pairs`` ((P, 2) rows into the agents) into the pairs buffer, grown when short."""
@@ -199,7 +196,6 @@ class CBackend(NumpyBackend):
         self._work: _Work | None = None
         self._rasters: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
         self._rings: tuple[Any, Any, Any] | None = None  # (target, offsets, ddm_sensor's constant arguments)
-        self._gap_points: tuple[Any, Any, Any] | None = None  # (the env's points, as float32, their buffer)
 
     def _work_for(self, n: int, k: int) -> _Work:
         """Buffers for ``n`` agents and ``k`` neighbour slots (grown to the next power of two when short)."""
@@ -239,6 +235,7 @@ class CBackend(NumpyBackend):
         disk_area: float,
         target_area: float,
         discount: float,
+        gaps: tuple[np.ndarray, float],
     ) -> Outcome:
         n, k = tab.near.shape
         w = self._work_for(n, k)
@@ -261,6 +258,7 @@ class CBackend(NumpyBackend):
         if at is None or at[0] is not coverage or at[1] is not offsets or at[2] is not frame:
             at = self._attach(w, coverage, offsets, frame)
         raster, polygon = at[3], at[4]
+        self._attach_gaps(w, n, *gaps)
         if not raster or not polygon:
             local = pv[:, 0:2] - offset
             if not raster:
@@ -317,6 +315,18 @@ class CBackend(NumpyBackend):
         polygon = self._attach_rings(w, coverage.target, offsets)
         w.attached = (coverage, offsets, frame, raster, polygon)
         return w.attached
+
+    def _attach_gaps(self, w: _Work, n: int, points: np.ndarray, point_area: float) -> None:
+        """Point ``w`` at the gap view's points for ``n`` agents (:func:`observation.gap_sample`) as float32
+        columns: converted once per target placement (and swarm size past ``GAP_PAIRS``)."""
+        pts, area = observation.gap_sample(n, points, point_area)
+        if w.gaps is not None and w.gaps[0] is points and w.gaps[1] == len(pts):
+            return
+        xy = _checked(np.ascontiguousarray(np.asarray(pts, dtype=_F32).T), _F32, (2, len(pts)), "gap points")
+        S = w.struct
+        S.gap_x, S.gap_y = (self.ffi.from_buffer("float[]", row) for row in xy)
+        S.n_gap, S.gap_area = len(pts), area
+        w.gaps = (points, len(pts), xy)  # keeps xy, which gap_x and gap_y point into, alive
 
     def _attach_frame(self, w: _Work, frame: Frame) -> None:
         if w.frame is not frame:

@@ -229,10 +229,8 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         t_area = self.target_area
         scene = (self._coverage, self.target_offset, self._sensor, self._frame, self._disk_area, t_area)
         comp, own, total, sizes, obs, reward, hits, big = b.evaluate(  # Eqs. 3-9, the observations
-            pv, tab, pairs, *scene, s.collision_discount
+            pv, tab, pairs, *scene, s.collision_discount, (self._gap_points, self._gap_area)
         )
-        gaps = b.gap_view(pos - self.target_offset, labels, self._gap_points, s.coverage_radius, self._gap_area)
-        obs = np.concatenate([obs, gaps], axis=1)
         group = comp[labels]
         member_sizes = sizes[labels]
         if self._faults.has_sensing:  # what the UAVs observe, not what is

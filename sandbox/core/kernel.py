@@ -30,6 +30,9 @@ struct ddm_raster {
 };
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
+    int64_t obs_stride, n_gap;
+    const float *gap_x, *gap_y;
+    double gap_area;
     double cr2, cb2, rr;
     double offset_x, offset_y, disk_area, target_area, radius, comm_range, vmax;
     const double *head;
@@ -51,12 +54,10 @@ struct ddm_work {
 };
 int64_t ddm_work_tables(struct ddm_work *W, int64_t n);
 int64_t ddm_work_finish(struct ddm_work *W, int64_t n);
-int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *pts, int64_t m,
-                     double radius, double point_area, float *out);
 const char *ddm_digest(void);
 """
 
-CFLAGS = ["-O2", "-std=c99"]
+CFLAGS = ["-O3", "-std=c99"]  # -O3 vectorizes the gap view's loops; no fast-math: numpy's results to the bit
 
 
 def source_digest() -> str:

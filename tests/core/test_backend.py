@@ -63,9 +63,12 @@ def test_tables_match_numpy(c):
         np.testing.assert_array_equal(got.near, want.near)
 
 
-def _args(pv, tab, pairs, cov, frame, offset=(0.0, 0.0)):
+def _args(pv, tab, pairs, cov, frame, offset=(0.0, 0.0), gaps=None):
     offsets = observation.sensor_offsets(cov.radius)
-    return (pv, tab, pairs, cov, np.asarray(offset), offsets, frame, np.pi * cov.radius**2, cov.area, 0.99)
+    if gaps is None:
+        pts = observation.grid_points(cov.target, observation.GAP_POINTS)
+        gaps = (pts, cov.area / len(pts))
+    return (pv, tab, pairs, cov, np.asarray(offset), offsets, frame, np.pi * cov.radius**2, cov.area, 0.99, gaps)
 
 
 def _outcomes(c, *args, **kwargs):
@@ -80,8 +83,10 @@ def _assert_outcomes_match(want, got):
     np.testing.assert_array_equal(got.sizes, want.sizes)
     np.testing.assert_array_equal(got.hits, want.hits)
     assert got.largest == want.largest
-    assert got.obs.dtype == np.float32 and got.obs.shape == want.obs.shape
+    assert got.obs.dtype == np.float32 and got.obs.shape == want.obs.shape == (len(got.own), observation.OBS_SIZE)
     np.testing.assert_allclose(got.obs, want.obs, rtol=1e-6, atol=1e-7)
+    gaps = slice(observation.BASE_OBS_SIZE, None)
+    np.testing.assert_array_equal(got.obs[:, gaps], want.obs[:, gaps])  # the gap view: equal to the bit
 
 
 def _random_tables(rng, n):
@@ -211,20 +216,19 @@ def _episode(scenario, path: str, which: str, seed: int = 0) -> tuple[list, list
 
 @needs_kernel
 def test_gap_view_matches_numpy_exactly(c):
+    """Random swarms, components, radii and points, none, and a swarm past GAP_PAIRS (both count on the
+    same every-k-th points): the gap view's columns are equal to the bit."""
     rng = np.random.default_rng(8)
-    for _ in range(60):
-        n = int(rng.integers(1, 50))
-        pos, labels = rng.uniform(-1, 1, (n, 2)), rng.integers(0, max(1, n // 3), n)
-        pts = rng.uniform(-1, 1, (int(rng.integers(1, 700)), 2))
-        r, area = float(rng.uniform(0.03, 0.3)), float(rng.uniform(1e-4, 1e-2))
-        want = observation.gap_view(pos, labels, pts, r, area)
-        assert np.array_equal(c.gap_view(pos, labels, pts, r, area), want)
-    big = rng.uniform(-1, 1, (500, 2))  # past GAP_PAIRS: both count on the same every-k-th points
-    pts = observation.grid_points(shapely.box(-1, -1, 1, 1), 600)
-    assert np.array_equal(c.gap_view(big, np.arange(500), pts, 0.05, 4 / len(pts)),
-                          observation.gap_view(big, np.arange(500), pts, 0.05, 4 / len(pts)))  # fmt: skip
-    with pytest.raises(ValueError, match="labels"):
-        c.gap_view(pos, np.full(len(pos), len(pos)), pts, 0.1, 0.01)
+    cov = RasterCoverage(shapely.box(-1, -1, 1, 1), 0.1)
+    for n in [*rng.integers(1, 50, 40).tolist(), 7, 500]:
+        pv = np.concatenate([rng.uniform(-1, 1, (n, 2)), np.zeros((n, 2))], axis=1)
+        tab = _random_tables(rng, n)
+        frame = observation.make_frame(cov.target, np.zeros(2), np.ones(2), 1.0, float(rng.uniform(0.03, 0.3)), 0.5)
+        pts = rng.uniform(-1, 1, (0 if n == 7 else int(rng.integers(1, 700)), 2))
+        if n == 500:
+            pts = observation.grid_points(cov.target, 600)
+        gaps = (pts, float(rng.uniform(1e-4, 1e-2)))
+        _assert_outcomes_match(*_outcomes(c, pv, tab, tab.pairs, cov, frame, gaps=gaps))
 
 
 @needs_kernel
