@@ -19,7 +19,7 @@ DEMO_STEPS = 150
 #: the learners ``train --algo`` selects
 ALGOS = ("maddpg", "mappo")
 #: the random-target part of the mix: ``paper`` 4..max_agents UAVs of r 0.12; ``wide`` 2-32 UAVs, r 0.05-0.15
-RANDOM_MIXES = ("paper", "wide", "rooms")
+RANDOM_MIXES = ("paper", "wide", "rooms", "sparse")
 #: per-learner defaults that differ from the paper's MADDPG settings
 ALGO_DEFAULTS: dict[str, dict[str, object]] = {
     "maddpg": {},

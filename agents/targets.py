@@ -152,18 +152,26 @@ def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -
     )
 
 
+def _disk_share(rng: np.random.Generator, low: float) -> float:
+    """The share ``N pi r^2 / area`` a wide-mix target is drawn for: uniform in 0.4-1.6, or log-uniform
+    in ``low``-1.6 when ``low`` is below 0.4 (sparse swarms on large targets as often as dense ones)."""
+    if low >= 0.4:
+        return float(rng.uniform(0.4, 1.6))
+    return float(math.exp(rng.uniform(math.log(low), math.log(1.6))))
+
+
 def _scaled_free_form(
-    rng: np.random.Generator, count: int, radius: float
+    rng: np.random.Generator, count: int, radius: float, share_low: float = 0.4
 ) -> tuple[list[list[float]], list[list[list[float]]]]:
-    """A :func:`random_target` scaled so that ``count`` disks of ``radius`` could cover 40-160% of it, as
-    far as the world allows (a 1 x 0.5 rectangle if 100 draws all fail)."""
+    """A :func:`random_target` scaled so that ``count`` disks of ``radius`` could cover a
+    :func:`_disk_share` of it, as far as the world allows (a 1 x 0.5 rectangle if 100 draws all fail)."""
     import shapely
 
     for _ in range(100):
         ring, holes = random_target(rng)
         pts = np.array(ring)
         area = shapely.Polygon(ring, holes).area
-        want = count * math.pi * radius**2 / rng.uniform(0.4, 1.6)
+        want = count * math.pi * radius**2 / _disk_share(rng, share_low)
         scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
         scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
         ring = (pts * scale).round(4).tolist()
@@ -174,11 +182,20 @@ def _scaled_free_form(
     return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
 
 
-def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32, thin: float = 0.0) -> Scenario:
-    """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0.
+def wide_scenario(
+    base: Scenario,
+    rng: np.random.Generator,
+    max_count: int = 32,
+    thin: float = 0.0,
+    share_low: float = 0.4,
+    log_comm: bool = False,
+) -> Scenario:
+    """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
+    (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones).
 
     The target is a random free-form shape (:func:`random_target`) rescaled so
-    that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``),
+    that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``;
+    from ``share_low`` on a log scale when it is below 0.4, see :func:`_disk_share`),
     as far as the 2 x 2 world allows; rotation, placement and spawn are random.
     With probability ``thin`` it is a corridor or rooms target instead
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
@@ -187,7 +204,10 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32,
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
     radius = float(rng.uniform(0.05, 0.15))
-    comm = float(rng.uniform(2 * radius, 1.0))
+    if log_comm:
+        comm = float(math.exp(rng.uniform(math.log(2 * radius), 0.0)))
+    else:
+        comm = float(rng.uniform(2 * radius, 1.0))
     drawn = None
     if thin and rng.random() < thin:
         for _ in range(100):
@@ -196,9 +216,9 @@ def wide_scenario(base: Scenario, rng: np.random.Generator, max_count: int = 32,
                 break
     if drawn is not None:
         (ring, area), holes = drawn, []
-        count = int(np.clip(round(area * rng.uniform(0.4, 1.6) / (math.pi * radius**2)), 2, max_count))
+        count = int(np.clip(round(area * _disk_share(rng, share_low) / (math.pi * radius**2)), 2, max_count))
     else:
-        ring, holes = _scaled_free_form(rng, count, radius)
+        ring, holes = _scaled_free_form(rng, count, radius, share_low)
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),

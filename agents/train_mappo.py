@@ -61,8 +61,15 @@ UPDATE_FIELDS = (
 )
 
 
-#: the share of the ``rooms`` mix's random targets that are corridors or rooms joined by passages
+#: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
 THIN_SHARE = 1 / 3
+#: :func:`wide_scenario`'s options for each wide mix; ``sparse`` adds small swarms on large targets
+#: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0)
+WIDE_MIXES: dict[str, dict[str, Any]] = {
+    "wide": {},
+    "rooms": {"thin": THIN_SHARE},
+    "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
+}
 
 
 def _boundaries(cfg: TrainConfig) -> list[int]:
@@ -162,8 +169,8 @@ def train_mappo(
         if not scenarios or rng.random() < cfg.random_targets:
             if cfg.random_mix == "paper":
                 s = random_scenario(base, rng, cfg.max_agents)
-            else:  # wide; rooms: a third of the wide draws thin (corridors, rooms and passages)
-                s = wide_scenario(base, rng, thin=THIN_SHARE if cfg.random_mix == "rooms" else 0.0)
+            else:
+                s = wide_scenario(base, rng, **WIDE_MIXES[cfg.random_mix])
             return CoverageEnv(s), "random"
         k = int(rng.integers(len(scenarios)))
         if (labels[k], slot) not in envs:

@@ -30,3 +30,25 @@ def test_thin_targets_are_corridors_and_rooms_a_few_disks_wide_that_fit_the_worl
         corridors += poly.buffer(-2 * r).is_empty  # no room: a corridor at most 4r wide
         assert not poly.buffer(-1.05 * r).is_empty  # a disk fits inside (passages are 2.2r and up)
     assert 15 <= corridors <= 45  # about half corridors, half rooms
+
+
+def test_the_sparse_mix_draws_small_swarms_on_large_targets_and_short_comm_ranges():
+    from agents.train_mappo import WIDE_MIXES
+
+    rng, base = np.random.default_rng(6), load("paper-exp1-n4")
+    wide = [targets.wide_scenario(base, rng) for _ in range(150)]
+    sparse = [targets.wide_scenario(base, rng, **WIDE_MIXES["sparse"]) for _ in range(150)]
+
+    def share(s):  # what the swarm's disks could cover of the target
+        return s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area
+
+    def hops(s):  # comm range in coverage radii
+        return s.comm_range / s.coverage_radius
+
+    assert min(map(share, wide)) > 0.3  # the wide mix: 40-160%, give or take the world's edge and rounding
+    assert np.mean([share(s) < 0.3 for s in sparse]) > 0.15  # sparse: a log scale from 15% (the world caps large ones)
+    short = [np.mean([hops(s) < 3 for s in mix]) for mix in (wide, sparse)]  # comm range under 3r
+    assert short[1] > 1.5 * short[0]
+    for s in sparse:
+        poly = s.target_polygon()
+        assert poly.is_valid and 2 <= s.count <= 32 and 2 * s.coverage_radius - 1e-3 <= s.comm_range <= 1.0
