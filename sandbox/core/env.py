@@ -153,7 +153,7 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
             bounds = self._local_target.bounds
             self._set_offset(self._motion.advance(self.target_offset, bounds, self.scenario.bounds, self.scenario.dt))
         self.t += 1
-        self._evaluate(contacts)  # comm graph, coverage, reward, observations
+        self._evaluate(contacts, self.world.stepped)  # comm graph, coverage, reward, observations
         step_rewards, step_infos = self._rewards, self._infos
         if self._fire_due():  # the scheduled events of this step
             self._evaluate_quiet()  # the step's rewards stand for the killed; observations show the survivors
@@ -211,11 +211,12 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         return thrust
 
     # -- the pure pipeline --------------------------------------------------
-    def _evaluate(self, contacts: set[tuple[int, int]]) -> None:
-        """Graph, coverage, penalty, reward and observations of the live agents; appends to history."""
+    def _evaluate(self, contacts: set[tuple[int, int]], records: tuple | None = None) -> None:
+        """Graph, coverage, penalty, reward and observations of the live agents; appends to history.
+        ``records``: the live UAVs' (indices, x y vx vy rows) when just read (else read here)."""
         s, b = self.scenario, self.backend
         assert self.world is not None
-        live, pv = self.world.live_records()
+        live, pv = records if records is not None else self.world.live_records()
         pos, n = pv[:, 0:2], len(live)
         tab = b.tables(pos, s.comm_range, s.body_radius, NEIGHBOURS)  # Eq. 2, Algorithm 1, Eq. 8's test
         self.failed_links = np.zeros((0, 2), dtype=np.int64)

@@ -64,6 +64,8 @@ class World:
         self._wrecks: dict[int, tuple[float, float]] = {}
         self._shape_index: dict[pymunk.Shape, int] = {}
         self._contacts: set[tuple[int, int]] = set()
+        #: ``live_records()`` as the last ``step`` left them (a drag, kill or add since makes them stale)
+        self.stepped: tuple[np.ndarray, np.ndarray] | None = None
         self._mouse_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._mouse_joint: pymunk.PivotJoint | None = None
         self.grabbed: int | None = None
@@ -212,7 +214,9 @@ class World:
         pymunk clears a body's force after each ``space.step``, so the forces
         are written again (one batch call) before each of the ``SUBSTEPS``.
         A dead or grabbed UAV gets no thrust. Returns the UAV pairs that
-        touched during the step (pymunk contacts).
+        touched during the step (pymunk contacts); ``stepped`` holds
+        ``live_records()`` as the step left them, read once for the walls and
+        the caller.
         """
         self._contacts = set()
         forces = np.asarray(thrust, dtype=float) * THRUST
@@ -226,22 +230,25 @@ class World:
             if pushed:
                 pmbatch.set_space_bodies(self.space, _FORCE, self._force_buf)
             self.space.step(self.dt / SUBSTEPS)
-        self._keep_inside()
+        records = self.live_records()
+        self.stepped = self.live_records() if self._keep_inside(*records) else records
         return self._contacts
 
-    def _keep_inside(self) -> None:
+    def _keep_inside(self, live: np.ndarray, rec: np.ndarray) -> bool:
         """Put back inside the walls (stopped) any UAV whose centre a drag or a crowd pressed
-        past the bounds; a UAV resting against a wall (pymunk lets it sink up to the collision
-        slop, far less than its radius) is left alone."""
-        live, rec = self.live_records()
+        past the bounds (``rec``: the live UAVs' records); a UAV resting against a wall (pymunk
+        lets it sink up to the collision slop, far less than its radius) is left alone.
+        Returns whether any was moved."""
         xmin, ymin, xmax, ymax = self.bounds
         x, y = rec[:, 0], rec[:, 1]
         out = (x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)
-        for idx in live[out].tolist():
+        moved = live[out].tolist()
+        for idx in moved:
             body = self.bodies[idx]
             body.position = self._clamp(tuple(body.position))
             body.velocity = (0.0, 0.0)
             self.space.reindex_shapes_for_body(body)
+        return bool(moved)
 
     # -- state ----------------------------------------------------------------
     @property

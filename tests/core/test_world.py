@@ -16,7 +16,8 @@ SLOP = 0.006
 
 
 def push(world: World, action: str | dict[int, str], steps: int = 1) -> set[tuple[int, int]]:
-    """Step with one action for every live UAV (or per-UAV actions); returns all contacts seen."""
+    """Step with one action for every live UAV (or per-UAV actions); returns all contacts seen.
+    After each step, the records the step kept are the ones a fresh read gives."""
     seen: set[tuple[int, int]] = set()
     for _ in range(steps):
         thrust = np.zeros((world.size, 2))
@@ -24,6 +25,8 @@ def push(world: World, action: str | dict[int, str], steps: int = 1) -> set[tupl
             a = action if isinstance(action, str) else action.get(i, "stay")
             thrust[i] = ACTION_VECTORS[ACTIONS.index(a)]
         seen |= world.step(thrust)
+        for kept, read in zip(world.stepped, world.live_records()):
+            np.testing.assert_array_equal(kept, read)
     return seen
 
 
@@ -140,6 +143,8 @@ def test_random_steps_with_kills_adds_and_moves_stay_inside():
         if t % 29 == 3:
             w.move_agent(int(rng.choice(np.flatnonzero(w.alive))), tuple(rng.uniform(-1.2, 1.2, size=2)))
         w.step(ACTION_VECTORS[rng.integers(5, size=w.size)])
+        for kept, read in zip(w.stepped, w.live_records()):
+            np.testing.assert_array_equal(kept, read)
         # a body hitting a wall at top speed sinks in for a substep (<= 0.025), its centre never leaves
         assert inside(w, slack=R), f"a body left the world at step {t}"
         assert np.all(np.isfinite(w.positions())) and np.all(np.isfinite(w.velocities()))
@@ -192,3 +197,13 @@ def test_nearest_finds_live_uavs_only():
     assert w.nearest((0.09, 0.0), 0.05) is None
     assert w.nearest((0.09, 0.0), 0.2) == 0
     assert math.isclose(w.positions()[1, 0], 0.1)
+
+
+def test_a_uav_pressed_past_a_wall_is_put_back_and_the_kept_records_show_it():
+    w = World(BOUNDS, R)
+    w.add_agent((0.0, 0.0))
+    w.add_agent((0.5, 0.5))
+    w.bodies[1].position = (1.4, 0.5)  # as a crowd or a drag can press it, past the wall
+    push(w, "stay")  # push() also holds w.stepped equal to a fresh read
+    live, rec = w.stepped
+    assert live.tolist() == [0, 1] and rec[1, 0] <= 1.0 - R + SLOP and tuple(rec[1, 2:]) == (0.0, 0.0)
