@@ -236,7 +236,8 @@ def train_mappo(
             write_log(out / "eval.csv", evals, EVAL_FIELDS)
         if rows:
             extra = f" + {cfg.random_mix} random targets" if cfg.random_targets > 0 else ""
-            title = f"MAPPO from scratch ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
+            start = f"warm start from {Path(cfg.warm_start).parent.name}" if cfg.warm_start else "from scratch"
+            title = f"MAPPO {start} ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
         if episode in cfg.snapshots:
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
