@@ -1,5 +1,6 @@
 /* The gap view in C (sandbox.core.observation.gap_view is the reference; tests/core/test_backend.py
- * holds the two equal). Built with _kernel.c into one module by sandbox/core/kernel.py. */
+ * holds the two equal). Compiled after _kernel.c and before _work_kernel.c, whose ddm_work_finish calls it,
+ * into one module by sandbox/core/kernel.py. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -14,7 +15,7 @@
  * numpy's: float32 offsets and squared distances against float32 thresholds, then
  * a = count * point_area / (pi r^2) and a / (1 + a) in double. Called by ddm_work_finish. Returns 0,
  * -1 when out of memory, -3 when a label is outside 0 .. n - 1. */
-int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
+static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
                      int64_t m, double radius, double point_area, float *out, int64_t stride)
 {
     const int64_t width = GAP_SECTORS * GAP_BANDS;

@@ -19,7 +19,7 @@ from typing import Any
 
 SOURCE = Path(__file__).with_name("_kernel.c")
 #: every C file of the module, compiled as one unit in this order
-SOURCES = (SOURCE, Path(__file__).with_name("_gap_kernel.c"))
+SOURCES = (SOURCE, Path(__file__).with_name("_gap_kernel.c"), Path(__file__).with_name("_work_kernel.c"))
 MODULE = "_ddmdac_kernel"
 
 CDEF = """
@@ -111,7 +111,7 @@ def _find() -> tuple[Any, str]:
         return None, "not built (run `make kernel`): numpy backend"
     built = mod.ffi.string(mod.lib.ddm_digest()).decode()
     if built != source_digest():
-        return None, "stale (older than sandbox/core/_kernel.c or _gap_kernel.c; run `make kernel`): numpy backend"
+        return None, "stale (older than its C sources; run `make kernel`): numpy backend"
     return mod, f"C kernel {built}"
 
 
