@@ -126,6 +126,15 @@ def test_tiny_mappo_run_writes_self_describing_checkpoints_that_fly(tmp_path):
     assert set(acts) == set(env.agents) and all(np.isfinite(a).all() for a in acts.values())
 
 
+def test_a_run_on_the_sparse_mix_trains_on_random_swarms_and_records_the_mix(tmp_path):
+    out = tmp_path / "run"
+    train_mappo(_cfg(4, random_targets=1.0, random_mix="sparse", reward="difference"), out, progress=False)
+    meta = load_actor(out / "actor.pt")[1]
+    assert meta["mix"]["random_mix"] == "sparse"
+    rows = _log(out / "log.csv")
+    assert [r["scenario"] for r in rows] == ["random"] * 4 and len({r["agents"] for r in rows}) > 1
+
+
 def test_mappo_resume_equals_an_uninterrupted_run(tmp_path):
     straight, split = tmp_path / "straight", tmp_path / "split"
     cfg = _cfg(6, checkpoint_every=100, reward="difference")
