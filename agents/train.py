@@ -45,6 +45,20 @@ from .config import TrainConfig
 #: files of a run in its output folder (``actor_epN.pt`` snapshots besides)
 RUN_FILES = ("train_state.pt", "actor.pt", "log.csv", "learning_curve.png", "actor_warmstart.pt")
 RUN_FILES += ("updates.csv", "diagnostics.png", "eval.csv")  # the learners' diagnostics and evaluations
+#: the snapshots' files (MAPPO keeps a train state beside each actor)
+SNAPSHOTS = ("actor_ep", "train_state_ep")
+
+
+def _snapshots(out: Path) -> list[Path]:
+    return sorted(p for prefix in SNAPSHOTS for p in out.glob(f"{prefix}*.pt"))
+
+
+def _is_run_temporary(name: str) -> bool:
+    """Whether ``name`` is a temporary file an atomic write of a run file left (``.STEM-XXXX.tmp.pt``)."""
+    stem = name[1:].split("-", 1)[0]
+    return stem in {Path(f).stem for f in RUN_FILES} or any(
+        stem.startswith(prefix) and stem[len(prefix) :].isdigit() for prefix in SNAPSHOTS
+    )
 
 
 def write_log(path: Path, rows: list[dict[str, Any]], fields: tuple[str, ...] = LOG_FIELDS) -> None:
@@ -113,7 +127,7 @@ def check_out(out: Path, resume: bool, overwrite: bool) -> bool:
         raise UserError(f"--out: cannot write in {str(probe)!r}: permission denied")
     if resume and overwrite:
         raise UserError("--overwrite: cannot be combined with --resume")
-    held = [f for f in RUN_FILES if (out / f).exists()] + sorted(p.name for p in out.glob("actor_ep*.pt"))
+    held = [f for f in RUN_FILES if (out / f).exists()] + [p.name for p in _snapshots(out)]
     has_state = (out / "train_state.pt").exists()
     if held and not overwrite and not (resume and has_state):
         how = "--overwrite to replace it" if not has_state else "--resume to continue it or --overwrite to replace it"
@@ -126,10 +140,10 @@ def clear_run(out: Path, overwrite: bool) -> None:
     if not out.is_dir():
         return
     for p in out.glob(".*.tmp*"):
-        if p.is_file() and any(p.name.startswith(f".{Path(f).stem}-") for f in RUN_FILES + ("actor_ep",)):
+        if p.is_file() and _is_run_temporary(p.name):
             p.unlink()
     if overwrite:
-        for p in [out / f for f in RUN_FILES] + list(out.glob("actor_ep*.pt")):
+        for p in [out / f for f in RUN_FILES] + _snapshots(out):
             if p.is_file():
                 p.unlink()
 

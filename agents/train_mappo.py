@@ -14,7 +14,8 @@ teacher: the checkpoints' ``meta`` say so.
 Files in the output folder are those of the MADDPG trainer
 (``train_state.pt``, ``actor.pt``, ``log.csv``, ``learning_curve.png``,
 ``actor_epN.pt``) plus ``updates.csv`` (one row of learner diagnostics per
-rollout) and, with ``eval_every``, ``eval.csv``. Rollouts end exactly at the
+rollout), ``train_state_epN.pt`` beside each snapshot (what ``--warm-start``
+reads, about 1 MB) and, with ``eval_every``, ``eval.csv``. Rollouts end exactly at the
 checkpoint, snapshot and evaluation episodes, so ``--resume`` continues a
 run as if it had never stopped.
 """
@@ -239,8 +240,9 @@ def train_mappo(
             start = f"warm start from {Path(cfg.warm_start).parent.name}" if cfg.warm_start else "from scratch"
             title = f"MAPPO {start} ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
-        if episode in cfg.snapshots:
+        if episode in cfg.snapshots:  # the actor to fly, and the state a later run can --warm-start from
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
+            checkpoint.save(state, out / f"train_state_ep{episode}.pt")
 
     caught, handlers = checkpoint.catch_stop_signals()
     if done == 0 and 0 in cfg.snapshots:

@@ -123,8 +123,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--warm-start",
         default=d.warm_start,
         metavar="RUN/train_state.pt",
-        help="start from another MAPPO run's networks (new observation inputs get zero weights; a fresh "
-        "optimizer and episode count; recorded in the checkpoints' meta)",
+        help="start from another MAPPO run's networks, at its end or at a snapshot (RUN/train_state_epN.pt; "
+        "new observation inputs get zero weights; a fresh optimizer and episode count; recorded in the "
+        "checkpoints' meta)",
     )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(

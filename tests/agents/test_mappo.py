@@ -135,6 +135,18 @@ def test_a_run_on_the_sparse_mix_trains_on_random_swarms_and_records_the_mix(tmp
     assert [r["scenario"] for r in rows] == ["random"] * 4 and len({r["agents"] for r in rows}) > 1
 
 
+def test_a_snapshot_keeps_its_train_state_and_a_warm_start_from_it_flies_the_snapshot(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    train_mappo(_cfg(6, snapshots=(4,)), first, progress=False)
+    snap = load_actor(first / "actor_ep4.pt")[0].state_dict()
+    assert not all(torch.equal(snap[k], v) for k, v in load_actor(first / "actor.pt")[0].state_dict().items())
+    cfg = _cfg(2, snapshots=(0,), warm_start=str(first / "train_state_ep4.pt"))
+    train_mappo(cfg, second, progress=False)
+    start, meta = load_actor(second / "actor_ep0.pt")[0].state_dict(), load_actor(second / "actor.pt")[1]
+    assert all(torch.equal(start[k], snap[k]) for k in snap)  # the warm start begins at the snapshot
+    assert meta["warm_start"]["episodes"] == 4
+
+
 def test_mappo_resume_equals_an_uninterrupted_run(tmp_path):
     straight, split = tmp_path / "straight", tmp_path / "split"
     cfg = _cfg(6, checkpoint_every=100, reward="difference")

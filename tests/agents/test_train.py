@@ -100,10 +100,12 @@ def test_resume_cuts_back_to_the_state_and_removes_stale_temporary_files(tmp_pat
         w = csv.DictWriter(f, fieldnames=LOG_FIELDS)
         w.writeheader()
         w.writerows(rows[:1])
-    (out / ".train_state-abc123.tmp.pt").write_bytes(b"partial")
+    for name in (".train_state-abc123.tmp.pt", ".actor_ep2-x1.tmp.pt", ".train_state_ep2-y2.tmp.pt"):
+        (out / name).write_bytes(b"partial")
+    (out / ".notes-z3.tmp.txt").write_bytes(b"the user's own")
     train(cfg, out, resume=True, progress=False)
     assert [int(r["episode"]) for r in _log(out / "log.csv")] == [1, 2, 3, 4]
-    assert not [p for p in out.iterdir() if ".tmp" in p.name]
+    assert [p.name for p in out.iterdir() if ".tmp" in p.name] == [".notes-z3.tmp.txt"]
 
 
 def test_checkpoints_at_every_tenth_of_the_run(tmp_path):
