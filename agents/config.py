@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, fields
 from sandbox.core.errors import UserError
 
 from .checkpoint import MAX_EPISODES, MAX_LAYERS, MAX_WIDTH
+from .targets import WIDE_MIXES
 
 MAX_BUFFER = 10_000_000
 MAX_AGENTS = 256
@@ -18,8 +19,9 @@ MAX_COUNT = 1_000_000  # demonstration episodes, BC steps, DAgger rounds and epi
 DEMO_STEPS = 150
 #: the learners ``train --algo`` selects
 ALGOS = ("maddpg", "mappo")
-#: the random-target part of the mix: ``paper`` 4..max_agents UAVs of r 0.12; ``wide`` 2-32 UAVs, r 0.05-0.15
-RANDOM_MIXES = ("paper", "wide", "rooms", "sparse")
+#: the random-target part of the mix: ``paper`` 4..max_agents UAVs of r 0.12, or one of the wide mixes
+#: (2-32 UAVs, r 0.05-0.15; ``agents.targets.WIDE_MIXES``)
+RANDOM_MIXES = ("paper", *WIDE_MIXES)
 #: per-learner defaults that differ from the paper's MADDPG settings
 ALGO_DEFAULTS: dict[str, dict[str, object]] = {
     "maddpg": {},

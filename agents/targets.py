@@ -135,6 +135,17 @@ def thin_target(rng: np.random.Generator, radius: float) -> tuple[list[list[floa
     return (out, float(poly.area)) if poly.is_valid else None
 
 
+#: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
+THIN_SHARE = 1 / 3
+#: :func:`wide_scenario`'s options for each wide mix; ``sparse`` adds small swarms on large targets
+#: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0)
+WIDE_MIXES: dict[str, dict[str, Any]] = {
+    "wide": {},
+    "rooms": {"thin": THIN_SHARE},
+    "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
+}
+
+
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
     """``base`` with a random free-form target, 4..``max_agents`` UAVs, a random comm range, spawn and rotation."""
     ring, holes = random_target(rng)

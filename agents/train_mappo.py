@@ -62,17 +62,6 @@ UPDATE_FIELDS = (
 )
 
 
-#: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
-THIN_SHARE = 1 / 3
-#: :func:`wide_scenario`'s options for each wide mix; ``sparse`` adds small swarms on large targets
-#: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0)
-WIDE_MIXES: dict[str, dict[str, Any]] = {
-    "wide": {},
-    "rooms": {"thin": THIN_SHARE},
-    "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
-}
-
-
 def _boundaries(cfg: TrainConfig) -> list[int]:
     """The episodes a rollout must end at: checkpoints, tenths of the run, snapshots, evaluations, the end."""
     marks = {cfg.episodes} | {-(-k * cfg.episodes // 10) for k in range(1, 11)}
@@ -124,7 +113,7 @@ def train_mappo(
     from .curve_eval import EVAL_FIELDS, evaluate_actor
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss
     from .rollout import MAX_ADDED, Episode
-    from .targets import random_scenario, wide_scenario
+    from .targets import WIDE_MIXES, random_scenario, wide_scenario
     from .vec_rollout import collect
 
     cfg.check()

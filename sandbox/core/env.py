@@ -148,12 +148,12 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         thrust = self._thrust(actions)  # actions
         if self._faults.has_thrust:  # actuator faults and wind
             thrust = self._faults.thrust(self.t, thrust, self.world.positions)
-        contacts = self.world.step(thrust)  # physics
+        contacts, records = self.world.step(thrust)  # physics
         if self._motion is not None:  # a moving target (dynamic area coverage)
             bounds = self._local_target.bounds
             self._set_offset(self._motion.advance(self.target_offset, bounds, self.scenario.bounds, self.scenario.dt))
         self.t += 1
-        self._evaluate(contacts, self.world.stepped)  # comm graph, coverage, reward, observations
+        self._evaluate(contacts, records)  # comm graph, coverage, reward, observations
         step_rewards, step_infos = self._rewards, self._infos
         if self._fire_due():  # the scheduled events of this step
             self._evaluate_quiet()  # the step's rewards stand for the killed; observations show the survivors

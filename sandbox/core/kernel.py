@@ -17,9 +17,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-SOURCE = Path(__file__).with_name("_kernel.c")
 #: every C file of the module, compiled as one unit in this order
-SOURCES = (SOURCE, Path(__file__).with_name("_gap_kernel.c"), Path(__file__).with_name("_work_kernel.c"))
+SOURCES = tuple(Path(__file__).with_name(name) for name in ("_kernel.c", "_gap_kernel.c", "_work_kernel.c"))
 MODULE = "_ddmdac_kernel"
 
 CDEF = """

@@ -64,8 +64,6 @@ class World:
         self._wrecks: dict[int, tuple[float, float]] = {}
         self._shape_index: dict[pymunk.Shape, int] = {}
         self._contacts: set[tuple[int, int]] = set()
-        #: ``live_records()`` as the last ``step`` left them (a drag, kill or add since makes them stale)
-        self.stepped: tuple[np.ndarray, np.ndarray] | None = None
         self._mouse_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._mouse_joint: pymunk.PivotJoint | None = None
         self.grabbed: int | None = None
@@ -208,15 +206,14 @@ class World:
             self._live = (live, rec_of[live], np.flatnonzero(uav), native[uav], records)
         return self._live
 
-    def step(self, thrust: np.ndarray) -> set[tuple[int, int]]:
+    def step(self, thrust: np.ndarray) -> tuple[set[tuple[int, int]], tuple[np.ndarray, np.ndarray]]:
         """Advance one env step with ``thrust`` ((N_total, 2), in units of THRUST).
 
         pymunk clears a body's force after each ``space.step``, so the forces
         are written again (one batch call) before each of the ``SUBSTEPS``.
         A dead or grabbed UAV gets no thrust. Returns the UAV pairs that
-        touched during the step (pymunk contacts); ``stepped`` holds
-        ``live_records()`` as the step left them, read once for the walls and
-        the caller.
+        touched during the step (pymunk contacts) and ``live_records()`` as
+        the step left them (read once, for the walls and for the caller).
         """
         self._contacts = set()
         forces = np.asarray(thrust, dtype=float) * THRUST
@@ -231,8 +228,7 @@ class World:
                 pmbatch.set_space_bodies(self.space, _FORCE, self._force_buf)
             self.space.step(self.dt / SUBSTEPS)
         records = self.live_records()
-        self.stepped = self.live_records() if self._keep_inside(*records) else records
-        return self._contacts
+        return self._contacts, self.live_records() if self._keep_inside(*records) else records
 
     def _keep_inside(self, live: np.ndarray, rec: np.ndarray) -> bool:
         """Put back inside the walls (stopped) any UAV whose centre a drag or a crowd pressed

@@ -33,11 +33,9 @@ def test_thin_targets_are_corridors_and_rooms_a_few_disks_wide_that_fit_the_worl
 
 
 def test_the_sparse_mix_draws_small_swarms_on_large_targets_and_short_comm_ranges():
-    from agents.train_mappo import WIDE_MIXES
-
     rng, base = np.random.default_rng(6), load("paper-exp1-n4")
     wide = [targets.wide_scenario(base, rng) for _ in range(150)]
-    sparse = [targets.wide_scenario(base, rng, **WIDE_MIXES["sparse"]) for _ in range(150)]
+    sparse = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["sparse"]) for _ in range(150)]
 
     def share(s):  # what the swarm's disks could cover of the target
         return s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area

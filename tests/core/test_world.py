@@ -17,15 +17,16 @@ SLOP = 0.006
 
 def push(world: World, action: str | dict[int, str], steps: int = 1) -> set[tuple[int, int]]:
     """Step with one action for every live UAV (or per-UAV actions); returns all contacts seen.
-    After each step, the records the step kept are the ones a fresh read gives."""
+    After each step, the records the step returned are the ones a fresh read gives."""
     seen: set[tuple[int, int]] = set()
     for _ in range(steps):
         thrust = np.zeros((world.size, 2))
         for i in range(world.size):
             a = action if isinstance(action, str) else action.get(i, "stay")
             thrust[i] = ACTION_VECTORS[ACTIONS.index(a)]
-        seen |= world.step(thrust)
-        for kept, read in zip(world.stepped, world.live_records()):
+        touched, records = world.step(thrust)
+        seen |= touched
+        for kept, read in zip(records, world.live_records()):
             np.testing.assert_array_equal(kept, read)
     return seen
 
@@ -142,8 +143,8 @@ def test_random_steps_with_kills_adds_and_moves_stay_inside():
             w.add_agent(tuple(rng.uniform(-1.5, 1.5, size=2)))
         if t % 29 == 3:
             w.move_agent(int(rng.choice(np.flatnonzero(w.alive))), tuple(rng.uniform(-1.2, 1.2, size=2)))
-        w.step(ACTION_VECTORS[rng.integers(5, size=w.size)])
-        for kept, read in zip(w.stepped, w.live_records()):
+        _, records = w.step(ACTION_VECTORS[rng.integers(5, size=w.size)])
+        for kept, read in zip(records, w.live_records()):
             np.testing.assert_array_equal(kept, read)
         # a body hitting a wall at top speed sinks in for a substep (<= 0.025), its centre never leaves
         assert inside(w, slack=R), f"a body left the world at step {t}"
@@ -204,6 +205,7 @@ def test_a_uav_pressed_past_a_wall_is_put_back_and_the_kept_records_show_it():
     w.add_agent((0.0, 0.0))
     w.add_agent((0.5, 0.5))
     w.bodies[1].position = (1.4, 0.5)  # as a crowd or a drag can press it, past the wall
-    push(w, "stay")  # push() also holds w.stepped equal to a fresh read
-    live, rec = w.stepped
+    _, (live, rec) = w.step(np.zeros((w.size, 2)))
+    for kept, read in zip((live, rec), w.live_records()):
+        np.testing.assert_array_equal(kept, read)
     assert live.tolist() == [0, 1] and rec[1, 0] <= 1.0 - R + SLOP and tuple(rec[1, 2:]) == (0.0, 0.0)
