@@ -62,55 +62,78 @@ class Plan:
         return cls(episodes=16, seeds=1, eval_episodes=2, reward_path="fast", hidden=(16, 16), envs=4)
 
 
-def _train_one(plan: Plan, scenario: str, seed: int, out: Path) -> Path:
+def _train_one(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> Path:
+    """Train one actor into ``out``; with ``resume`` a run found there continues (a finished one is kept)."""
     from .train import train
     from .train_mappo import train_mappo
 
     opts: dict[str, Any] = dict(scenarios=[scenario], episodes=plan.episodes, seed=seed, hidden=plan.hidden)
     opts |= dict(random_targets=0.0, failure_prob=0.0, snapshots=())
+    again = dict(resume=resume and out.exists(), overwrite=not resume, progress=False)
     if plan.algo == "mappo":
         cfg = TrainConfig.for_algo("mappo", **opts, envs=plan.envs, reward=plan.reward)
-        train_mappo(cfg, out, overwrite=True, progress=False)
+        train_mappo(cfg, out, **again)
     else:
         warm = min(10_000, plan.episodes * 150 // 4)
         cfg = TrainConfig.for_algo(
             "maddpg", **opts, warmup=warm, checkpoint_every=max(1, plan.episodes), reward=plan.reward
         )
-        train(cfg, out, overwrite=True, progress=False)
+        train(cfg, out, **again)
     return out / "actor.pt"
 
 
-def run(plan: Plan, out: Path, experiments: tuple[int, ...] = (1, 2, 3), log: Any = print) -> dict[str, Any]:
-    """Train, evaluate and write ``results.md``, ``results.json`` and the plots into ``out``."""
+def _job(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> dict[str, Any]:
+    """One (scenario, seed): its actor trained and flown, and both baselines on the same seeds."""
     from .evaluate import evaluate
+
+    actor = _train_one(plan, scenario, seed, out / "runs" / f"{scenario}-seed{seed}", resume)
+    fly = dict(episodes=plan.eval_episodes, seed=1000 * seed, reward_path=plan.reward_path, progress=False)
+    r = evaluate(scenario, "learned", actor=str(actor), **fly)
+    row = {"seed": seed, "coverage": r["coverage_mean"], "of_limit": r["coverage_of_limit"],
+           "collisions": r["collisions_mean"], "limit": r["limit"]}  # fmt: skip
+    return row | {name: evaluate(scenario, name, **fly)["coverage_mean"] for name in BASELINES}
+
+
+def run(
+    plan: Plan,
+    out: Path,
+    experiments: tuple[int, ...] = (1, 2, 3),
+    log: Any = print,
+    workers: int = 1,
+    resume: bool = False,
+) -> dict[str, Any]:
+    """Train, evaluate and write ``results.md``, ``results.json`` and the plots into ``out``.
+
+    Every (scenario, seed) is its own seeded job, so ``workers`` processes give
+    the figures one process does. ``resume`` keeps the runs already in
+    ``out/runs`` (an interrupted one continues from its last checkpoint).
+    """
+    from concurrent.futures import ProcessPoolExecutor
 
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {"plan": {**plan.__dict__, "hidden": list(plan.hidden)}, "rows": []}
-    for exp in experiments:
-        for scenario, paper in EXPERIMENTS[exp]:
-            row: dict[str, Any] = {"experiment": exp, "scenario": scenario, "paper": paper, "seeds": []}
-            for seed in range(plan.seeds):
-                actor = _train_one(plan, scenario, seed, out / "runs" / f"{scenario}-seed{seed}")
-                r = evaluate(scenario, "learned", actor=str(actor), episodes=plan.eval_episodes,
-                             seed=1000 * seed, reward_path=plan.reward_path, progress=False)  # fmt: skip
-                row["seeds"].append({"seed": seed, "coverage": r["coverage_mean"], "of_limit": r["coverage_of_limit"],
-                                     "collisions": r["collisions_mean"]})  # fmt: skip
-                row["limit"] = r["limit"]
-            for name in BASELINES:
-                covs = [
-                    evaluate(scenario, name, episodes=plan.eval_episodes, seed=1000 * s,
-                             reward_path=plan.reward_path, progress=False)["coverage_mean"]
-                    for s in range(plan.seeds)
-                ]  # fmt: skip
-                row[name] = float(np.mean(covs))
-            cov = np.array([s["coverage"] for s in row["seeds"]])
-            row["coverage_mean"], row["coverage_std"] = float(cov.mean()), float(cov.std())
-            row["of_limit_mean"] = row["coverage_mean"] / row["limit"]
-            results["rows"].append(row)
-            log(f"exp {exp} {scenario}: {100 * row['coverage_mean']:.1f}% ({100 * row['of_limit_mean']:.1f}% of limit)")
-    (out / "results.json").write_text(json.dumps(results, indent=1))
+    cases = [(exp, scenario, paper) for exp in experiments for scenario, paper in EXPERIMENTS[exp]]
+    jobs = [(plan, scenario, seed, out, resume) for _, scenario, _ in cases for seed in range(plan.seeds)]
+    if workers <= 1:
+        done = [_job(*j) for j in jobs]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(_job, *zip(*jobs)))
+    for k, (exp, scenario, paper) in enumerate(cases):
+        seeds = done[k * plan.seeds : (k + 1) * plan.seeds]
+        row: dict[str, Any] = {"experiment": exp, "scenario": scenario, "paper": paper, "limit": seeds[0]["limit"]}
+        row["seeds"] = [{key: s[key] for key in ("seed", "coverage", "of_limit", "collisions")} for s in seeds]
+        row |= {name: float(np.mean([s[name] for s in seeds])) for name in BASELINES}
+        cov = np.array([s["coverage"] for s in seeds])
+        row["coverage_mean"], row["coverage_std"] = float(cov.mean()), float(cov.std())
+        row["of_limit_mean"] = row["coverage_mean"] / row["limit"]
+        results["rows"].append(row)
+        log(f"exp {exp} {scenario}: {100 * row['coverage_mean']:.1f}% ({100 * row['of_limit_mean']:.1f}% of limit)")
+    from sandbox.files import atomic_write_bytes
+
+    atomic_write_bytes(out / "results.json", json.dumps(results, indent=1).encode())
     _plots(results, out)
-    (out / "results.md").write_text(results_markdown(results))
+    atomic_write_bytes(out / "results.md", results_markdown(results).encode())
     return results
 
 

@@ -22,6 +22,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--experiments", default="1,2,3", help="which of the paper's experiments, comma-separated (default 1,2,3)"
     )
     p.add_argument(
+        "--workers", type=int, default=1, help="processes training at once, one (scenario, seed) each (default 1)"
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the runs already in DIR/runs: an interrupted one continues, a finished one is not retrained",
+    )
+    p.add_argument(
         "--quick",
         action="store_true",
         help="a few-minute smoke version (16 episodes, 1 seed, tiny networks, 2 evaluation episodes, fast path)",
@@ -48,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--experiments: expected numbers from 1, 2, 3, got {args.experiments!r}") from None
     if not exps or any(e not in EXPERIMENTS for e in exps):
         raise UserError(f"--experiments: expected numbers from 1, 2, 3, got {args.experiments!r}")
-    reproduce(plan, args.out, exps)
+    if not 1 <= args.workers <= 64:
+        raise UserError(f"--workers: must be an integer in 1..64, got {args.workers}")
+    reproduce(plan, args.out, exps, workers=args.workers, resume=args.resume)
     print(f"wrote {args.out / 'results.md'}")
     return 0

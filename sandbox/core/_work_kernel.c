@@ -2,7 +2,7 @@
  * _kernel.c and _gap_kernel.c (compiled before this file, as one unit) on one set of buffers
  * (struct ddm_work) that the caller (CBackend) allocates, checks once and reuses; ddm_work_finish
  * also computes what NumpyBackend.evaluate adds around them (agents per component, the three
- * observation scalars, collisions per agent, sandbox.core.reward's penalty and reward, and
+ * observation scalars and the fleet share, collisions per agent, sandbox.core.reward's penalty and reward, and
  * graph.component_key's largest component). Both check n and every index they read against the
  * sizes recorded in the struct before writing.
  */
@@ -15,7 +15,7 @@
  * allocates every buffer for cap agents, k neighbour slots and n_sensor sensor points). */
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
-    /* observation rows: obs_stride = obs_size values, then the gap view's 32 on the n_gap points */
+    /* observation rows: obs_stride = obs_size values, the gap view's 32 on the n_gap points, the fleet share */
     int64_t obs_stride, n_gap;
     const float *gap_x, *gap_y;
     double gap_area;
@@ -65,7 +65,7 @@ int64_t ddm_work_tables(struct ddm_work *W, int64_t n)
  * ddm_work_tables or written by the caller): the raster areas (when W->raster is set; else the
  * caller wrote comp, own and total), the target sensor (when W->ox is set; else the caller wrote
  * it), the agents per component, the observations with the gap view on W->gap_x, gap_y (n_gap
- * points, each standing for gap_area), collisions per agent, the penalty and reward
+ * points, each standing for gap_area) and the fleet share, collisions per agent, the penalty and reward
  * (Eqs. 7-9, as sandbox.core.reward) and the largest component (graph.component_key's order),
  * from W->pv[0 .. n). Returns 0; -1 when out of memory, -2 when n or the sizes disagree with the
  * buffers, -3 when a label, neighbour or pair index is out of range. */
@@ -73,7 +73,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
 {
     if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
         return -2;
-    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride != W->obs_size + 32 || W->n_gap < 0)
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride != W->obs_size + 33 || W->n_gap < 0)
         return -2;
     const int64_t count = W->count, k = W->k;
     for (int64_t i = 0; i < n; i++) {
@@ -113,6 +113,8 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
                                W->obs + W->obs_size, W->obs_stride);
     if (gap < 0)
         return gap;
+    for (int64_t i = 0; i < n; i++)
+        W->obs[i * W->obs_stride + W->obs_size + 32] = (float)((double)W->sizes[W->labels[i]] / (double)n);
     int64_t *hits = W->hits, *reach = W->hits + W->cap;
     for (int64_t i = 0; i < n; i++)
         hits[i] = reach[i] = 0;

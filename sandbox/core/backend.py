@@ -45,7 +45,7 @@ class Outcome(NamedTuple):
     own: np.ndarray  # (n,) mu(T & own disk) per agent
     total: float  # mu(T & all disks)
     sizes: np.ndarray  # (count,) int64 agents per component
-    obs: np.ndarray  # (n, BASE_OBS_SIZE) float32 observations (layout v2: no gap view)
+    obs: np.ndarray  # (n, OBS_SIZE) float32 observations
     reward: np.ndarray  # (n,) Eq. 9
     hits: np.ndarray  # (n,) int64 collision pairs each agent is in
     largest: int  # the largest component (graph.largest_component's order), -1 when there is none
@@ -90,7 +90,9 @@ class NumpyBackend:
         obs = observation.build_observations(
             pv, tab.near, sensor, own / disk_area, group / target_area, (sizes[labels] - 1) / k, frame
         )
-        obs = np.concatenate([obs, observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])], axis=1)
+        gap = observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])
+        fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
+        obs = np.concatenate([obs, gap, fleet], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
@@ -125,8 +127,10 @@ class _Work:
     def __init__(self, ffi: Any, cap: int, k: int) -> None:
         m = len(observation.sensor_offsets(1.0))
         obs_size, stride = observation.BASE_OBS_SIZE, observation.OBS_SIZE
-        if obs_size != 15 + m + 5 * k or stride != obs_size + 32:
-            raise ValueError(f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps")
+        if obs_size != 15 + m + 5 * k or stride != obs_size + 33:
+            raise ValueError(
+                f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps, 1 fleet share"
+            )
         dense = min(cap, graph.DENSE_LIMIT)
         links = max(1, dense * (dense - 1) // 2)
         self.cap, self.k = cap, k

@@ -6,9 +6,13 @@ of the target, and the states of the agents it can reach through the comm
 graph (Section 2.4; Algorithm 1's ``G_i^C``), nearest first, and the gap
 view: where the target lies that no other UAV of its group covers
 (:func:`gap_view`; the group's disks are what Eq. 6's ``mu(z_i)`` already
-tells it). The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in
-saved actors. Layout v3 is v2 with the gap view appended, so an actor saved
-for v2 reads the first :data:`BASE_OBS_SIZE` values of a v3 observation.
+tells it), and its group's share of the live fleet (``fleet_share``: the one
+number from outside its comm graph, the count of live UAVs a ground station
+broadcasts; without it a UAV cannot tell a whole swarm of 3 from 3 of 32 that
+have not met yet). The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID`
+names it in saved actors. Each layout appends to the one before (v3 adds the
+gap view to v2, v4 the fleet share to v3), so an actor saved for an earlier
+one reads the first values of today's observation.
 """
 
 from __future__ import annotations
@@ -43,11 +47,14 @@ BASE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("ranges", 2),  # coverage radius, comm range
     ("neighbours", 5 * NEIGHBOURS),  # dx, dy, dvx / top speed, dvy / top speed, present; nearest first
 )
-OBS_LAYOUT = BASE_LAYOUT + (("gaps", GAP_SECTORS * len(GAP_BANDS)),)  # a / (1 + a): a the gap area in disk areas
-#: the values the backends compute (layout v2); the env appends the gap view
+OBS_LAYOUT = BASE_LAYOUT + (
+    ("gaps", GAP_SECTORS * len(GAP_BANDS)),  # a / (1 + a): a the gap area in disk areas
+    ("fleet_share", 1),  # reachable agents / live agents
+)
+#: the values of layout v2 (:func:`build_observations`); the gap view and the fleet share follow them
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v4:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -125,7 +132,7 @@ def build_observations(
     rel = pv[np.where(present, near, 0)] - pv[:, None, :]  # (n, k, 4): dx, dy, dvx, dvy
     rel[:, :, 2:4] /= frame.vmax
     rel[~present] = 0.0
-    out[:, s["neighbours"]] = np.concatenate([rel, present[:, :, None]], axis=2).reshape(n, -1)
+    out[:, s["neighbours"]] = np.concatenate([rel, present[:, :, None]], axis=2).reshape(n, 5 * near.shape[1])
     return out.astype(np.float32)
 
 

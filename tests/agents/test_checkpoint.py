@@ -12,6 +12,7 @@ from agents.maddpg import Actor
 from sandbox import CoverageEnv, load_scenario
 from sandbox.cli import main
 from sandbox.core.errors import UserError
+from sandbox.core.observation import OBS_SIZE
 from tests.helpers import ROOT
 
 
@@ -62,7 +63,10 @@ BAD = {
     "nan weights": (lambda c: c["state_dict"]["net.2.weight"].fill_(float("nan")), "net.2.weight: holds NaN"),
     "inf bias": (lambda c: c["state_dict"]["net.0.bias"].fill_(float("inf")), "net.0.bias: holds NaN or infinite"),
     "meta not a dict": (lambda c: c.update(meta=[1, 2]), "meta: expected a dict, got list"),
-    "obs_size off": (lambda c: c.update(obs_size=81), "obs_size: 81 disagrees with the observation layout (112"),
+    "obs_size off": (
+        lambda c: c.update(obs_size=81),
+        f"obs_size: 81 disagrees with the observation layout ({OBS_SIZE}",
+    ),
     "obs_size text": (lambda c: c.update(obs_size="80"), "obs_size: '80' disagrees"),
     "huge hidden": (lambda c: c.update(hidden=[20000, 20000]), "hidden: layer widths must be integers in 1..4096"),
     "hidden not a list": (lambda c: c.update(hidden=64), "hidden: expected 1 to 8 layer widths"),
@@ -122,9 +126,9 @@ def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
     assert sorted((p.name, p.read_bytes()) for p in tmp_path.iterdir()) == before
 
 
-def test_an_actor_saved_for_the_v2_layout_flies_on_v3_observations_by_their_first_values():
+def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_first_values():
     from agents.checkpoint import layout_fits
-    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT_ID, OBS_SIZE
+    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SLICES
 
     v2 = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in BASE_LAYOUT)
     assert layout_fits(v2, OBS_LAYOUT_ID) and layout_fits(OBS_LAYOUT_ID, OBS_LAYOUT_ID)
@@ -135,3 +139,9 @@ def test_an_actor_saved_for_the_v2_layout_flies_on_v3_observations_by_their_firs
     obs = torch.randn(6, OBS_SIZE)
     assert torch.equal(actor(obs), actor(obs[:, :BASE_OBS_SIZE]))
     assert not torch.equal(actor(obs), actor(torch.cat([obs[:, :1] + 1, obs[:, 1:]], 1)))
+    v3 = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-1])
+    assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
+    v3_size = OBS_SLICES["gaps"].stop
+    actor, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # saved for v3
+    assert actor.obs_size == v3_size == OBS_SIZE - 1
+    assert torch.equal(actor(obs), actor(obs[:, :v3_size]))

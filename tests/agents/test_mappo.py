@@ -185,19 +185,6 @@ def test_bench_prints_both_learners_speeds(capsys):
     assert all(v > 0 for v in res.values()) and "mappo_rollout_steps_per_s_k2" in res
 
 
-def test_reproduce_quick_writes_the_whole_table(tmp_path, capsys):
-    out = tmp_path / "rep"
-    argv = ["reproduce", "--quick", "--episodes", "2", "--eval-episodes", "1", "--out", str(out)]
-    assert main(argv) == 0
-    md = (out / "results.md").read_text()
-    for scenario, paper in [("paper-exp1-n4", "17.1%"), ("paper-exp2-1x1", "95.9%"), ("paper-exp3-r1.0", "93.9%")]:
-        line = next(x for x in md.splitlines() if x.startswith(f"| {scenario} |"))
-        assert line.endswith(f"| {paper} |") and line.count("%") >= 7
-    assert md.count("| paper-exp") == 9 and "max coverage rate" in md
-    assert all((out / f"exp{k}.png").stat().st_size > 1000 for k in (1, 2, 3)) and (out / "curves.png").exists()
-    capsys.readouterr()
-
-
 @pytest.mark.parametrize("dist", ["gaussian", "categorical"])
 def test_sampled_actions_log_probs_agree_with_the_loss_and_fly_the_weights_given(dist):
     algo = MAPPO((16, 16), dist=dist)

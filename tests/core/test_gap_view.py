@@ -68,9 +68,24 @@ def test_env_observations_end_with_the_gap_view_of_the_live_swarm():
     pos = s["positions"][s["live_index"]] - env.target_offset
     want = gap_view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
     got = np.stack([obs[a] for a in env.agents])
-    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["gaps"].stop
+    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["fleet_share"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
+
+
+def test_the_fleet_share_is_the_groups_part_of_the_live_swarm():
+    env = CoverageEnv(load("holdout-r008-n8-s"))  # comm range 0.25 on a random spawn: several groups
+    env.reset(seed=0)
+    for step in range(30):
+        if step == 10:
+            env.kill("uav_5")
+        obs = env.observe_all()
+        labels = env.graph.labels
+        want = (np.bincount(labels)[labels] / len(labels)).astype(np.float32)
+        got = np.stack([obs[a] for a in env.agents])[:, OBS_SLICES["fleet_share"]].ravel()
+        assert np.array_equal(got, want)
+        env.step({a: 3 for a in env.agents})
+    assert len(labels) == 7 and 0 < got.min() < got.max() <= 1
 
 
 def test_a_large_swarm_counts_on_fewer_points_each_worth_more():

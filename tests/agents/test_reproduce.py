@@ -1,0 +1,57 @@
+"""``reproduce``: the whole table from a quick run, the same figures on any number of workers, resuming."""
+
+import csv
+import json
+
+from agents import reproduce
+from agents.reproduce import Plan
+from sandbox.cli import main
+
+
+def test_reproduce_quick_writes_the_whole_table(tmp_path, capsys):
+    out = tmp_path / "rep"
+    argv = ["reproduce", "--quick", "--episodes", "2", "--eval-episodes", "1", "--out", str(out)]
+    assert main(argv) == 0
+    md = (out / "results.md").read_text()
+    for scenario, paper in [("paper-exp1-n4", "17.1%"), ("paper-exp2-1x1", "95.9%"), ("paper-exp3-r1.0", "93.9%")]:
+        line = next(x for x in md.splitlines() if x.startswith(f"| {scenario} |"))
+        assert line.endswith(f"| {paper} |") and line.count("%") >= 7
+    assert md.count("| paper-exp") == 9 and "max coverage rate" in md
+    assert all((out / f"exp{k}.png").stat().st_size > 1000 for k in (1, 2, 3)) and (out / "curves.png").exists()
+    capsys.readouterr()
+
+
+def _episodes(path):
+    """A run's log without its timings."""
+    with open(path, newline="") as f:
+        return [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(f)]
+
+
+def _tiny(monkeypatch, tmp_path, name, workers=1, resume=False, episodes=2):
+    monkeypatch.setattr(reproduce, "EXPERIMENTS", {1: [("paper-exp1-n4", 17.1)], 2: [("paper-exp2-1x1", 95.9)]})
+    plan = Plan(episodes=episodes, seeds=2, eval_episodes=1, reward_path="fast", hidden=(8,), envs=2)
+    out = tmp_path / name
+    return reproduce.run(plan, out, (1, 2), log=lambda *_: None, workers=workers, resume=resume), out
+
+
+def test_two_workers_give_the_figures_of_one(monkeypatch, tmp_path):
+    one, a = _tiny(monkeypatch, tmp_path, "one")
+    two, b = _tiny(monkeypatch, tmp_path, "two", workers=2)
+    assert one == two and [r["scenario"] for r in one["rows"]] == ["paper-exp1-n4", "paper-exp2-1x1"]
+    assert [s["seed"] for s in one["rows"][0]["seeds"]] == [0, 1]
+    logs = {d.name: _episodes(d / "log.csv") for d in sorted((a / "runs").iterdir())}
+    assert len(logs) == 4 and len({str(v) for v in logs.values()}) == 4  # every seed and scenario its own run
+    assert all(_episodes(b / "runs" / name / "log.csv") == rows for name, rows in logs.items())
+
+
+def test_resume_keeps_finished_runs_and_continues_shorter_ones(monkeypatch, tmp_path):
+    first, out = _tiny(monkeypatch, tmp_path, "rep")
+    run = out / "runs" / "paper-exp1-n4-seed0"
+    state = (run / "train_state.pt").read_bytes()
+    again, _ = _tiny(monkeypatch, tmp_path, "rep", resume=True)
+    assert again == first and (run / "train_state.pt").read_bytes() == state  # nothing retrained
+    before = _episodes(run / "log.csv")
+    _tiny(monkeypatch, tmp_path, "rep", resume=True, episodes=4)
+    after = _episodes(run / "log.csv")
+    assert len(before) == 2 and len(after) == 4 and after[:2] == before  # the first two episodes kept
+    assert json.loads((out / "results.json").read_text())["plan"]["episodes"] == 4
