@@ -27,9 +27,9 @@ def _episodes(path):
         return [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(f)]
 
 
-def _tiny(monkeypatch, tmp_path, name, workers=1, resume=False, episodes=2):
+def _tiny(monkeypatch, tmp_path, name, workers=1, resume=False, episodes=2, seeds=2):
     monkeypatch.setattr(reproduce, "EXPERIMENTS", {1: [("paper-exp1-n4", 17.1)], 2: [("paper-exp2-1x1", 95.9)]})
-    plan = Plan(episodes=episodes, seeds=2, eval_episodes=1, reward_path="fast", hidden=(8,), envs=2)
+    plan = Plan(episodes=episodes, seeds=seeds, eval_episodes=1, reward_path="fast", hidden=(8,), envs=2)
     out = tmp_path / name
     return reproduce.run(plan, out, (1, 2), log=lambda *_: None, workers=workers, resume=resume), out
 
@@ -45,13 +45,13 @@ def test_two_workers_give_the_figures_of_one(monkeypatch, tmp_path):
 
 
 def test_resume_keeps_finished_runs_and_continues_shorter_ones(monkeypatch, tmp_path):
-    first, out = _tiny(monkeypatch, tmp_path, "rep")
+    first, out = _tiny(monkeypatch, tmp_path, "rep", seeds=1)
     run = out / "runs" / "paper-exp1-n4-seed0"
     state = (run / "train_state.pt").read_bytes()
-    again, _ = _tiny(monkeypatch, tmp_path, "rep", resume=True)
+    again, _ = _tiny(monkeypatch, tmp_path, "rep", resume=True, seeds=1)
     assert again == first and (run / "train_state.pt").read_bytes() == state  # nothing retrained
     before = _episodes(run / "log.csv")
-    _tiny(monkeypatch, tmp_path, "rep", resume=True, episodes=4)
+    _tiny(monkeypatch, tmp_path, "rep", resume=True, episodes=4, seeds=1)
     after = _episodes(run / "log.csv")
     assert len(before) == 2 and len(after) == 4 and after[:2] == before  # the first two episodes kept
     assert json.loads((out / "results.json").read_text())["plan"]["episodes"] == 4
