@@ -62,8 +62,23 @@ class Plan:
         return cls(episodes=16, seeds=1, eval_episodes=2, reward_path="fast", hidden=(16, 16), envs=4)
 
 
+class Stopped(Exception):
+    """A training run stopped on a signal (args: the signal's number, the run's folder); its state is saved
+    there, so ``--resume`` continues it."""
+
+
+#: a pool worker's view of "a run has stopped": set by :func:`_share_stop` in each worker
+_stop: Any = None
+
+
+def _share_stop(event: Any) -> None:
+    global _stop
+    _stop = event
+
+
 def _train_one(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> Path:
-    """Train one actor into ``out``; with ``resume`` a run found there continues (a finished one is kept)."""
+    """Train one actor into ``out``; with ``resume`` a run found there continues (a finished one is kept).
+    Raises :class:`Stopped` when a signal stopped the run, so that no later run starts."""
     from .train import train
     from .train_mappo import train_mappo
 
@@ -72,19 +87,26 @@ def _train_one(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) ->
     again = dict(resume=resume and out.exists(), overwrite=not resume, progress=False)
     if plan.algo == "mappo":
         cfg = TrainConfig.for_algo("mappo", **opts, envs=plan.envs, reward=plan.reward)
-        train_mappo(cfg, out, **again)
+        summary = train_mappo(cfg, out, **again)
     else:
         warm = min(10_000, plan.episodes * 150 // 4)
         cfg = TrainConfig.for_algo(
             "maddpg", **opts, warmup=warm, checkpoint_every=max(1, plan.episodes), reward=plan.reward
         )
-        train(cfg, out, **again)
+        summary = train(cfg, out, **again)
+    if summary["signal"]:
+        if _stop is not None:
+            _stop.set()
+        raise Stopped(summary["signal"], str(out))
     return out / "actor.pt"
 
 
 def _job(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> dict[str, Any]:
     """One (scenario, seed): its actor trained and flown, and both baselines on the same seeds."""
     from .evaluate import evaluate
+
+    if _stop is not None and _stop.is_set():  # queued before another run stopped: do not start
+        raise Stopped(0, "")
 
     actor = _train_one(plan, scenario, seed, out / "runs" / f"{scenario}-seed{seed}", resume)
     fly = dict(episodes=plan.eval_episodes, seed=1000 * seed, reward_path=plan.reward_path, progress=False)
@@ -108,6 +130,7 @@ def run(
     the figures one process does. ``resume`` keeps the runs already in
     ``out/runs`` (an interrupted one continues from its last checkpoint).
     """
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     out.mkdir(parents=True, exist_ok=True)
@@ -117,8 +140,16 @@ def run(
     if workers <= 1:
         done = [_job(*j) for j in jobs]
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(_job, *zip(*jobs)))
+        stop = multiprocessing.get_context().Event()
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_share_stop, initargs=(stop,))
+        try:
+            futures = [pool.submit(_job, *j) for j in jobs]
+            done = [f.result() for f in futures]  # the first stopped run in job order raises here
+        except BaseException:  # a signal or a stopped run: no queued job starts
+            stop.set()
+            raise
+        finally:
+            pool.shutdown(cancel_futures=True)
     for k, (exp, scenario, paper) in enumerate(cases):
         seeds = done[k * plan.seeds : (k + 1) * plan.seeds]
         row: dict[str, Any] = {"experiment": exp, "scenario": scenario, "paper": paper, "limit": seeds[0]["limit"]}

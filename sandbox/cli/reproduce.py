@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 
@@ -37,9 +38,10 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import signal
     from dataclasses import replace
 
-    from agents.reproduce import EXPERIMENTS, Plan
+    from agents.reproduce import EXPERIMENTS, Plan, Stopped
     from agents.reproduce import run as reproduce
 
     from ..core.errors import UserError
@@ -58,6 +60,12 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--experiments: expected numbers from 1, 2, 3, got {args.experiments!r}")
     if not 1 <= args.workers <= 64:
         raise UserError(f"--workers: must be an integer in 1..64, got {args.workers}")
-    reproduce(plan, args.out, exps, workers=args.workers, resume=args.resume)
+    try:
+        reproduce(plan, args.out, exps, workers=args.workers, resume=args.resume)
+    except Stopped as exc:
+        signum, folder = exc.args
+        name = signal.Signals(signum).name
+        print(f"{name} stopped the run in {folder} (its state is saved); continue with --resume", file=sys.stderr)
+        return 128 + signum
     print(f"wrote {args.out / 'results.md'}")
     return 0

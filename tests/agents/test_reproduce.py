@@ -3,6 +3,8 @@
 import csv
 import json
 
+import pytest
+
 from agents import reproduce
 from agents.reproduce import Plan
 from sandbox.cli import main
@@ -55,3 +57,27 @@ def test_resume_keeps_finished_runs_and_continues_shorter_ones(monkeypatch, tmp_
     after = _episodes(run / "log.csv")
     assert len(before) == 2 and len(after) == 4 and after[:2] == before  # the first two episodes kept
     assert json.loads((out / "results.json").read_text())["plan"]["episodes"] == 4
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_signal_stops_the_whole_reproduce_and_no_later_run_starts(monkeypatch, tmp_path, capsys, workers):
+    import agents.train_mappo
+
+    real, started = agents.train_mappo.train_mappo, []
+
+    def stopped_on_the_first(cfg, out, **kw):  # the first run is stopped by SIGTERM, as a run stops on one
+        started.append(out.name)
+        summary = real(cfg, out, **kw)
+        return summary | {"signal": 15} if out.name == "paper-exp1-n4-seed0" else summary
+
+    monkeypatch.setattr(agents.train_mappo, "train_mappo", stopped_on_the_first)
+    monkeypatch.setattr(reproduce, "EXPERIMENTS", {1: [("paper-exp1-n4", 17.1)]})
+    out = tmp_path / "rep"
+    argv = ["reproduce", "--quick", "--episodes", "2", "--seeds", "3", "--eval-episodes", "1", "--out", str(out)]
+    assert main([*argv, "--workers", str(workers), "--experiments", "1"]) == 128 + 15
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"SIGTERM stopped the run in {out / 'runs' / 'paper-exp1-n4-seed0'} (its state is saved); "
+                   "continue with --resume"]  # fmt: skip
+    assert not (out / "results.json").exists() and not (out / "results.md").exists()
+    if workers == 1:
+        assert sorted(p.name for p in (out / "runs").iterdir()) == ["paper-exp1-n4-seed0"]
