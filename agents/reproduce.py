@@ -133,6 +133,8 @@ def run(
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+    from sandbox.files import atomic_write_bytes
+
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {"plan": {**plan.__dict__, "hidden": list(plan.hidden)}, "rows": []}
     cases = [(exp, scenario, paper) for exp in experiments for scenario, paper in EXPERIMENTS[exp]]
@@ -160,8 +162,6 @@ def run(
         row["of_limit_mean"] = row["coverage_mean"] / row["limit"]
         results["rows"].append(row)
         log(f"exp {exp} {scenario}: {100 * row['coverage_mean']:.1f}% ({100 * row['of_limit_mean']:.1f}% of limit)")
-    from sandbox.files import atomic_write_bytes
-
     atomic_write_bytes(out / "results.json", json.dumps(results, indent=1).encode())
     _plots(results, out)
     atomic_write_bytes(out / "results.md", results_markdown(results).encode())
