@@ -41,6 +41,17 @@ def test_backend_names(monkeypatch):
     assert kernel._find() == (None, "off (DDMDAC_KERNEL=0): numpy backend")
 
 
+@pytest.mark.parametrize("name", ["numpy", "auto"])
+def test_a_swarm_killed_to_the_last_uav_observes_nothing_and_takes_a_new_one(name):
+    env = CoverageEnv(load("paper-exp1-n8"), backend=name)
+    env.reset(seed=0)
+    env.kill_agents(list(env.agents))
+    assert env.agents == [] and env.metrics()["alive"] == 0 and env.observe_all() == {}
+    env.add_agent((0.0, 0.0))
+    (obs,) = env.observe_all().values()
+    assert obs.shape == (observation.OBS_SIZE,) and obs[observation.OBS_SLICES["fleet_share"]] == 1.0
+
+
 def _swarm(rng: np.random.Generator, n: int) -> np.ndarray:
     """(n, 4) x, y, vx, vy: clustered enough for several components, collisions and full neighbour rows."""
     pos = rng.uniform(-1, 1, (n, 2)) * rng.choice([0.1, 0.4, 1.0])
