@@ -10,6 +10,13 @@ is a bridge whose removal splits the component. It keeps Eq. 9's scale
 Coverage is counted on a fixed set of points sampled inside the target, so
 it is an approximation of the exact areas; evaluation always reports the
 env's exact Eq. 9 figures.
+
+``rendezvous``: the difference reward plus a potential-based pull
+(Ng, Harada and Russell's shaping, ``F_i = gamma Phi(o_i') - Phi(o_i)``)
+toward the target's centroid, the one place every UAV knows, weighted by the
+share of the live fleet that the UAV's group lacks
+(:func:`rendezvous_potential`). Groups that have not met are paid for
+closing on the place where they would meet; a whole swarm feels no pull.
 """
 
 from __future__ import annotations
@@ -17,9 +24,11 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
-from sandbox.core.observation import grid_points
+from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference")
+REWARDS = ("eq9", "difference", "rendezvous")
+#: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
+PULL = 10.0
 #: sample points inside the target on which the difference reward counts coverage
 POINTS = 1000
 
@@ -65,3 +74,11 @@ def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray
     member = ((labels[:, None, :] == np.arange(n)[None, :, None]) & keep[:, None, :]).astype(np.float32)
     best = ((member @ cover) > 0).sum(-1).max(-1)  # (N + 1,): points covered by each graph's best component
     return 100.0 * penalty * (best[0] - best[1:]) / len(points)
+
+
+def rendezvous_potential(obs: np.ndarray) -> np.ndarray:
+    """``Phi(o) = -PULL (1 - fleet share) |target centroid - own position|`` for observation rows ``obs``
+    (n, OBS_SIZE): 0 for a UAV whose group is the whole live swarm, lower the farther a UAV of a small
+    group is from the target's centroid."""
+    dist = np.linalg.norm(obs[:, OBS_SLICES["target_centroid"]], axis=1)
+    return -PULL * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist

@@ -34,9 +34,11 @@ class Episode:
         failure_prob: float,
         reward: str = "eq9",
         add_prob: float = 0.0,
+        gamma: float = 0.99,
     ) -> None:
-        """``reward``: ``eq9`` (the env's reward) or ``difference`` (:mod:`agents.rewards`) as the training reward."""
-        self.env, self.rng, self.m = env, rng, max_agents
+        """``reward``: ``eq9`` (the env's reward), ``difference`` or ``rendezvous`` (:mod:`agents.rewards`) as
+        the training reward; ``gamma``: the learner's discount, which ``rendezvous``'s shaping uses."""
+        self.env, self.rng, self.m, self.gamma = env, rng, max_agents, gamma
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
@@ -49,7 +51,7 @@ class Episode:
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
         self.reward = reward
-        if reward == "difference":
+        if reward in ("difference", "rendezvous"):
             from .rewards import target_points
 
             self.points = target_points(env)
@@ -83,6 +85,7 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
+        obs_now = np.stack([self.obs_d[a] for a in self.names]) if self.names else None
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
@@ -92,12 +95,21 @@ class Episode:
             if not term_d[a]:
                 next_obs[i], next_alive[i] = next_d[a], 1.0
         self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
-        if self.reward == "difference" and len(self.idx):
+        if self.reward in ("difference", "rendezvous") and len(self.idx):
             rew[self.idx] = self._difference(rew_d, info_d)
+        if self.reward == "rendezvous" and len(self.idx):
+            rew[self.idx] += self._pull(obs_now, next_obs[self.idx], next_alive[self.idx])
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
         self.t += 1
         return rew, next_obs, next_alive
+
+    def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
+        """``rendezvous``'s shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
+        from .rewards import rendezvous_potential
+
+        shaped = self.gamma * rendezvous_potential(next_obs) - rendezvous_potential(obs)
+        return np.where(alive > 0, shaped, 0.0).astype(np.float32)
 
     def _difference(self, rew_d: dict[str, float], infos: dict[str, dict]) -> np.ndarray:
         """The difference reward of the slots in ``self.idx`` after this step (Eq. 7's penalty kept).

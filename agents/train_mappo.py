@@ -246,7 +246,9 @@ def train_mappo(
             t_roll = time.perf_counter()
             picked = [pick_env(e) for e in range(k)]
             m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
-            episodes = [Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob) for env, _ in picked]
+            episodes = [
+                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma) for env, _ in picked
+            ]
             roll = collect(episodes, algo.act, rng)
             steps = sum(ep.t for ep in episodes)
             total_steps += steps

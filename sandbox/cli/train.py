@@ -100,10 +100,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--ent-coef", type=float, default=d.ent_coef, help="entropy bonus weight (default 0.01)")
     g.add_argument(
         "--reward",
-        choices=("eq9", "difference"),
+        choices=("eq9", "difference", "rendezvous"),
         default=d.reward,
-        help="training reward: eq9 (the paper's, default) or difference (each UAV's marginal contribution to the "
-        "best connected component's coverage); eval always reports Eq. 9",
+        help="training reward: eq9 (the paper's, default), difference (each UAV's marginal contribution to the "
+        "best connected component's coverage) or rendezvous (difference plus a pull toward the target's centroid "
+        "for UAVs whose group is not the whole swarm); eval always reports Eq. 9",
     )
     g.add_argument(
         "--dist",

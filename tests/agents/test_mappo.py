@@ -329,3 +329,29 @@ def test_warm_start_widens_a_v2_run_to_the_gap_view_and_flies_as_it_did(tmp_path
     )
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "log.csv: truncated or not a torch training state" in err and "\n" not in err
+
+
+def test_the_rendezvous_pull_is_potential_shaping_toward_the_centroid_for_groups_short_of_the_fleet():
+    from agents.rewards import PULL, rendezvous_potential
+    from sandbox.core.catalog import load
+    from sandbox.core.observation import OBS_SLICES
+
+    def episode(reward):  # comm range 0.25 on a random spawn: several groups; the same seed, the same spawn
+        return Episode(CoverageEnv(load("holdout-r008-n8-s")), np.random.default_rng(0), 8, 0.0, reward, gamma=0.9)
+
+    diff, rend = episode("difference"), episode("rendezvous")
+    go = np.tile([0.0, 0.0, 0.0, 1.0, 0.0], (8, 1))  # everyone east
+    for _ in range(3):
+        o_d, _ = diff.observe()
+        r_d, n_d, _ = diff.step(go)
+        o_r, _ = rend.observe()
+        r_r, n_r, alive = rend.step(go)
+        assert np.array_equal(o_d, o_r) and np.array_equal(n_d, n_r)
+        want = 0.9 * rendezvous_potential(n_r) - rendezvous_potential(o_r)
+        assert np.allclose(r_r - r_d, want * alive, atol=1e-5)
+    share = n_r[:, OBS_SLICES["fleet_share"].start]
+    dist = np.linalg.norm(n_r[:, OBS_SLICES["target_centroid"]], axis=1)
+    assert (share < 1).any() and np.allclose(rendezvous_potential(n_r), -PULL * (1 - share) * dist)
+    assert (
+        rendezvous_potential(np.where(np.arange(n_r.shape[1]) == OBS_SLICES["fleet_share"].start, 1.0, n_r)).max() == 0
+    )
