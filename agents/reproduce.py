@@ -116,6 +116,12 @@ def _job(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> dict[
     return row | {name: evaluate(scenario, name, **fly)["coverage_mean"] for name in BASELINES}
 
 
+def _said(row: dict[str, Any], job: tuple, log: Any) -> dict[str, Any]:
+    """``row``, after one line about it: which run, and its actor's share of the limit."""
+    log(f"{job[1]} seed {job[2]}: {100 * row['of_limit']:.1f}% of the limit")
+    return row
+
+
 def run(
     plan: Plan,
     out: Path,
@@ -131,7 +137,7 @@ def run(
     ``out/runs`` (an interrupted one continues from its last checkpoint).
     """
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import ProcessPoolExecutor, as_completed
 
     from sandbox.files import atomic_write_bytes
 
@@ -140,13 +146,19 @@ def run(
     cases = [(exp, scenario, paper) for exp in experiments for scenario, paper in EXPERIMENTS[exp]]
     jobs = [(plan, scenario, seed, out, resume) for _, scenario, _ in cases for seed in range(plan.seeds)]
     if workers <= 1:
-        done = [_job(*j) for j in jobs]
+        done = [_said(_job(*j), j, log) for j in jobs]
     else:
         stop = multiprocessing.get_context().Event()
         pool = ProcessPoolExecutor(max_workers=workers, initializer=_share_stop, initargs=(stop,))
         try:
-            futures = [pool.submit(_job, *j) for j in jobs]
-            done = [f.result() for f in futures]  # the first stopped run in job order raises here
+            futures = {pool.submit(_job, *j): j for j in jobs}
+            for f in as_completed(futures):  # each run's figure as it lands
+                exc = f.exception()
+                if exc is None:
+                    _said(f.result(), futures[f], log)
+                elif not (isinstance(exc, Stopped) and exc.args[0] == 0):  # a stopped run, not a skipped one
+                    raise exc
+            done = [f.result() for f in futures]
         except BaseException:  # a signal or a stopped run: no queued job starts
             stop.set()
             raise

@@ -29,16 +29,20 @@ def _episodes(path):
         return [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(f)]
 
 
-def _tiny(monkeypatch, tmp_path, name, workers=1, resume=False, episodes=2, seeds=2):
+def _tiny(monkeypatch, tmp_path, name, workers=1, resume=False, episodes=2, seeds=2, said=None):
     monkeypatch.setattr(reproduce, "EXPERIMENTS", {1: [("paper-exp1-n4", 17.1)], 2: [("paper-exp2-1x1", 95.9)]})
     plan = Plan(episodes=episodes, seeds=seeds, eval_episodes=1, reward_path="fast", hidden=(8,), envs=2)
     out = tmp_path / name
-    return reproduce.run(plan, out, (1, 2), log=lambda *_: None, workers=workers, resume=resume), out
+    log = (lambda *_: None) if said is None else said.append
+    return reproduce.run(plan, out, (1, 2), log=log, workers=workers, resume=resume), out
 
 
 def test_two_workers_give_the_figures_of_one(monkeypatch, tmp_path):
-    one, a = _tiny(monkeypatch, tmp_path, "one")
-    two, b = _tiny(monkeypatch, tmp_path, "two", workers=2)
+    said_one, said_two = [], []
+    one, a = _tiny(monkeypatch, tmp_path, "one", said=said_one)
+    two, b = _tiny(monkeypatch, tmp_path, "two", workers=2, said=said_two)
+    assert sorted(said_one) == sorted(said_two) and len(said_one) == 4 + 2  # a line per run, then per scenario
+    assert said_one[0].startswith("paper-exp1-n4 seed 0: ") and said_one[0].endswith("% of the limit")
     assert one == two and [r["scenario"] for r in one["rows"]] == ["paper-exp1-n4", "paper-exp2-1x1"]
     assert [s["seed"] for s in one["rows"][0]["seeds"]] == [0, 1]
     logs = {d.name: _episodes(d / "log.csv") for d in sorted((a / "runs").iterdir())}
