@@ -21,40 +21,29 @@ from typing import Any
 SOURCES = tuple(Path(__file__).with_name(name) for name in ("_kernel.c", "_gap_kernel.c", "_work_kernel.c"))
 MODULE = "_ddmdac_kernel"
 
-CDEF = """
-struct ddm_raster {
-    double h, radius, origin_x, origin_y, u0, slack;
-    int64_t rc, stop_x, stop_y, span_rows0, row_stride, n_xs, n_ys, n_prefix;
-    const double *xs_pad, *ys_pad, *prefix;
-};
-struct ddm_work {
-    int64_t cap, dense_cap, k, n_sensor, obs_size;
-    int64_t obs_stride, n_gap;
-    const float *gap_x, *gap_y;
-    double gap_area;
-    double cr2, cb2, rr;
-    double offset_x, offset_y, disk_area, target_area, radius, comm_range, vmax;
-    const double *head;
-    const struct ddm_raster *raster;
-    const double *ox, *oy, *ring_xy, *box;
-    const int64_t *ring_start;
-    int64_t n_rings;
-    double *pos, *pv, *local;
-    int64_t *labels, *edges, *pairs, *near, *sizes;
-    double *comp, *own, *scalars;
-    uint8_t *sensor;
-    float *obs;
-    int64_t *hits;
-    double *reward;
-    int64_t max_pairs;
-    double discount;
-    int64_t count, n_edges, n_pairs, largest;
-    double total;
-};
+#: what Python calls, besides the structs it fills (:func:`cdef` adds those, read from the C sources)
+ENTRY_POINTS = """
 int64_t ddm_work_tables(struct ddm_work *W, int64_t n);
 int64_t ddm_work_finish(struct ddm_work *W, int64_t n);
 const char *ddm_digest(void);
 """
+#: the structs Python allocates and fills, each declared once, in the C file that uses it
+STRUCTS = (("_kernel.c", "ddm_raster"), ("_work_kernel.c", "ddm_work"))
+
+
+def cdef() -> str:
+    """cffi's declarations: the structs as the C sources declare them, then the entry points."""
+    import re
+
+    parts = []
+    for name, struct in STRUCTS:
+        text = Path(__file__).with_name(name).read_text()
+        found = re.search(rf"^struct {struct} {{\n.*?^}};$", text, re.S | re.M)
+        if found is None:
+            raise RuntimeError(f"{name}: no declaration of struct {struct}")
+        parts.append(found.group(0))
+    return "\n".join(parts) + ENTRY_POINTS
+
 
 CFLAGS = ["-O3", "-std=c99"]  # -O3 vectorizes the gap view's loops; no fast-math: numpy's results to the bit
 
@@ -62,7 +51,7 @@ CFLAGS = ["-O3", "-std=c99"]  # -O3 vectorizes the gap view's loops; no fast-mat
 def source_digest() -> str:
     """Hash of what the built module is made from (C source, declarations, flags)."""
     h = hashlib.sha256(b"".join(path.read_bytes() for path in SOURCES))
-    h.update(CDEF.encode())
+    h.update(cdef().encode())
     h.update(" ".join(CFLAGS).encode())
     return h.hexdigest()[:16]
 
@@ -72,7 +61,7 @@ def build(verbose: bool = False) -> Path:
     import cffi
 
     ffi = cffi.FFI()
-    ffi.cdef(CDEF)
+    ffi.cdef(cdef())
     src = "\n".join(path.read_text() for path in SOURCES)
     src += f'\nconst char *ddm_digest(void) {{ return "{source_digest()}"; }}\n'
     ffi.set_source(MODULE, src, extra_compile_args=CFLAGS, libraries=["m"])
