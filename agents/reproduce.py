@@ -67,6 +67,10 @@ class Stopped(Exception):
     there, so ``--resume`` continues it."""
 
 
+class _Skipped(Exception):
+    """A queued run that did not start because another had stopped."""
+
+
 #: a pool worker's view of "a run has stopped": set by :func:`_share_stop` in each worker
 _stop: Any = None
 
@@ -106,7 +110,7 @@ def _job(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> dict[
     from .evaluate import evaluate
 
     if _stop is not None and _stop.is_set():  # queued before another run stopped: do not start
-        raise Stopped(0, "")
+        raise _Skipped()
 
     actor = _train_one(plan, scenario, seed, out / "runs" / f"{scenario}-seed{seed}", resume)
     fly = dict(episodes=plan.eval_episodes, seed=1000 * seed, reward_path=plan.reward_path, progress=False)
@@ -156,7 +160,7 @@ def run(
                 exc = f.exception()
                 if exc is None:
                     _said(f.result(), futures[f], log)
-                elif not (isinstance(exc, Stopped) and exc.args[0] == 0):  # a stopped run, not a skipped one
+                elif not isinstance(exc, _Skipped):
                     raise exc
             done = [f.result() for f in futures]
         except BaseException:  # a signal or a stopped run: no queued job starts

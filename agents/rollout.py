@@ -51,7 +51,7 @@ class Episode:
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
         self.reward = reward
-        if reward in ("difference", "rendezvous"):
+        if reward != "eq9":  # both other rewards build on the difference reward's points
             from .rewards import target_points
 
             self.points = target_points(env)
@@ -85,7 +85,8 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        obs_now = np.stack([self.obs_d[a] for a in self.names]) if self.names else None
+        pull = self.reward == "rendezvous" and len(self.idx) > 0
+        obs_now = np.stack([self.obs_d[a] for a in self.names]) if pull else None
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
@@ -95,9 +96,9 @@ class Episode:
             if not term_d[a]:
                 next_obs[i], next_alive[i] = next_d[a], 1.0
         self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
-        if self.reward in ("difference", "rendezvous") and len(self.idx):
+        if self.reward != "eq9" and len(self.idx):
             rew[self.idx] = self._difference(rew_d, info_d)
-        if self.reward == "rendezvous" and len(self.idx):
+        if pull:
             rew[self.idx] += self._pull(obs_now, next_obs[self.idx], next_alive[self.idx])
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
