@@ -138,11 +138,14 @@ def thin_target(rng: np.random.Generator, radius: float) -> tuple[list[list[floa
 #: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
 THIN_SHARE = 1 / 3
 #: :func:`wide_scenario`'s options for each wide mix; ``sparse`` adds small swarms on large targets
-#: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0)
+#: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0); ``fragments`` is
+#: ``sparse`` with half its targets thin and comm ranges of 2r-6r, where a swarm spawned at random over
+#: the world starts in pieces that must find each other before they can cover as one
 WIDE_MIXES: dict[str, dict[str, Any]] = {
     "wide": {},
     "rooms": {"thin": THIN_SHARE},
     "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
+    "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
 }
 
 
@@ -200,9 +203,11 @@ def wide_scenario(
     thin: float = 0.0,
     share_low: float = 0.4,
     log_comm: bool = False,
+    comm_max_r: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
-    (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones).
+    (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
+    ``comm_max_r`` at most that many radii).
 
     The target is a random free-form shape (:func:`random_target`) rescaled so
     that the swarm's disks could cover 40% to 160% of it (``N pi r^2 / area``;
@@ -215,10 +220,11 @@ def wide_scenario(
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
     radius = float(rng.uniform(0.05, 0.15))
+    top = min(1.0, comm_max_r * radius) if comm_max_r else 1.0
     if log_comm:
-        comm = float(math.exp(rng.uniform(math.log(2 * radius), 0.0)))
+        comm = float(math.exp(rng.uniform(math.log(2 * radius), math.log(top))))
     else:
-        comm = float(rng.uniform(2 * radius, 1.0))
+        comm = float(rng.uniform(2 * radius, top))
     drawn = None
     if thin and rng.random() < thin:
         for _ in range(100):

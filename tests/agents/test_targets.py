@@ -50,3 +50,15 @@ def test_the_sparse_mix_draws_small_swarms_on_large_targets_and_short_comm_range
     for s in sparse:
         poly = s.target_polygon()
         assert poly.is_valid and 2 <= s.count <= 32 and 2 * s.coverage_radius - 1e-3 <= s.comm_range <= 1.0
+
+
+def test_the_fragments_mix_draws_comm_ranges_of_at_most_six_radii_and_thin_targets_half_the_time(monkeypatch):
+    thin = []
+    draw = targets.thin_target
+    monkeypatch.setattr(targets, "thin_target", lambda rng, r: thin.append(r) or draw(rng, r))
+    rng, base = np.random.default_rng(8), load("paper-exp1-n4")
+    drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["fragments"]) for _ in range(120)]
+    hops = np.array([s.comm_range / s.coverage_radius for s in drawn])
+    assert hops.min() >= 2 - 1e-2 and hops.max() <= 6 + 1e-2  # rounded to 4 decimals
+    assert np.mean(hops < 3.5) > 0.35  # log-uniform in 2r-6r: about half under 3.5r
+    assert 40 <= len(set(thin)) <= 80  # a thin target in about half the draws (one radius each, redraws repeat it)
