@@ -293,11 +293,17 @@ def annotate(src: str | os.PathLike[str], dst: str | os.PathLike[str], extra: di
     return save(actor_checkpoint(actor, {**meta, **extra}), dst)
 
 
+#: stop signals a process took before a training loop's handlers were in place (a ``reproduce`` pool
+#: worker records them here between runs); the next loop starts with them caught
+EARLY_SIGNALS: list[int] = []
+
+
 def catch_stop_signals() -> tuple[list[int], dict[int, Any]]:
     """SIGINT and SIGTERM append their number to the list the loop checks at the end of an episode
     (it then saves and stops); a second signal stops at once, the last checkpoint stays. Returns
     (that list, the handlers to put back); outside the main thread signals keep their handlers."""
-    caught: list[int] = []
+    caught: list[int] = EARLY_SIGNALS[:]
+    EARLY_SIGNALS.clear()
 
     def on_signal(signum: int, frame: Any) -> None:
         if caught:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import io
 import json
+import signal
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -71,13 +72,43 @@ class _Skipped(Exception):
     """A queued run that did not start because another had stopped."""
 
 
-#: a pool worker's view of "a run has stopped": set by :func:`_share_stop` in each worker
+#: a pool worker's view of "a run has stopped": set by :func:`_init_worker` in each worker
 _stop: Any = None
 
 
-def _share_stop(event: Any) -> None:
+def _init_worker(event: Any) -> None:
+    """A pool worker: it shares ``event``, and leaves the parent's process group, so that a signal meant for
+    the command (Ctrl-C at the terminal, or one sent to the parent) reaches it once, forwarded by the parent;
+    one that arrives outside a training loop is kept for the next loop (``checkpoint.EARLY_SIGNALS``)."""
+    import os
+
+    from .checkpoint import EARLY_SIGNALS
+
     global _stop
     _stop = event
+    os.setpgrp()
+    for signum in (signal.SIGINT, signal.SIGTERM):  # one that lands between runs: the next run stops at once
+        signal.signal(signum, lambda s, frame: EARLY_SIGNALS.append(s))
+
+
+def _forward_stop_signals(stop: Any) -> dict[int, Any]:
+    """In the parent of a pool: SIGINT and SIGTERM set ``stop`` (no queued run starts) and reach every
+    worker (each in a process group of its own, :func:`_init_worker`), whose training run then saves and
+    stops as it does on its own signal. Returns the handlers to put back (none outside the main thread)."""
+    import multiprocessing
+    import os
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+
+    def forward(signum: int, frame: Any) -> None:
+        stop.set()
+        for child in multiprocessing.active_children():
+            if child.pid is not None and child.pid != os.getpid():
+                os.kill(child.pid, signum)
+
+    return {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
 def _train_one(plan: Plan, scenario: str, seed: int, out: Path, resume: bool) -> Path:
@@ -153,7 +184,8 @@ def run(
         done = [_said(_job(*j), j, log) for j in jobs]
     else:
         stop = multiprocessing.get_context().Event()
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_share_stop, initargs=(stop,))
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(stop,))
+        handlers = _forward_stop_signals(stop)
         try:
             futures = {pool.submit(_job, *j): j for j in jobs}
             for f in as_completed(futures):  # each run's figure as it lands
@@ -167,6 +199,8 @@ def run(
             stop.set()
             raise
         finally:
+            for signum, handler in handlers.items():
+                signal.signal(signum, handler)
             pool.shutdown(cancel_futures=True)
     for k, (exp, scenario, paper) in enumerate(cases):
         seeds = done[k * plan.seeds : (k + 1) * plan.seeds]

@@ -8,6 +8,7 @@ import pytest
 from agents import reproduce
 from agents.reproduce import Plan
 from sandbox.cli import main
+from tests.helpers import ROOT
 
 
 def test_reproduce_quick_writes_the_whole_table(tmp_path, capsys):
@@ -85,3 +86,39 @@ def test_a_signal_stops_the_whole_reproduce_and_no_later_run_starts(monkeypatch,
     assert not (out / "results.json").exists() and not (out / "results.md").exists()
     if workers == 1:
         assert sorted(p.name for p in (out / "runs").iterdir()) == ["paper-exp1-n4-seed0"]
+
+
+def test_a_signal_sent_to_the_parent_alone_stops_every_worker(tmp_path):
+    # `kill PID` of a reproduce with workers: the parent forwards it, each running job saves its state and stops
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "rep"
+    argv = ["reproduce", "--quick", "--episodes", "5000", "--seeds", "2", "--experiments", "1", "--workers", "2"]
+    env = os.environ | {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+    proc = subprocess.Popen(
+        [sys.executable, "main.py", *argv, "--out", str(out)], cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True
+    )
+    runs = lambda: sorted(p.name for p in (out / "runs").iterdir()) if (out / "runs").exists() else []  # noqa: E731
+    deadline = time.monotonic() + 120
+    while len(runs()) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    started = runs()
+    assert len(started) == 2, "both workers should have started"  # a signal before their loops is kept for them
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError("the workers went on training after the parent's SIGTERM") from None
+    assert proc.returncode == 128 + 15
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("SIGTERM stopped the run in ") and line.endswith(
+        "(its state is saved); continue with --resume"
+    )
+    assert not (out / "results.json").exists()
+    assert sorted(p.name for p in (out / "runs").iterdir()) == started  # no queued run started
+    assert all((out / "runs" / name / "train_state.pt").exists() for name in started)
