@@ -15,7 +15,7 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
 
 :class:`NumpyBackend` is the reference: it calls those functions.
 :class:`CBackend` runs the same computations with ``_kernel.c`` where they
-apply, on one set of buffers it allocates and checks once (:class:`_Work`) and
+apply, on one set of buffers it allocates and checks once (:class:`sandbox.core.work.Work`) and
 reuses every step; the C code checks ``n`` and the index values against the
 sizes recorded with the buffers before it writes (the gap view's C code,
 ``_gap_kernel.c``, runs inside ``ddm_work_finish``). ``tests/core/test_backend.py`` holds
@@ -34,6 +34,7 @@ from .graph import Graph, Tables, component_key
 from .observation import Frame
 from .raster import RasterCoverage
 from .reward import collision_penalty, coverage_reward
+from .work import F32, F64, I64, Work, checked, f64
 
 BACKENDS = ("auto", "numpy", "c")
 
@@ -100,91 +101,6 @@ class NumpyBackend:
         return Outcome(comp, own, total, sizes, obs, reward, hits, largest)
 
 
-_F64, _F32, _I64, _BOOL = (np.dtype(t) for t in (np.float64, np.float32, np.int64, np.bool_))
-
-
-def _checked(arr: np.ndarray, dtype: np.dtype, shape: tuple[int, ...], what: str) -> np.ndarray:
-    """``arr`` itself, after checking it is a C-contiguous ``dtype`` array of ``shape`` (C reads or writes it)."""
-    if type(arr) is not np.ndarray or arr.dtype != dtype or arr.shape != shape or not arr.flags.c_contiguous:
-        got = f"{arr.dtype} {arr.shape}" if isinstance(arr, np.ndarray) else type(arr).__name__
-        raise ValueError(
-            f"C kernel buffer {what}: need a C-contiguous {np.dtype(dtype)} array of shape {shape}, got {got}"
-        )
-    return arr
-
-
-def _f64(arr: np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
-    return _checked(np.ascontiguousarray(arr, dtype=_F64), _F64, shape, what)
-
-
-class _Work:
-    """The buffers of ``struct ddm_work`` for up to ``cap`` agents, allocated and checked once.
-
-    ``struct`` records every buffer's size; the C functions check ``n`` and the
-    index values against it before they write.
-    """
-
-    def __init__(self, ffi: Any, cap: int, k: int) -> None:
-        m = len(observation.sensor_offsets(1.0))
-        obs_size, stride = observation.BASE_OBS_SIZE, observation.OBS_SIZE
-        if obs_size != 15 + m + 5 * k or stride != obs_size + 33:
-            raise ValueError(
-                f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps, 1 fleet share"
-            )
-        dense = min(cap, graph.DENSE_LIMIT)
-        links = max(1, dense * (dense - 1) // 2)
-        self.cap, self.k = cap, k
-        S = self.struct = ffi.new("struct ddm_work *")
-        S.cap, S.dense_cap, S.k, S.n_sensor, S.obs_size, S.max_pairs = cap, dense, k, m, obs_size, links
-        S.obs_stride = stride
-        specs = {
-            "pos": (_F64, (cap, 2), "double[]"),
-            "pv": (_F64, (cap, 4), "double[]"),
-            "local": (_F64, (cap, 2), "double[]"),
-            "labels": (_I64, (cap,), "int64_t[]"),
-            "edges": (_I64, (links, 2), "int64_t[]"),
-            "pairs": (_I64, (links, 2), "int64_t[]"),
-            "near": (_I64, (cap, k), "int64_t[]"),
-            "sizes": (_I64, (cap,), "int64_t[]"),
-            "comp": (_F64, (cap,), "double[]"),
-            "own": (_F64, (cap,), "double[]"),
-            "scalars": (_F64, (3, cap), "double[]"),
-            "sensor": (_BOOL, (cap, m), "uint8_t[]"),
-            "obs": (_F32, (cap, stride), "float[]"),
-            "hits": (_I64, (2, cap), "int64_t[]"),
-            "reward": (_F64, (cap,), "double[]"),
-        }
-        for name, (dtype, shape, ctype) in specs.items():
-            arr = _checked(np.zeros(shape, dtype=dtype), dtype, shape, name)
-            setattr(self, name, arr)
-            setattr(S, name, ffi.from_buffer(ctype, arr))
-        self.ffi = ffi
-        self.tab: Tables | None = None  # the tables whose labels and near the buffers hold
-        self.held_pairs: np.ndarray | None = None  # the pairs the buffer holds
-        self.raster: Any = None  # the coverage whose struct ddm_raster is attached
-        #: (target, offsets, whether C computes their sensor) of the sensor arguments attached
-        self.rings: tuple[Any, Any, bool] | None = None
-        self.frame: Frame | None = None  # the frame whose head is attached
-        self.attached: tuple | None = None  # see CBackend._attach
-        #: (the env's gap points, how many are counted, those as a (2, m) float32 array gap_x and gap_y point into)
-        self.gaps: tuple[Any, int, np.ndarray] | None = None
-
-    def hold_pairs(self, pairs: np.ndarray) -> None:
-        """Copy ``pairs`` ((P, 2) rows into the agents) into the pairs buffer, grown when short."""
-        if pairs.ndim != 2 or pairs.shape[1] != 2:
-            raise ValueError(f"pairs: need shape (P, 2), got {pairs.shape}")
-        p = len(pairs)
-        if p > len(self.pairs):
-            self.pairs = _checked(np.zeros((2 * p, 2), dtype=_I64), _I64, (2 * p, 2), "pairs")
-            self.edges = _checked(np.zeros((2 * p, 2), dtype=_I64), _I64, (2 * p, 2), "edges")
-            S = self.struct
-            S.pairs, S.edges = (self.ffi.from_buffer("int64_t[]", a) for a in (self.pairs, self.edges))
-            S.max_pairs = 2 * p
-        self.pairs[:p] = pairs
-        self.struct.n_pairs = p
-        self.held_pairs = pairs
-
-
 class CBackend(NumpyBackend):
     """The C kernel where it applies, the numpy reference elsewhere.
 
@@ -197,15 +113,15 @@ class CBackend(NumpyBackend):
 
     def __init__(self, module: Any) -> None:
         self.ffi, self.lib = module.ffi, module.lib
-        self._work: _Work | None = None
+        self._work: Work | None = None
         self._rasters: tuple[Any, Any] | None = None  # (coverage, its struct and the arrays it points into)
         self._rings: tuple[Any, Any, Any] | None = None  # (target, offsets, ddm_sensor's constant arguments)
 
-    def _work_for(self, n: int, k: int) -> _Work:
+    def _work_for(self, n: int, k: int) -> Work:
         """Buffers for ``n`` agents and ``k`` neighbour slots (grown to the next power of two when short)."""
         w = self._work
         if w is None or n > w.cap or k != w.k:
-            w = self._work = _Work(self.ffi, max(16, 1 << max(0, n - 1).bit_length()), k)
+            w = self._work = Work(self.ffi, max(16, 1 << max(0, n - 1).bit_length()), k)
         return w
 
     def tables(self, pos: np.ndarray, comm_range: float, body_radius: float, k: int) -> Tables:
@@ -296,12 +212,12 @@ class CBackend(NumpyBackend):
             return super().gap_view(pos, labels, points, radius, point_area)
         pts, area = observation.gap_sample(n, points, point_area)
         if self._gap_points is None or self._gap_points[0] is not pts:  # once per target placement
-            q = _checked(np.ascontiguousarray(pts, dtype=_F32), _F32, (len(pts), 2), "gap points")
+            q = checked(np.ascontiguousarray(pts, dtype=F32), F32, (len(pts), 2), "gap points")
             self._gap_points = (pts, q, self.ffi.from_buffer("float[]", q))
         f = self.ffi.from_buffer
-        p = _f64(pos, (n, 2), "gap pos")
-        lab = _checked(np.ascontiguousarray(labels, dtype=_I64), _I64, (n,), "gap labels")
-        out = np.empty((n, observation.GAP_SECTORS * len(observation.GAP_BANDS)), dtype=_F32)
+        p = f64(pos, (n, 2), "gap pos")
+        lab = checked(np.ascontiguousarray(labels, dtype=I64), I64, (n,), "gap labels")
+        out = np.empty((n, observation.GAP_SECTORS * len(observation.GAP_BANDS)), dtype=F32)
         _, q, q_buf = self._gap_points
         code = self.lib.ddm_gap_view(
             f("double[]", p), n, f("int64_t[]", lab), q_buf, len(q), radius, area, f("float[]", out)
@@ -310,7 +226,7 @@ class CBackend(NumpyBackend):
             raise MemoryError("ddm_gap_view: out of memory") if code == -1 else ValueError("ddm_gap_view: labels")
         return out
 
-    def _attach(self, w: _Work, coverage: Any, offsets: np.ndarray, frame: Frame) -> tuple:
+    def _attach(self, w: Work, coverage: Any, offsets: np.ndarray, frame: Frame) -> tuple:
         """Point ``w`` at the constants of this coverage, sensor and frame; ``w.attached`` becomes
         (coverage, offsets, frame, whether C computes the areas, whether C computes the sensor)."""
         self._attach_frame(w, frame)
@@ -320,26 +236,26 @@ class CBackend(NumpyBackend):
         w.attached = (coverage, offsets, frame, raster, polygon)
         return w.attached
 
-    def _attach_gaps(self, w: _Work, n: int, points: np.ndarray, point_area: float) -> None:
+    def _attach_gaps(self, w: Work, n: int, points: np.ndarray, point_area: float) -> None:
         """Point ``w`` at the gap view's points for ``n`` agents (:func:`observation.gap_sample`) as float32
         columns: converted once per target placement (and swarm size past ``GAP_PAIRS``)."""
         pts, area = observation.gap_sample(n, points, point_area)
         if w.gaps is not None and w.gaps[0] is points and w.gaps[1] == len(pts):
             return
-        xy = _checked(np.ascontiguousarray(np.asarray(pts, dtype=_F32).T), _F32, (2, len(pts)), "gap points")
+        xy = checked(np.ascontiguousarray(np.asarray(pts, dtype=F32).T), F32, (2, len(pts)), "gap points")
         S = w.struct
         S.gap_x, S.gap_y = (self.ffi.from_buffer("float[]", row) for row in xy)
         S.n_gap, S.gap_area = len(pts), area
         w.gaps = (points, len(pts), xy)  # keeps xy, which gap_x and gap_y point into, alive
 
-    def _attach_frame(self, w: _Work, frame: Frame) -> None:
+    def _attach_frame(self, w: Work, frame: Frame) -> None:
         if w.frame is not frame:
             S = w.struct
-            S.head = self.ffi.from_buffer("double[]", _checked(frame.flat, _F64, (14,), "head"))
+            S.head = self.ffi.from_buffer("double[]", checked(frame.flat, F64, (14,), "head"))
             S.radius, S.comm_range, S.vmax = frame.radius, frame.comm_range, frame.vmax
             w.frame = frame  # keeps frame.flat, which head points into, alive
 
-    def _attach_raster(self, w: _Work, cov: RasterCoverage | None) -> None:
+    def _attach_raster(self, w: Work, cov: RasterCoverage | None) -> None:
         """Point ``w`` at the ``struct ddm_raster`` of ``cov`` (None: the caller writes the areas)."""
         if w.raster is cov and cov is not None:
             return
@@ -356,14 +272,14 @@ class CBackend(NumpyBackend):
             R.rc, R.span_rows0, R.row_stride = cov.r_cells, cov.span_rows0, cov.row_stride
             R.stop_x, R.stop_y = (int(v) for v in cov.stop)
             arrays = [
-                _f64(a, a.shape, name) for a, name in ((cov.xs_pad, "xs"), (cov.ys_pad, "ys"), (cov.prefix, "prefix"))
+                f64(a, a.shape, name) for a, name in ((cov.xs_pad, "xs"), (cov.ys_pad, "ys"), (cov.prefix, "prefix"))
             ]
             R.xs_pad, R.ys_pad, R.prefix = (self.ffi.from_buffer("double[]", a) for a in arrays)
             R.n_xs, R.n_ys, R.n_prefix = (len(a) for a in arrays)
             self._rasters = (cov, (R, arrays))
         return self._rasters[1][0]
 
-    def _attach_rings(self, w: _Work, target: shapely.Geometry, offsets: np.ndarray) -> bool:
+    def _attach_rings(self, w: Work, target: shapely.Geometry, offsets: np.ndarray) -> bool:
         """Point ``w`` at the sensor arguments of this target and these offsets; False (and no
         sensor in C) when the target is not one polygon or the offsets do not fit the buffers."""
         if w.rings is not None and w.rings[0] is target and w.rings[1] is offsets:
@@ -383,12 +299,12 @@ class CBackend(NumpyBackend):
         """The constant sensor arguments for this target and these offsets, checked once
         (the pointers, and the arrays they point into, kept alive with them)."""
         rings = [np.asarray(target.exterior.coords)] + [np.asarray(r.coords) for r in target.interiors]
-        xy = _f64(np.concatenate(rings), (sum(map(len, rings)), 2), "rings")
-        start = _checked(np.cumsum([0] + [len(r) for r in rings]).astype(np.int64), _I64, (len(rings) + 1,), "starts")
+        xy = f64(np.concatenate(rings), (sum(map(len, rings)), 2), "rings")
+        start = checked(np.cumsum([0] + [len(r) for r in rings]).astype(np.int64), I64, (len(rings) + 1,), "starts")
         m = len(offsets)
-        ox = _f64(offsets[:, 0], (m,), "ox")
-        oy = _f64(offsets[:, 1], (m,), "oy")
-        box = _f64(target.bounds, (4,), "box")
+        ox = f64(offsets[:, 0], (m,), "ox")
+        oy = f64(offsets[:, 1], (m,), "oy")
+        box = f64(target.bounds, (4,), "box")
         p = self.ffi.from_buffer
         args = (p("double[]", ox), p("double[]", oy), p("double[]", xy), p("int64_t[]", start), len(rings))
         return (*args, p("double[]", box)), (ox, oy, xy, start, box)
