@@ -25,7 +25,7 @@ from .coverage import ExactCoverage
 from .env_events import EventsAndFaults
 from .env_target import MovingTarget
 from .graph import Graph, without_links
-from .inputs import N_ACTIONS, action_thrust, check_point, check_points, check_seed
+from .inputs import check_point, check_points, check_seed, thrust_table
 from .motion import MotionState
 from .observation import (
     GAP_POINTS,
@@ -188,27 +188,9 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
         return self._index_of.get(name)
 
     def _thrust(self, actions: dict[str, Any]) -> np.ndarray:
-        """(N_total, 2) thrust: each live agent's action (:func:`action_thrust`); others stay at 0.
-
-        Action indices are gathered and looked up in one go (``ACTION_VECTORS[indices]``);
-        every other action goes through :func:`action_thrust`, which also refuses bad ones.
-        """
+        """(N_total, 2) thrust: each live agent's action (:func:`sandbox.core.inputs.thrust_table`)."""
         assert self.world is not None
-        thrust = np.zeros((self.world.size, 2))
-        alive, index_of, discrete = self.world.alive, self._index_of, not self.continuous
-        rows, picks = [], []
-        for name, act in actions.items():
-            idx = index_of.get(name) if type(name) is str else self._index(name)  # _index refuses non-strings
-            if idx is None or not alive[idx]:
-                continue
-            if discrete and type(act) is int and 0 <= act < N_ACTIONS:
-                rows.append(idx)
-                picks.append(act)
-            else:
-                thrust[idx] = action_thrust(act, self.continuous, name)
-        if rows:
-            thrust[rows] = ACTION_VECTORS[picks]
-        return thrust
+        return thrust_table(actions, self._index_of, self._index, self.world.alive, self.continuous)
 
     # -- the pure pipeline --------------------------------------------------
     def _evaluate(self, contacts: set[tuple[int, int]], records: tuple | None = None) -> None:

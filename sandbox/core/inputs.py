@@ -80,3 +80,43 @@ def action_thrust(act: Any, continuous: bool, agent: str = "action") -> np.ndarr
     if isinstance(act, (bool, np.bool_)) or not (np.isfinite(v) and float(v).is_integer() and 0 <= v < N_ACTIONS):
         raise ValueError(f"action of {agent} must be a whole number 0..{N_ACTIONS - 1}, got {act!r}")
     return ACTION_VECTORS[int(v)]
+
+
+def thrust_table(
+    actions: dict[str, Any], index_of: dict[str, int], index: Any, alive: np.ndarray, continuous: bool
+) -> np.ndarray:
+    """(N_total, 2) thrust of a step's ``actions`` (agent name -> action) for the live agents; others stay 0.
+
+    ``index_of`` maps names to world indices and ``index(name)`` refuses a name
+    that is not a string. Action indices are gathered and looked up in one go
+    (``ACTION_VECTORS[indices]``), and so are float thrust vectors of shape (2,),
+    clipped as :func:`action_thrust` clips one; every other action, and a batch
+    of vectors holding a value that is not finite, goes through :func:`action_thrust`,
+    which also refuses bad ones with the agent's name.
+    """
+    thrust = np.zeros((len(alive), 2))
+    rows, picks, vec_rows, vecs, vec_names = [], [], [], [], []
+    for name, act in actions.items():
+        idx = index_of.get(name) if type(name) is str else index(name)
+        if idx is None or not alive[idx]:
+            continue
+        if not continuous and type(act) is int and 0 <= act < N_ACTIONS:
+            rows.append(idx)
+            picks.append(act)
+        elif type(act) is np.ndarray and act.shape == (2,) and act.dtype.kind == "f":
+            vec_rows.append(idx)
+            vecs.append(act)
+            vec_names.append(name)
+        else:
+            thrust[idx] = action_thrust(act, continuous, name)
+    if rows:
+        thrust[rows] = ACTION_VECTORS[picks]
+    if vecs:
+        v = np.array(vecs, dtype=float)
+        if not np.isfinite(v).all():
+            for idx, act, name in zip(vec_rows, vecs, vec_names):
+                thrust[idx] = action_thrust(act, continuous, name)
+        v = np.clip(v, -1.0, 1.0)
+        norm = np.hypot(v[:, 0], v[:, 1])[:, None]
+        thrust[vec_rows] = np.where(norm > 1.0, v / np.where(norm > 1.0, norm, 1.0), v)
+    return thrust

@@ -88,3 +88,23 @@ def test_dragged_and_pushed_uavs_never_leave_the_bounds():
         pos = w.positions()
         assert (pos[:, 0] >= xmin).all() and (pos[:, 0] <= xmax).all(), t
         assert (pos[:, 1] >= ymin).all() and (pos[:, 1] <= ymax).all(), t
+
+
+def test_a_step_of_thrust_vectors_gives_each_uav_the_thrust_of_its_action_alone():
+    # the vectors of a step are clipped in one batch: each row must equal action_thrust of that action
+    from sandbox.core.inputs import action_thrust, thrust_table
+
+    rng = np.random.default_rng(3)
+    alive = np.ones(40, dtype=bool)
+    alive[[5, 17]] = False
+    index_of = {f"uav_{i}": i for i in range(40)}
+    for continuous in (False, True):
+        vecs = rng.normal(0, 1.5, size=(40, 2))  # norms above and below 1, components beyond +-1
+        actions = {f"uav_{i}": vecs[i].astype(np.float32 if i % 3 else np.float64) for i in range(40)}
+        if not continuous:
+            actions |= {"uav_1": 3, "uav_2": [0.2, 2.0]}  # an index and a list take the one-by-one path
+        got = thrust_table(actions, index_of, index_of.get, alive, continuous)
+        for name, act in actions.items():
+            i = index_of[name]
+            want = action_thrust(act, continuous, name) if alive[i] else np.zeros(2)
+            assert np.array_equal(got[i], want), name
