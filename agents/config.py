@@ -81,6 +81,7 @@ class TrainConfig:
     eval_every: int = 0
     eval_episodes: int = 4
     reward: str = "eq9"
+    pull: float = 10.0  # rendezvous's pull (agents.rewards.PULL)
     dist: str = "gaussian"
     std_max: float = STD_MAX
     warm_start: str = ""
@@ -152,7 +153,7 @@ class TrainConfig:
             if not ok:
                 shown = f"[{lo:g}, {hi:g}]" if closed else f"({lo:g}, {hi:g}]"
                 raise UserError(f"{opt(name)}: must be in {shown}, got {v}")
-        for name in ("lr", "lr_final", "bc_lr", "reward_scale"):
+        for name in ("lr", "lr_final", "bc_lr", "reward_scale", "pull"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise UserError(f"{opt(name)}: must be a finite number above 0, got {v}")

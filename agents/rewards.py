@@ -76,9 +76,9 @@ def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray
     return 100.0 * penalty * (best[0] - best[1:]) / len(points)
 
 
-def rendezvous_potential(obs: np.ndarray) -> np.ndarray:
-    """``Phi(o) = -PULL (1 - fleet share) |target centroid - own position|`` for observation rows ``obs``
+def rendezvous_potential(obs: np.ndarray, pull: float = PULL) -> np.ndarray:
+    """``Phi(o) = -pull (1 - fleet share) |target centroid - own position|`` for observation rows ``obs``
     (n, OBS_SIZE): 0 for a UAV whose group is the whole live swarm, lower the farther a UAV of a small
     group is from the target's centroid."""
     dist = np.linalg.norm(obs[:, OBS_SLICES["target_centroid"]], axis=1)
-    return -PULL * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist
+    return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist

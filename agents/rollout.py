@@ -18,6 +18,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 
 from .maddpg import ACTION_COUNT, soft_to_thrust
+from .rewards import PULL, difference_rewards, rendezvous_potential, target_points
 
 #: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
 MAX_ADDED = 4
@@ -35,10 +36,12 @@ class Episode:
         reward: str = "eq9",
         add_prob: float = 0.0,
         gamma: float = 0.99,
+        pull: float = PULL,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference`` or ``rendezvous`` (:mod:`agents.rewards`) as
-        the training reward; ``gamma``: the learner's discount, which ``rendezvous``'s shaping uses."""
-        self.env, self.rng, self.m, self.gamma = env, rng, max_agents, gamma
+        the training reward; ``gamma`` and ``pull``: the learner's discount and the pull, which
+        ``rendezvous``'s shaping uses."""
+        self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
@@ -52,8 +55,6 @@ class Episode:
         self.idx = np.zeros(0, dtype=np.int64)
         self.reward = reward
         if reward != "eq9":  # both other rewards build on the difference reward's points
-            from .rewards import target_points
-
             self.points = target_points(env)
 
     @property
@@ -107,9 +108,8 @@ class Episode:
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """``rendezvous``'s shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
-        from .rewards import rendezvous_potential
-
-        shaped = self.gamma * rendezvous_potential(next_obs) - rendezvous_potential(obs)
+        phi = rendezvous_potential
+        shaped = self.gamma * phi(next_obs, self.pull) - phi(obs, self.pull)
         return np.where(alive > 0, shaped, 0.0).astype(np.float32)
 
     def _difference(self, rew_d: dict[str, float], infos: dict[str, dict]) -> np.ndarray:
@@ -117,8 +117,6 @@ class Episode:
 
         Eq. 7's penalty ``p_i`` is read back from Eq. 9: ``r_i / (100 mu(z_i) / mu(T))``.
         """
-        from .rewards import difference_rewards
-
         env = self.env
         live = env.state_arrays()["live_index"].tolist()
         pen = np.ones(len(live))

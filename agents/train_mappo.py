@@ -247,7 +247,8 @@ def train_mappo(
             picked = [pick_env(e) for e in range(k)]
             m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
             episodes = [
-                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma) for env, _ in picked
+                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma, cfg.pull)
+                for env, _ in picked
             ]
             roll = collect(episodes, algo.act, rng)
             steps = sum(ep.t for ep in episodes)

@@ -107,6 +107,13 @@ def configure(p: argparse.ArgumentParser) -> None:
         "for UAVs whose group is not the whole swarm); eval always reports Eq. 9",
     )
     g.add_argument(
+        "--pull",
+        type=float,
+        default=d.pull,
+        help="rendezvous's pull: reward per unit of distance to the target's centroid for a UAV with no group "
+        "(default 10)",
+    )
+    g.add_argument(
         "--dist",
         choices=("gaussian", "categorical"),
         default=d.dist,

@@ -355,3 +355,11 @@ def test_the_rendezvous_pull_is_potential_shaping_toward_the_centroid_for_groups
     assert (
         rendezvous_potential(np.where(np.arange(n_r.shape[1]) == OBS_SLICES["fleet_share"].start, 1.0, n_r)).max() == 0
     )
+    strong = Episode(
+        CoverageEnv(load("holdout-r008-n8-s")), np.random.default_rng(0), 8, 0.0, "rendezvous", 0.0, 0.9, 30.0
+    )
+    for _ in range(3):  # --pull 30: three times the shaping of the default pull, the same spawn and flight
+        o_s, _ = strong.observe()
+        r_s, n_s, _ = strong.step(go)
+    assert np.allclose(r_s - r_d, 3 * (r_r - r_d), atol=1e-4) and np.abs(r_r - r_d).max() > 0.01
+    assert TrainConfig().pull == PULL  # the option's default is the documented pull
