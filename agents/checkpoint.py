@@ -287,10 +287,12 @@ def read_train_state(path: str | os.PathLike[str], learner_kind: str = LEARNER_K
 def annotate(src: str | os.PathLike[str], dst: str | os.PathLike[str], extra: dict[str, Any]) -> Path:
     """Copy the actor checkpoint ``src`` to ``dst`` with ``extra`` merged into its ``meta`` (e.g. eval figures).
 
-    The actor is checked as :func:`load_actor` checks it; weights are copied unchanged.
+    The actor is checked as :func:`load_actor` checks it; weights and the observation layout it was saved
+    for are copied unchanged (an actor of an earlier layout stays one).
     """
-    actor, meta = load_actor(src)
-    return save(actor_checkpoint(actor, {**meta, **extra}), dst)
+    _, meta = load_actor(src)
+    data = safe_load(src)
+    return save({**data, "meta": {**meta, **extra}}, dst)
 
 
 #: stop signals a process took before a training loop's handlers were in place (a ``reproduce`` pool

@@ -145,3 +145,15 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     actor, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # saved for v3
     assert actor.obs_size == v3_size == OBS_SIZE - 1
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
+
+
+def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):
+    from agents.checkpoint import annotate
+
+    src = ROOT / "assets" / "scratch_actor.pt"  # saved for layout v3
+    out = annotate(src, tmp_path / "a.pt", {"note": "figures added"})
+    before, after = torch.load(src, weights_only=True), torch.load(out, weights_only=True)
+    assert after["obs_layout"] == before["obs_layout"] and after["obs_size"] == before["obs_size"]
+    assert all(torch.equal(before["state_dict"][k], after["state_dict"][k]) for k in before["state_dict"])
+    _, meta = load_actor(out)
+    assert meta["note"] == "figures added" and meta["eval"] == before["meta"]["eval"]
