@@ -1,0 +1,103 @@
+"""The diagnostics behind docs/training.md's "Swarms that start in pieces" section.
+
+python docs/scripts/fragments.py pull sparse|fragments     # fleet share and pull against the difference reward
+python docs/scripts/fragments.py groups SCENARIO ACTOR...  # the largest group's share of the fleet over time
+python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the comm range, score at the real one
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import shapely
+
+from agents.learned import LearnedPolicy
+from agents.rollout import Episode
+from agents.targets import WIDE_MIXES, wide_scenario
+from sandbox.core.catalog import load
+from sandbox.core.env import CoverageEnv
+from sandbox.core.observation import OBS_SLICES
+
+FS = OBS_SLICES["fleet_share"].start
+
+
+def pull(mix: str, actor: str, episodes: int = 12) -> None:
+    """Per sparse-mix episode flown by ``actor``: the share of UAV-steps whose group lacks part of the fleet,
+    the mean |pull| and the mean difference reward a step."""
+    pol, rng, base = LearnedPolicy.from_checkpoint(actor), np.random.default_rng(1), load("paper-exp1-n8")
+    for k in range(episodes):
+        sc = wide_scenario(base, rng, **WIDE_MIXES[mix])
+        ep = Episode(CoverageEnv(sc), rng, 40, 0.0, "rendezvous", 0.0, 0.99)
+        short, pulls, diffs = [], [], []
+        while not ep.done:
+            obs, alive = ep.observe()
+            live = alive > 0
+            w = np.zeros((40, 5), np.float32)
+            w[live] = pol.weights(obs[live])
+            idx = ep.idx.copy()
+            short.append(obs[idx, FS] < 1)
+            rew, nxt, nalive = ep.step(w)
+            p = ep._pull(obs[idx], nxt[idx], nalive[idx])
+            pulls.append(np.abs(p))
+            diffs.append(rew[idx] - p)
+        cat = np.concatenate
+        print(f"{k} n={sc.count} r={sc.coverage_radius:.3f} comm={sc.comm_range:.3f}: short of the fleet "
+              f"{cat(short).mean():.2f}, final share {obs[idx, FS].mean():.2f}, |pull| {cat(pulls).mean():.3f}, "
+              f"difference {cat(diffs).mean():.3f}")  # fmt: skip
+
+
+def groups(scenario: str, *actors: str, episodes: int = 20) -> None:
+    """The largest group's share of the fleet at a few steps, mean over ``episodes`` seeded 0, 1, ..."""
+    sc = load(scenario)
+    env, marks = CoverageEnv(sc), (0, 10, 20, 40, 80, sc.max_steps - 1)
+    for actor in actors:
+        pol, share = LearnedPolicy.from_checkpoint(actor), {t: [] for t in marks}
+        for seed in range(episodes):
+            obs, _ = env.reset(seed=seed)
+            for t in range(sc.max_steps):
+                if t in share:
+                    share[t].append(max(obs[a][FS] for a in env.agents))
+                obs, *_ = env.step(pol.act(env, obs))
+        print(actor, {t: round(float(np.mean(v)), 2) for t, v in share.items()})
+
+
+def _best_component(pos: np.ndarray, target: shapely.Geometry, r: float, comm: float) -> float:
+    """The best-covered component's share of the target, links at ``comm`` (Eq. 2), disks of ``r``."""
+    n, label = len(pos), list(range(len(pos)))
+
+    def root(i: int) -> int:
+        while label[i] != i:
+            i = label[i]
+        return i
+
+    for i in range(n):
+        for j in range(i + 1, n):
+            if np.hypot(*(pos[i] - pos[j])) <= comm:
+                label[root(i)] = root(j)
+    parts: dict[int, list[int]] = {}
+    for i in range(n):
+        parts.setdefault(root(i), []).append(i)
+    disks = [shapely.union_all([shapely.Point(*pos[k]).buffer(r, 64) for k in g]) for g in parts.values()]
+    return max(d.intersection(target).area for d in disks) / target.area
+
+
+def margin(scenario: str, actor: str, factors: str, episodes: int = 10) -> None:
+    """``actor`` flown with the env's comm range at each factor of the real one, the end scored at the real one."""
+    sc0, pol = load(scenario), LearnedPolicy.from_checkpoint(actor)
+    for f in (float(x) for x in factors.split(",")):
+        sc = sc0.with_changes(comm_range=sc0.comm_range * f)
+        env, got = CoverageEnv(sc), []
+        for seed in range(episodes):
+            obs, _ = env.reset(seed=seed)
+            for _ in range(sc.max_steps):
+                obs, *_ = env.step(pol.act(env, obs))
+            s = env.state_arrays()
+            got.append(_best_component(s["positions"][s["live_index"]], env.target, sc.coverage_radius, sc0.comm_range))
+        limit = min(1.0, sc.count * np.pi * sc.coverage_radius**2 / env.target.area)
+        print(f"{scenario} observed at {f:.2f} x comm range: {100 * np.mean(got) / limit:.1f}% of the limit")
+
+
+if __name__ == "__main__":
+    command, *args = sys.argv[1:]
+    {"pull": pull, "groups": groups, "margin": margin}[command](*args)
