@@ -98,6 +98,25 @@ def margin(scenario: str, actor: str, factors: str, episodes: int = 10) -> None:
         print(f"{scenario} observed at {f:.2f} x comm range: {100 * np.mean(got) / limit:.1f}% of the limit")
 
 
+def reads(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> None:
+    """For UAVs short of the fleet: the mean L1 change of the five action weights when their fleet share is
+    set to 1 (0 for an actor that ignores it), over the first ``steps`` of ``episodes`` seeded 0, 1, ..."""
+    env = CoverageEnv(load(scenario))
+    for actor in actors:
+        pol, diffs = LearnedPolicy.from_checkpoint(actor), []
+        for seed in range(episodes):
+            obs, _ = env.reset(seed=seed)
+            for _ in range(steps):
+                o = np.stack([obs[a] for a in env.agents])
+                short = o[:, FS] < 1
+                if short.any():
+                    whole = o[short].copy()
+                    whole[:, FS] = 1.0
+                    diffs.append(np.abs(pol.weights(o[short]) - pol.weights(whole)).sum(1))
+                obs, *_ = env.step(pol.act(env, obs))
+        print(actor, f"{np.concatenate(diffs).mean():.3f}")
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
-    {"pull": pull, "groups": groups, "margin": margin}[command](*args)
+    {"pull": pull, "groups": groups, "margin": margin, "reads": reads}[command](*args)
