@@ -112,7 +112,8 @@ def test_a_signal_sent_to_the_parent_alone_stops_every_worker(tmp_path):
     try:
         _, err = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
-        proc.kill()
+        for pid in _children(proc.pid) + [proc.pid]:  # the workers too: they would train on after the test
+            os.kill(pid, signal.SIGKILL)
         raise AssertionError("the workers went on training after the parent's SIGTERM") from None
     assert proc.returncode == 128 + 15
     line = err.strip().splitlines()[-1]
@@ -122,3 +123,18 @@ def test_a_signal_sent_to_the_parent_alone_stops_every_worker(tmp_path):
     assert not (out / "results.json").exists()
     assert sorted(p.name for p in (out / "runs").iterdir()) == started  # no queued run started
     assert all((out / "runs" / name / "train_state.pt").exists() for name in started)
+
+
+def _children(pid):
+    """The pids of ``pid``'s live child processes (from /proc: the fourth field of stat is the parent's pid)."""
+    from pathlib import Path
+
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
