@@ -105,8 +105,7 @@ def _forward_stop_signals(stop: Any) -> dict[int, Any]:
     def forward(signum: int, frame: Any) -> None:
         stop.set()
         for child in multiprocessing.active_children():
-            if child.pid is not None and child.pid != os.getpid():
-                os.kill(child.pid, signum)
+            os.kill(child.pid, signum)
 
     return {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
 

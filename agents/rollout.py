@@ -53,6 +53,7 @@ class Episode:
         self.t, self.rewards, self.collisions = 0, [], 0
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
+        self.live_obs = np.zeros((0, self.size), dtype=np.float32)  # observe()'s rows of the live slots
         self.reward = reward
         if reward != "eq9":  # both other rewards build on the difference reward's points
             self.points = target_points(env)
@@ -78,16 +79,15 @@ class Episode:
         self.idx = np.array([int(a[4:]) for a in self.names], dtype=np.int64)
         obs = np.zeros((self.m, self.size), dtype=np.float32)
         alive = np.zeros(self.m, dtype=np.float32)
-        if len(self.idx):
-            obs[self.idx] = np.stack([self.obs_d[a] for a in self.names])
-            alive[self.idx] = 1.0
+        self.live_obs = np.stack([self.obs_d[a] for a in self.names]) if len(self.idx) else obs[:0]
+        obs[self.idx] = self.live_obs
+        alive[self.idx] = 1.0
         return obs, alive
 
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
         pull = self.reward == "rendezvous" and len(self.idx) > 0
-        obs_now = np.stack([self.obs_d[a] for a in self.names]) if pull else None
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
@@ -100,7 +100,7 @@ class Episode:
         if self.reward != "eq9" and len(self.idx):
             rew[self.idx] = self._difference(rew_d, info_d)
         if pull:
-            rew[self.idx] += self._pull(obs_now, next_obs[self.idx], next_alive[self.idx])
+            rew[self.idx] += self._pull(self.live_obs, next_obs[self.idx], next_alive[self.idx])
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
         self.t += 1
@@ -108,8 +108,7 @@ class Episode:
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """``rendezvous``'s shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
-        phi = rendezvous_potential
-        shaped = self.gamma * phi(next_obs, self.pull) - phi(obs, self.pull)
+        shaped = self.gamma * rendezvous_potential(next_obs, self.pull) - rendezvous_potential(obs, self.pull)
         return np.where(alive > 0, shaped, 0.0).astype(np.float32)
 
     def _difference(self, rew_d: dict[str, float], infos: dict[str, dict]) -> np.ndarray:

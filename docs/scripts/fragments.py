@@ -16,8 +16,11 @@ from agents.learned import LearnedPolicy
 from agents.rollout import Episode
 from agents.targets import WIDE_MIXES, wide_scenario
 from sandbox.core.catalog import load
+from sandbox.core.coverage import ExactCoverage
 from sandbox.core.env import CoverageEnv
+from sandbox.core.graph import comm_graph
 from sandbox.core.observation import OBS_SLICES
+from sandbox.core.recovery import coverage_limit
 
 FS = OBS_SLICES["fleet_share"].start
 
@@ -64,22 +67,9 @@ def groups(scenario: str, *actors: str, episodes: int = 20) -> None:
 
 def _best_component(pos: np.ndarray, target: shapely.Geometry, r: float, comm: float) -> float:
     """The best-covered component's share of the target, links at ``comm`` (Eq. 2), disks of ``r``."""
-    n, label = len(pos), list(range(len(pos)))
-
-    def root(i: int) -> int:
-        while label[i] != i:
-            i = label[i]
-        return i
-
-    for i in range(n):
-        for j in range(i + 1, n):
-            if np.hypot(*(pos[i] - pos[j])) <= comm:
-                label[root(i)] = root(j)
-    parts: dict[int, list[int]] = {}
-    for i in range(n):
-        parts.setdefault(root(i), []).append(i)
-    disks = [shapely.union_all([shapely.Point(*pos[k]).buffer(r, 64) for k in g]) for g in parts.values()]
-    return max(d.intersection(target).area for d in disks) / target.area
+    g = comm_graph(pos, comm)
+    areas, _, _ = ExactCoverage(target, r).areas(pos, g.labels, g.count)
+    return float(areas.max()) / target.area
 
 
 def margin(scenario: str, actor: str, factors: str, episodes: int = 10) -> None:
@@ -94,7 +84,7 @@ def margin(scenario: str, actor: str, factors: str, episodes: int = 10) -> None:
                 obs, *_ = env.step(pol.act(env, obs))
             s = env.state_arrays()
             got.append(_best_component(s["positions"][s["live_index"]], env.target, sc.coverage_radius, sc0.comm_range))
-        limit = min(1.0, sc.count * np.pi * sc.coverage_radius**2 / env.target.area)
+        limit = coverage_limit(sc.count, sc.coverage_radius, env.target.area)
         print(f"{scenario} observed at {f:.2f} x comm range: {100 * np.mean(got) / limit:.1f}% of the limit")
 
 

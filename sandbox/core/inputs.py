@@ -51,6 +51,13 @@ def check_point(what: str, value: Any) -> tuple[float, float]:
     return float(arr[0]), float(arr[1])
 
 
+def clip_to_unit(v: np.ndarray) -> np.ndarray:
+    """Thrust vectors ``v`` (n, 2): each component clipped to [-1, 1], then the vector to unit length."""
+    v = np.clip(v, -1.0, 1.0)
+    norm = np.hypot(v[:, 0], v[:, 1])[:, None]
+    return np.where(norm > 1.0, v / np.where(norm > 1.0, norm, 1.0), v)
+
+
 def action_thrust(act: Any, continuous: bool, agent: str = "action") -> np.ndarray:
     """One action as a thrust 2-vector in units of THRUST.
 
@@ -74,9 +81,7 @@ def action_thrust(act: Any, continuous: bool, agent: str = "action") -> np.ndarr
             raise ValueError(f"action of {agent} must be a thrust (x, y), got shape {v.shape}")
         if not np.isfinite(v).all():
             raise ValueError(f"action of {agent} must be a finite thrust, got {act!r}")
-        v = np.clip(v.reshape(2), -1.0, 1.0)
-        norm = float(np.hypot(v[0], v[1]))
-        return v / norm if norm > 1.0 else v
+        return clip_to_unit(v.reshape(1, 2))[0]
     if isinstance(act, (bool, np.bool_)) or not (np.isfinite(v) and float(v).is_integer() and 0 <= v < N_ACTIONS):
         raise ValueError(f"action of {agent} must be a whole number 0..{N_ACTIONS - 1}, got {act!r}")
     return ACTION_VECTORS[int(v)]
@@ -89,10 +94,10 @@ def thrust_table(
 
     ``index_of`` maps names to world indices and ``index(name)`` refuses a name
     that is not a string. Action indices are gathered and looked up in one go
-    (``ACTION_VECTORS[indices]``), and so are float thrust vectors of shape (2,),
-    clipped as :func:`action_thrust` clips one; every other action, and a batch
-    of vectors holding a value that is not finite, goes through :func:`action_thrust`,
-    which also refuses bad ones with the agent's name.
+    (``ACTION_VECTORS[indices]``), and float thrust vectors of shape (2,) are
+    clipped in one :func:`clip_to_unit`; every other action goes through
+    :func:`action_thrust`, which also refuses bad ones with the agent's name
+    (as it does the first vector that is not finite).
     """
     thrust = np.zeros((len(alive), 2))
     rows, picks, vec_rows, vecs, vec_names = [], [], [], [], []
@@ -113,10 +118,9 @@ def thrust_table(
         thrust[rows] = ACTION_VECTORS[picks]
     if vecs:
         v = np.array(vecs, dtype=float)
-        if not np.isfinite(v).all():
-            for idx, act, name in zip(vec_rows, vecs, vec_names):
-                thrust[idx] = action_thrust(act, continuous, name)
-        v = np.clip(v, -1.0, 1.0)
-        norm = np.hypot(v[:, 0], v[:, 1])[:, None]
-        thrust[vec_rows] = np.where(norm > 1.0, v / np.where(norm > 1.0, norm, 1.0), v)
+        bad = ~np.isfinite(v).all(axis=1)
+        if bad.any():
+            k = int(np.argmax(bad))
+            action_thrust(vecs[k], continuous, vec_names[k])  # raises, naming the agent
+        thrust[vec_rows] = clip_to_unit(v)
     return thrust
