@@ -3,6 +3,7 @@
 python docs/scripts/fragments.py pull sparse|fragments     # fleet share and pull against the difference reward
 python docs/scripts/fragments.py groups SCENARIO ACTOR...  # the largest group's share of the fleet over time
 python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the comm range, score at the real one
+python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet UAVs fly to the centroid for T steps
 """
 
 from __future__ import annotations
@@ -107,6 +108,32 @@ def reads(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> No
         print(actor, f"{np.concatenate(diffs).mean():.3f}")
 
 
+def rally(scenario: str, actor: str, horizons: str, episodes: int = 20) -> None:
+    """``actor`` with one rule put before it for the first T steps of each episode: a UAV whose group is short
+    of the fleet flies at full thrust toward the target's centroid (both read from its own observation, so
+    the rule is as decentralised as the actor). T = 0 is the actor alone. Flown and scored as ``eval`` is
+    (exact path, seeds 0, 1, ..., the largest component's coverage at the last step)."""
+    sc, pol = load(scenario), LearnedPolicy.from_checkpoint(actor)
+    env, cen = CoverageEnv(sc, reward_path="exact"), OBS_SLICES["target_centroid"]
+    for horizon in (int(x) for x in horizons.split(",")):
+        got, whole = [], []
+        for seed in range(episodes):
+            obs, _ = env.reset(seed=seed)
+            for t in range(sc.max_steps):
+                act = pol.act(env, obs)
+                for a in act if t < horizon else ():
+                    to = obs[a][cen]
+                    if obs[a][FS] < 1 and np.hypot(*to) > 1e-9:
+                        act[a] = (to / np.hypot(*to)).astype(np.float32)
+                obs, *_ = env.step(act)
+            m = env.metrics()
+            got.append(m["connected_coverage"])
+            whole.append(m["components"] == 1)
+        limit = coverage_limit(sc.count, sc.coverage_radius, env.target.area)
+        print(f"{scenario} rally for {horizon} steps: {100 * np.mean(got) / limit:.1f}% of the limit, "
+              f"one group at the end in {np.mean(whole):.0%}")  # fmt: skip
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
-    {"pull": pull, "groups": groups, "margin": margin, "reads": reads}[command](*args)
+    {"pull": pull, "groups": groups, "margin": margin, "reads": reads, "rally": rally}[command](*args)
