@@ -14,7 +14,9 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "mappo", "maddpg", "imitation", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = ("learned", "learned-rally", "mappo", "maddpg", "imitation", "lloyd", "lloyd-fine", "random", "idle")
+#: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
+ACTOR_POLICIES = ("learned", "learned-rally")
 
 
 class Policy(Protocol):
@@ -72,6 +74,20 @@ def _bytes(path: Any) -> bytes | None:
     return path.read_bytes() if path.is_file() else None
 
 
+def actor_for(name: str, actor: str | None) -> str | None:
+    """``actor`` for a policy that flies a checkpoint, None for the others (the bundled files and the rules)."""
+    return actor if name in ACTOR_POLICIES else None
+
+
+def check_actor(names: list[str], actor: str | None) -> None:
+    """Refuse ``--actor`` when none of the policies ``names`` flies a checkpoint."""
+    from sandbox.core.errors import UserError
+
+    if actor is not None and not set(names) & set(ACTOR_POLICIES):
+        shown = f"not {names[0]!r}" if len(names) == 1 else f"not {', '.join(names)}"
+        raise UserError(f"--actor: only used with --policy {' or '.join(ACTOR_POLICIES)}, {shown}")
+
+
 def default_policy() -> str:
     """``learned``: the default bundled actor (assets/default_actor.pt)."""
     return POLICIES[0]
@@ -93,8 +109,7 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
     if name not in POLICIES:
         raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
-    if actor is not None and name != "learned":  # "mappo", "maddpg" and "imitation" are bundled files
-        raise UserError(f"--actor: only used with --policy learned, not {name!r}")
+    check_actor([name], actor)
     if name == "random":
         return RandomPolicy(seed)
     if name == "idle":
@@ -104,6 +119,11 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
         return LloydPolicy(fine=name == "lloyd-fine")
     from .learned import BUNDLED, LearnedPolicy
+
+    if name == "learned-rally":  # a learned actor (the default unless ``actor``) with the scripted opening
+        from .rally import RallyPolicy
+
+        return RallyPolicy(LearnedPolicy.from_checkpoint(actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -117,18 +117,17 @@ def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> N
 
     shown = default or "learned when the bundled actor exists, else lloyd"
     p.add_argument("--policy", default=default, help=f"{', '.join(POLICIES)} (default: {shown})")
-    p.add_argument("--actor", default=None, metavar="PATH", help="checkpoint for --policy learned")
+    p.add_argument("--actor", default=None, metavar="PATH", help="checkpoint for --policy learned or learned-rally")
 
 
 def policy_factory(name: str | None, actor: str | None = None, seed: int | None = None) -> Callable[[Any], Any]:
     """A function of the env that builds the named policy (what a Session takes); checked now."""
-    from agents.policies import POLICIES, default_policy, make_policy
+    from agents.policies import POLICIES, check_actor, default_policy, make_policy
 
     name = name or default_policy()
     if name not in POLICIES:
         raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
-    if actor is not None and name != "learned":
-        raise UserError(f"--actor: only used with --policy learned, not {name!r}")
+    check_actor([name], actor)
 
     def make(env: Any) -> Any:
         return make_policy(name, env, actor, seed=seed)

@@ -55,7 +55,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.policies import POLICIES, make_policy
+    from agents.policies import POLICIES, actor_for, check_actor, make_policy
 
     from ..drill import Trial, default_workers, format_table, has_faults, summarize
 
@@ -66,8 +66,7 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--policy: unknown policy {name!r} (choose from {', '.join(POLICIES)})")
     if not policies or len(set(policies)) != len(policies):
         raise UserError(f"--policy: name each policy once, got {args.policy!r}")
-    if args.actor is not None and "learned" not in policies:
-        raise UserError("--actor: only used with the learned policy")
+    check_actor(policies, args.actor)
     if not 1 <= args.trials <= MAX_TRIALS:
         raise UserError(f"--trials: must be in 1..{MAX_TRIALS}, got {args.trials}")
     check_seed(args.seed)
@@ -91,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         _check_ray()
 
     trials = [
-        Trial(scenario, name, args.actor if name == "learned" else None, args.seed + i, args.recover_to,
+        Trial(scenario, name, actor_for(name, args.actor), args.seed + i, args.recover_to,
               args.within, make_policy, keep_series=i == 0)
         for i in range(args.trials)
         for name in policies

@@ -122,6 +122,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _sessions(args: argparse.Namespace) -> tuple[list[Any], list[str]]:
     """The session(s) to record and their panel labels, from --load, --compare, --grid or the plain options."""
+    from agents.policies import ACTOR_POLICIES, actor_for, check_actor
+
     from ..session import Session
 
     if sum(map(bool, (args.load, args.compare, args.grid))) > 1:
@@ -132,15 +134,17 @@ def _sessions(args: argparse.Namespace) -> tuple[list[Any], list[str]]:
         if args.scenario or args.kill or args.fault:
             raise UserError("--load: the saved run has its scenario and faults; give no SCENARIO, --kill or --fault")
         actor = args.actor[0] if args.actor else None
-        sb = Session.load(args.load, policies=lambda name: policy_factory(name, actor if name == "learned" else None))
+        sb = Session.load(args.load, policies=lambda name: policy_factory(name, actor_for(name, actor)))
         return [sb], [sb.policy_name]
     scenario = with_kills(with_faults(load(args.scenario), args.fault), args.kill)
     if args.grid:
         if len(args.actor) < 2:
             raise UserError("--grid: give two or more --actor checkpoints")
-        if args.policy not in (None, "learned"):
-            raise UserError("--grid: the panels fly --actor checkpoints; --policy must be learned")
-        makers = [policy_factory("learned", a, seed=args.seed) for a in args.actor]
+        if args.policy not in (None, *ACTOR_POLICIES):
+            raise UserError(
+                f"--grid: the panels fly --actor checkpoints; --policy must be {' or '.join(ACTOR_POLICIES)}"
+            )
+        makers = [policy_factory(args.policy or "learned", a, seed=args.seed) for a in args.actor]
         sessions = [Session(scenario, policy=m, seed=args.seed) for m in makers]
         return sessions, [_actor_label(sb.policy, a) for sb, a in zip(sessions, args.actor, strict=True)]
     if args.compare:
@@ -148,9 +152,8 @@ def _sessions(args: argparse.Namespace) -> tuple[list[Any], list[str]]:
         if not 2 <= len(names) <= 4 or len(set(names)) != len(names):
             raise UserError(f"--compare: name 2 to 4 different policies, got {args.compare!r}")
         actor = args.actor[0] if args.actor else None
-        if actor is not None and "learned" not in names:
-            raise UserError("--actor: only used with the learned policy")
-        makers = [policy_factory(n, actor if n == "learned" else None, seed=args.seed) for n in names]
+        check_actor(names, actor)
+        makers = [policy_factory(n, actor_for(n, actor), seed=args.seed) for n in names]
         return [Session(scenario, policy=m, seed=args.seed) for m in makers], names
     make = policy_factory(args.policy, args.actor[0] if args.actor else None, seed=args.seed)
     sb = Session(scenario, policy=make, seed=args.seed)

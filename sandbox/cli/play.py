@@ -70,19 +70,21 @@ def display_problem() -> str | None:
 
 def policy_menu(first: str, actor: str | None, seed: int) -> dict:
     """What P cycles through: the chosen policy first, then every other available one."""
-    from agents.policies import available_policies
+    from agents.policies import actor_for, available_policies
 
     names = [first] + [n for n in available_policies() if n != first]
-    return {n: policy_factory(n, actor if n == "learned" else None, seed=seed) for n in names}
+    return {n: policy_factory(n, actor_for(n, actor), seed=seed) for n in names}
 
 
 def load_run(path: str, actor: str | None, seed: int) -> Session:
     """The saved run at ``path`` (``Session.load``), each policy it names built as ``--policy`` builds it."""
+    from agents.policies import actor_for
+
     from ..session import Session
 
     if not Path(path).is_file():
         raise UserError(f"--load: {path!r} is not a file")
-    return Session.load(path, policies=lambda n: policy_factory(n, actor if n == "learned" else None, seed=seed))
+    return Session.load(path, policies=lambda n: policy_factory(n, actor_for(n, actor), seed=seed))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -149,6 +151,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _compare(args: argparse.Namespace, scenario: Any) -> tuple[list[Session], list[str]]:
     """The sessions of ``--compare``: one per policy, same scenario, seed and events."""
+    from agents.policies import actor_for
+
     from ..session import Session
 
     names = [n.strip() for n in args.compare.split(",") if n.strip()]
@@ -156,5 +160,5 @@ def _compare(args: argparse.Namespace, scenario: Any) -> tuple[list[Session], li
         raise UserError(f"--compare: name 2 to 4 different policies, got {args.compare!r}")
     if args.load is not None:
         raise UserError("--compare: cannot be combined with --load")
-    makers = [policy_factory(n, args.actor if n == "learned" else None, seed=args.seed) for n in names]
+    makers = [policy_factory(n, actor_for(n, args.actor), seed=args.seed) for n in names]
     return [Session(scenario, policy=m, seed=args.seed) for m in makers], names

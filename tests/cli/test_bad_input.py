@@ -195,7 +195,7 @@ def test_train_refuses_a_negative_seed_too(tmp_path, capsys, monkeypatch):
             "error: --steps: 1501 frames of 4096x4096 are 25183 M pixels, more than the 500 M one recording may hold "
             "(at most 29 frames at this size)",
         ),
-        (["--actor", "x.pt", "--policy", "lloyd"], "error: --actor: only used with --policy learned, not 'lloyd'"),
+        (["--actor", "x.pt", "--policy", "lloyd"], "error: --actor: only used with --policy learned or learned-rally, not 'lloyd'"),
         (["--kill", "150:uav_1"], "error: --kill: step must be in 0..149 (the episode length), got 150 in '150:uav_1'"),
         (["--steps", "x"], "error: argument --steps: invalid int value: 'x' (see main.py gif --help)"),
     ],
@@ -246,7 +246,7 @@ def test_full_disk_during_gif_is_one_line_and_keeps_the_old_file(tmp_path, capsy
 
 def test_policy_and_actor_rules_hold_for_run(capsys):
     rc, _, err = cli(capsys, "run", "default", "--actor", "x.pt")
-    assert rc == 2 and one_line(err) == "error: --actor: only used with --policy learned, not 'lloyd'"
+    assert rc == 2 and one_line(err) == "error: --actor: only used with --policy learned or learned-rally, not 'lloyd'"
     rc, _, err = cli(capsys, "run", "default", "--policy", "genius")
     assert rc == 2 and one_line(err).startswith("error: --policy: unknown policy 'genius'")
 
