@@ -4,6 +4,7 @@ python docs/scripts/fragments.py pull sparse|fragments     # fleet share and pul
 python docs/scripts/fragments.py groups SCENARIO ACTOR...  # the largest group's share of the fleet over time
 python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the comm range, score at the real one
 python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet UAVs fly to the centroid for T steps
+python docs/scripts/fragments.py rallymix MIX N              # learned against learned-rally on N fresh targets of MIX
 """
 
 from __future__ import annotations
@@ -134,6 +135,26 @@ def rally(scenario: str, actor: str, horizons: str, episodes: int = 20) -> None:
               f"one group at the end in {np.mean(whole):.0%}")  # fmt: skip
 
 
+def rallymix(mix: str, count: str, episodes: int = 3) -> None:
+    """The default actor alone and with the rally opening (``learned``, ``learned-rally``) on ``count`` targets
+    drawn from the training mix ``mix`` with a seed no run trained on, ``episodes`` each, as ``eval`` scores."""
+    from agents.evaluate import evaluate
+
+    rng, base, rows = np.random.default_rng(20261214), load("paper-exp1-n8"), []
+    for k in range(int(count)):
+        sc = wide_scenario(base, rng, **WIDE_MIXES[mix])
+        r = [evaluate(sc, p, episodes=episodes, progress=False) for p in ("learned", "learned-rally")]
+        rows.append([x["coverage_mean"] / x["limit"] for x in r])
+        print(f"{k} n={sc.count} r={sc.coverage_radius:.3f} comm={sc.comm_range:.3f}: "
+              f"{100 * rows[-1][0]:.1f}% -> {100 * rows[-1][1]:.1f}% of the limit")  # fmt: skip
+    a = np.array(rows)
+    print(f"{mix}, {count} targets: mean {100 * a[:, 0].mean():.1f}% -> {100 * a[:, 1].mean():.1f}%; "
+          f"better by a point or more on {(a[:, 1] > a[:, 0] + 0.01).sum()}, worse on {(a[:, 1] < a[:, 0] - 0.01).sum()}; "
+          f"at 90% or more {(a[:, 0] >= 0.9).sum()} -> {(a[:, 1] >= 0.9).sum()}")  # fmt: skip
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
-    {"pull": pull, "groups": groups, "margin": margin, "reads": reads, "rally": rally}[command](*args)
+    {"pull": pull, "groups": groups, "margin": margin, "reads": reads, "rally": rally, "rallymix": rallymix}[command](
+        *args
+    )

@@ -195,7 +195,10 @@ def test_train_refuses_a_negative_seed_too(tmp_path, capsys, monkeypatch):
             "error: --steps: 1501 frames of 4096x4096 are 25183 M pixels, more than the 500 M one recording may hold "
             "(at most 29 frames at this size)",
         ),
-        (["--actor", "x.pt", "--policy", "lloyd"], "error: --actor: only used with --policy learned or learned-rally, not 'lloyd'"),
+        (
+            ["--actor", "x.pt", "--policy", "lloyd"],
+            "error: --actor: only used with --policy learned or learned-rally, not 'lloyd'",
+        ),
         (["--kill", "150:uav_1"], "error: --kill: step must be in 0..149 (the episode length), got 150 in '150:uav_1'"),
         (["--steps", "x"], "error: argument --steps: invalid int value: 'x' (see main.py gif --help)"),
     ],
