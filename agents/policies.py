@@ -84,8 +84,8 @@ def check_actor(names: list[str], actor: str | None) -> None:
     from sandbox.core.errors import UserError
 
     if actor is not None and not set(names) & set(ACTOR_POLICIES):
-        shown = f"not {names[0]!r}" if len(names) == 1 else f"not {', '.join(names)}"
-        raise UserError(f"--actor: only used with --policy {' or '.join(ACTOR_POLICIES)}, {shown}")
+        shown = ", ".join(repr(n) for n in names)
+        raise UserError(f"--actor: only used with --policy {' or '.join(ACTOR_POLICIES)}, not {shown}")
 
 
 def default_policy() -> str:

@@ -199,6 +199,10 @@ def test_train_refuses_a_negative_seed_too(tmp_path, capsys, monkeypatch):
             ["--actor", "x.pt", "--policy", "lloyd"],
             "error: --actor: only used with --policy learned or learned-rally, not 'lloyd'",
         ),
+        (
+            ["--actor", "x.pt", "--compare", "lloyd,lloyd-fine"],
+            "error: --actor: only used with --policy learned or learned-rally, not 'lloyd', 'lloyd-fine'",
+        ),
         (["--kill", "150:uav_1"], "error: --kill: step must be in 0..149 (the episode length), got 150 in '150:uav_1'"),
         (["--steps", "x"], "error: argument --steps: invalid int value: 'x' (see main.py gif --help)"),
     ],
