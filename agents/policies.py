@@ -14,7 +14,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "learned-rally", "mappo", "maddpg", "imitation", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = ("learned", "mappo", "maddpg", "imitation", "learned-rally", "lloyd", "lloyd-fine", "random", "idle")
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
 ACTOR_POLICIES = ("learned", "learned-rally")
 
