@@ -32,7 +32,7 @@ from sandbox.core.env import OBS_LAYOUT_ID, OBS_SIZE
 from sandbox.core.errors import UserError
 from sandbox.files import atomic_write
 
-from .maddpg import ACTION_COUNT, Actor
+from .maddpg import ACTION_MODES, Actor
 
 ACTOR_FORMAT = "ddmdac-actor"
 ACTOR_VERSION = 1
@@ -112,8 +112,9 @@ def actor_checkpoint(actor: Actor, meta: dict[str, Any]) -> dict[str, Any]:
         "format_version": ACTOR_VERSION,
         "obs_layout": OBS_LAYOUT_ID,
         "obs_size": actor.obs_size,
-        "action_count": ACTION_COUNT,
-        "action_mode": "soft5",  # five-way weights read as a thrust vector (soft_to_thrust)
+        "action_count": actor.actions,
+        # five-way weights read as a thrust vector (soft_to_thrust); soft5+rally adds the centroid step
+        "action_mode": next(mode for mode, count in ACTION_MODES.items() if count == actor.actions),
         "hidden": list(actor.hidden),
         "state_dict": {k: v.detach().clone() for k, v in actor.state_dict().items()},
         "meta": meta,
@@ -138,10 +139,10 @@ def layout_fits(saved: str, env_layout: str) -> bool:
     return saved.startswith("ddmdac-obs-") and len(mine) < len(theirs) and theirs[: len(mine)] == mine
 
 
-def _expected_shapes(obs_size: int, hidden: tuple[int, ...]) -> dict[str, tuple[int, ...]]:
-    """The parameter shapes of ``Actor(obs_size, hidden)``, computed without building it."""
+def _expected_shapes(obs_size: int, hidden: tuple[int, ...], actions: int) -> dict[str, tuple[int, ...]]:
+    """The parameter shapes of ``Actor(obs_size, hidden, actions)``, computed without building it."""
     shapes: dict[str, tuple[int, ...]] = {}
-    widths = (obs_size, *hidden, ACTION_COUNT)
+    widths = (obs_size, *hidden, actions)
     for k in range(len(widths) - 1):
         shapes[f"net.{2 * k}.weight"] = (widths[k + 1], widths[k])
         shapes[f"net.{2 * k}.bias"] = (widths[k + 1],)
@@ -165,8 +166,11 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
     want_size = OBS_SIZE if saved == OBS_LAYOUT_ID else layout_size(saved)
     if isinstance(obs_size, bool) or not isinstance(obs_size, int) or obs_size != want_size:
         raise UserError(f"{path}: obs_size: {obs_size!r} disagrees with the observation layout ({want_size} values)")
-    if data.get("action_count") != ACTION_COUNT:
-        raise UserError(f"{path}: action_count: {data.get('action_count')!r}, the env has {ACTION_COUNT} actions")
+    mode, actions = data.get("action_mode"), data.get("action_count")
+    if mode not in ACTION_MODES:
+        raise UserError(f"{path}: action_mode: {mode!r} is not one of {', '.join(ACTION_MODES)}"[:300])
+    if isinstance(actions, bool) or actions != ACTION_MODES[mode]:
+        raise UserError(f"{path}: action_count: {actions!r}, action mode {mode} has {ACTION_MODES[mode]} actions")
     hidden = check_hidden(data.get("hidden"), f"{path}: hidden")
     meta = data.get("meta", {})
     if not isinstance(meta, dict):
@@ -174,7 +178,7 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
     state = data.get("state_dict")
     if not isinstance(state, dict):
         raise UserError(f"{path}: state_dict: expected a dict of tensors, got {type(state).__name__}")
-    want = _expected_shapes(obs_size, hidden)
+    want = _expected_shapes(obs_size, hidden, actions)
     if set(state) != set(want):
         raise UserError(f"{path}: state_dict: keys {sorted(state)[:6]} do not fit the described network")
     for key, shape in want.items():
@@ -183,7 +187,7 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
             got = tuple(t.shape) if isinstance(t, torch.Tensor) else type(t).__name__
             raise UserError(f"{path}: state_dict: {key}: expected a float tensor of shape {shape}, got {got}")
     check_finite(state, f"{path}: state_dict")
-    actor = Actor(obs_size, hidden)
+    actor = Actor(obs_size, hidden, actions)
     actor.load_state_dict({k: v.float() for k, v in state.items()})
     actor.eval()
     return actor, dict(meta)

@@ -83,6 +83,7 @@ class TrainConfig:
     reward: str = "eq9"
     pull: float = 10.0  # rendezvous's pull (agents.rewards.PULL)
     dist: str = "gaussian"
+    actions: str = "soft5"  # agents.maddpg.ACTION_MODES
     std_max: float = STD_MAX
     warm_start: str = ""
 
@@ -171,6 +172,12 @@ class TrainConfig:
             raise UserError(f"--reward: unknown reward {self.reward!r} (choose from {', '.join(REWARDS)})")
         if self.dist not in ("gaussian", "categorical"):
             raise UserError(f"--dist: unknown action distribution {self.dist!r} (choose from gaussian, categorical)")
+        from .maddpg import ACTION_MODES
+
+        if self.actions not in ACTION_MODES:
+            raise UserError(f"--actions: unknown action set {self.actions!r} (choose from {', '.join(ACTION_MODES)})")
+        if self.actions != "soft5" and (self.algo != "mappo" or self.dist != "gaussian"):
+            raise UserError(f"--actions: {self.actions} is for --algo mappo with --dist gaussian")
         if self.random_mix not in RANDOM_MIXES:
             raise UserError(f"--random-mix: unknown mix {self.random_mix!r} (choose from {', '.join(RANDOM_MIXES)})")
         if self.algo != "mappo" and self.eval_every:

@@ -13,7 +13,8 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
 
 from .checkpoint import load_actor
-from .maddpg import Actor, soft_to_thrust
+from .maddpg import ACTION_COUNT, Actor, soft_to_thrust
+from .mappo import mean_thrust
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
@@ -57,13 +58,18 @@ class LearnedPolicy:
 
     @torch.no_grad()
     def weights(self, obs: np.ndarray) -> np.ndarray:
-        """Softmax weights over the five actions for each row of ``obs``."""
+        """Softmax weights over the actor's actions (five, or six with the centroid step) for each row of ``obs``."""
         return F.softmax(self.actor(torch.from_numpy(np.asarray(obs, dtype=np.float32))), dim=-1).numpy()
 
+    @torch.no_grad()
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         names = [a for a in env.agents if a in obs]
         if not names:
             return {}
-        w = self.weights(np.stack([obs[a] for a in names]))
-        thrust = soft_to_thrust(w).astype(np.float32)
+        rows = np.stack([obs[a] for a in names]).astype(np.float32)
+        if self.actor.actions == ACTION_COUNT:
+            thrust = soft_to_thrust(self.weights(rows)).astype(np.float32)
+        else:  # the centroid step is read from each UAV's own observation
+            o = torch.from_numpy(rows)
+            thrust = mean_thrust(self.actor(o), o).numpy().astype(np.float32)
         return {a: thrust[k] for k, a in enumerate(names)}

@@ -26,8 +26,15 @@ import torch.nn.functional as F
 from torch import nn
 
 from sandbox.core.env import OBS_SIZE
+from sandbox.core.observation import OBS_SLICES
 
 ACTION_COUNT = 5
+#: An actor's action sets, by the name its checkpoint's ``action_mode`` records, and their sizes:
+#: ``soft5`` the five weights read as a thrust; ``soft5+rally`` (MAPPO only) a sixth weight on the step toward
+#: the target's centroid (:func:`agents.mappo.mean_thrust`).
+ACTION_MODES = {"soft5": ACTION_COUNT, "soft5+rally": ACTION_COUNT + 1}
+#: where an observation row holds the target's centroid minus the UAV's position (the sixth action's direction)
+CENTROID = OBS_SLICES["target_centroid"]
 #: float32 numbers one transition of one UAV slot holds: obs, next obs, action, reward, alive, next alive, done
 SLOT_FLOATS = 2 * OBS_SIZE + ACTION_COUNT + 4
 
@@ -56,10 +63,12 @@ class Actor(nn.Module):
     gap view) flies on today's observations.
     """
 
-    def __init__(self, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64)) -> None:
+    def __init__(
+        self, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64), actions: int = ACTION_COUNT
+    ) -> None:
         super().__init__()
-        self.obs_size, self.hidden = obs_size, tuple(hidden)
-        self.net = mlp(obs_size, self.hidden, ACTION_COUNT)
+        self.obs_size, self.hidden, self.actions = obs_size, tuple(hidden), actions
+        self.net = mlp(obs_size, self.hidden, actions)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return self.net(obs[..., : self.obs_size])

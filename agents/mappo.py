@@ -28,7 +28,7 @@ from torch import nn
 from sandbox.core.env import OBS_SIZE
 
 from .config import STD_MAX
-from .maddpg import ACTION_COUNT, Actor, mlp
+from .maddpg import ACTION_COUNT, CENTROID, Actor, mlp
 
 
 class CentralValue(nn.Module):
@@ -107,10 +107,21 @@ class ThrustStd(nn.Module):
         return self.log_std.clamp(-3.0, self.log_cap)
 
 
-def mean_thrust(logits: torch.Tensor) -> torch.Tensor:
-    """The thrust a flown actor applies: its softmax weights read as (east - west, north - south)."""
+def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None) -> torch.Tensor:
+    """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
+
+    A ``soft5+rally`` actor's sixth weight multiplies the step toward the
+    target's centroid, read from the UAV's observation ``obs`` and scaled to
+    ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
+    reach and a learner can choose when to head for the one place every UAV
+    knows (docs/training.md, "The rally opening").
+    """
     p = F.softmax(logits, dim=-1)
-    return torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
+    thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
+    if logits.shape[-1] > ACTION_COUNT:
+        to = obs[..., CENTROID]
+        thrust = thrust + p[..., ACTION_COUNT : ACTION_COUNT + 1] * to / to.abs().sum(-1, keepdim=True).clamp_min(1e-6)
+    return thrust
 
 
 class MAPPO:
@@ -126,10 +137,16 @@ class MAPPO:
     NETS = ("actor", "value", "norm", "std", "opt")
 
     def __init__(
-        self, hidden: tuple[int, ...] = (64, 64), lr: float = 3e-4, dist: str = "gaussian", std_max: float = STD_MAX
+        self,
+        hidden: tuple[int, ...] = (64, 64),
+        lr: float = 3e-4,
+        dist: str = "gaussian",
+        std_max: float = STD_MAX,
+        actions: int = ACTION_COUNT,
     ) -> None:
         self.dist = dist
-        self.actor, self.value, self.norm = Actor(hidden=hidden), CentralValue(hidden=hidden), ValueNorm()
+        self.actor = Actor(hidden=hidden, actions=actions)
+        self.value, self.norm = CentralValue(hidden=hidden), ValueNorm()
         self.std = ThrustStd(cap=std_max)
         layer_init(self.actor.net, 0.01)  # near-uniform first policy
         layer_init(self.value.net, 1.0)
@@ -152,7 +169,8 @@ class MAPPO:
         """
         from .rollout import thrust_to_weights
 
-        logits = self.actor(torch.from_numpy(obs))
+        obs_t = torch.from_numpy(obs)
+        logits = self.actor(obs_t)
         if self.dist == "categorical":
             logp_all = F.log_softmax(logits, dim=-1).numpy()
             g = -np.log(-np.log(rng.uniform(1e-10, 1.0, size=logp_all.shape)))
@@ -160,7 +178,7 @@ class MAPPO:
             logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
             weights = np.eye(ACTION_COUNT, dtype=np.float32)[a]
         else:
-            mean, log_std = mean_thrust(logits).numpy(), self.std().numpy()
+            mean, log_std = mean_thrust(logits, obs_t).numpy(), self.std().numpy()
             noise = rng.standard_normal(mean.shape).astype(np.float32)
             a = mean + np.exp(log_std) * noise
             logp = (-0.5 * noise**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
@@ -175,7 +193,7 @@ class MAPPO:
             logp = logp_all.gather(-1, act.long().unsqueeze(-1)).squeeze(-1)
             return logp, -(logp_all.exp() * logp_all).sum(-1)
         log_std = self.std()
-        z = (act - mean_thrust(logits)) / log_std.exp()
+        z = (act - mean_thrust(logits, obs)) / log_std.exp()
         logp = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         entropy = (log_std + 0.5 * math.log(2 * math.pi * math.e)).sum().expand_as(logp)
         return logp, entropy
@@ -212,6 +230,22 @@ def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
     value["encode.0.weight"] = pad(value["encode.0.weight"], old)
     value["net.0.weight"] = pad(value["net.0.weight"], old)  # own observation first, then the pooled encoding
     return {"actor": actor, "value": value, "norm": state["norm"], "std": state["std"]}
+
+
+def widen_actions(state: dict[str, Any], actions: int) -> dict[str, Any]:
+    """A MAPPO learner ``state`` whose actor has fewer outputs than ``actions`` (a soft5 run warm-starting a
+    soft5+rally one), with the missing outputs added: zero weights and a bias 3 below the mean of the others,
+    so the new action starts at about a twentieth of an average one's weight and the flown thrust barely moves.
+    """
+    actor = dict(state["actor"])
+    last = max(int(k.split(".")[1]) for k in actor if k.endswith(".weight"))
+    w, b = actor[f"net.{last}.weight"], actor[f"net.{last}.bias"]
+    extra = actions - w.shape[0]
+    if extra <= 0:
+        return state
+    actor[f"net.{last}.weight"] = torch.cat([w, w.new_zeros(extra, w.shape[1])])
+    actor[f"net.{last}.bias"] = torch.cat([b, b.new_full((extra,), float(b.mean()) - 3.0)])
+    return {**state, "actor": actor}
 
 
 #: what a warm start takes from another run: everything but the optimizer

@@ -78,7 +78,7 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
     from sandbox.core.env import OBS_SIZE
 
     from . import checkpoint
-    from .mappo import WARM_PARTS, widen_inputs
+    from .mappo import WARM_PARTS, widen_actions, widen_inputs
 
     path = cfg.warm_start
     st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
@@ -88,7 +88,7 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
         if old > OBS_SIZE:
             raise ValueError(f"made for {old} observation values, the env has {OBS_SIZE}")
         if algo is not None:
-            algo.load_state(widen_inputs(learner, old, OBS_SIZE), WARM_PARTS)
+            algo.load_state(widen_actions(widen_inputs(learner, old, OBS_SIZE), algo.actor.actions), WARM_PARTS)
     except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
         raise UserError(f"{path}: learner: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
     return {"from": str(path), "episodes": int(st["episode"]), "obs_size": old, "reward": st["config"].get("reward")}
@@ -111,6 +111,7 @@ def train_mappo(
 
     from . import checkpoint
     from .curve_eval import EVAL_FIELDS, evaluate_actor
+    from .maddpg import ACTION_MODES
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss
     from .rollout import MAX_ADDED, Episode
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
@@ -134,7 +135,7 @@ def train_mappo(
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max)
+    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, ACTION_MODES[cfg.actions])
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
     warm = _warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
     if st is not None:

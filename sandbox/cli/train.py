@@ -121,6 +121,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         "or categorical (one of the five actions drawn from the softmax)",
     )
     g.add_argument(
+        "--actions",
+        choices=("soft5", "soft5+rally"),
+        default=d.actions,
+        help="the actor's actions: soft5 (five weights read as a thrust; default) or soft5+rally (a sixth weight on "
+        "the step toward the target's centroid, which the learner may choose when a group is short of the fleet; "
+        "--algo mappo, --dist gaussian)",
+    )
+    g.add_argument(
         "--std-max",
         type=float,
         default=d.std_max,

@@ -75,6 +75,11 @@ BAD = {
     "version": (lambda c: c.update(format_version=9), "format_version: 9 is not supported"),
     "layout": (lambda c: c.update(obs_layout="other"), "obs_layout"),
     "actions": (lambda c: c.update(action_count=4), "action_count: 4"),
+    "action mode": (lambda c: c.update(action_mode="soft7"), "action_mode: 'soft7' is not one of soft5, soft5+rally"),
+    "rally with five": (
+        lambda c: c.update(action_mode="soft5+rally"),
+        "action_count: 5, action mode soft5+rally has 6",
+    ),
 }
 
 
