@@ -5,6 +5,7 @@ python docs/scripts/fragments.py groups SCENARIO ACTOR...  # the largest group's
 python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the comm range, score at the real one
 python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet UAVs fly to the centroid for T steps
 python docs/scripts/fragments.py rallymix MIX N              # learned against learned-rally on N fresh targets of MIX
+python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a soft5+rally actor's centroid weight, short or whole
 """
 
 from __future__ import annotations
@@ -153,8 +154,33 @@ def rallymix(mix: str, count: str, episodes: int = 3) -> None:
           f"at 90% or more {(a[:, 0] >= 0.9).sum()} -> {(a[:, 1] >= 0.9).sum()}")  # fmt: skip
 
 
+def sixth(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> None:
+    """For soft5+rally actors: the mean weight of the sixth action (the step toward the centroid) for UAVs
+    whose group is short of the fleet and for the others, over the first ``steps`` of ``episodes`` seeded 0, 1, ..."""
+    env = CoverageEnv(load(scenario), reward_path="exact")
+    for actor in actors:
+        pol, short, whole = LearnedPolicy.from_checkpoint(actor), [], []
+        for seed in range(episodes):
+            obs, _ = env.reset(seed=seed)
+            for _ in range(steps):
+                o = np.stack([obs[a] for a in env.agents])
+                w = pol.weights(o)[:, -1]
+                short.append(w[o[:, FS] < 1])
+                whole.append(w[o[:, FS] >= 1])
+                obs, *_ = env.step(pol.act(env, obs))
+        s, w = np.concatenate(short), np.concatenate(whole)
+        print(f"{actor}: sixth weight {s.mean() if len(s) else float('nan'):.3f} short of the fleet ({len(s)} UAV-steps), "
+              f"{w.mean() if len(w) else float('nan'):.3f} whole ({len(w)})")  # fmt: skip
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
-    {"pull": pull, "groups": groups, "margin": margin, "reads": reads, "rally": rally, "rallymix": rallymix}[command](
-        *args
-    )
+    {
+        "pull": pull,
+        "groups": groups,
+        "margin": margin,
+        "reads": reads,
+        "rally": rally,
+        "rallymix": rallymix,
+        "sixth": sixth,
+    }[command](*args)
