@@ -19,6 +19,7 @@ RESUME_HELP = (
 
 def configure(p: argparse.ArgumentParser) -> None:
     from agents.config import ALGOS, RANDOM_MIXES, TrainConfig
+    from agents.maddpg import ACTION_MODES
 
     d = TrainConfig()
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files or shipped names to mix")
@@ -122,7 +123,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--actions",
-        choices=("soft5", "soft5+rally"),
+        choices=tuple(ACTION_MODES),
         default=d.actions,
         help="the actor's actions: soft5 (five weights read as a thrust; default) or soft5+rally (a sixth weight on "
         "the step toward the target's centroid, which the learner may choose when a group is short of the fleet; "
