@@ -13,8 +13,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
 
 from .checkpoint import load_actor
-from .maddpg import ACTION_COUNT, Actor, soft_to_thrust
-from .mappo import mean_thrust
+from .maddpg import ACTION_COUNT, Actor, mean_thrust, soft_to_thrust
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.

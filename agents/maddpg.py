@@ -31,7 +31,7 @@ from sandbox.core.observation import OBS_SLICES
 ACTION_COUNT = 5
 #: An actor's action sets, by the name its checkpoint's ``action_mode`` records, and their sizes:
 #: ``soft5`` the five weights read as a thrust; ``soft5+rally`` (MAPPO only) a sixth weight on the step toward
-#: the target's centroid (:func:`agents.mappo.mean_thrust`).
+#: the target's centroid (:func:`mean_thrust`).
 ACTION_MODES = {"soft5": ACTION_COUNT, "soft5+rally": ACTION_COUNT + 1}
 #: where an observation row holds the target's centroid minus the UAV's position (the sixth action's direction)
 CENTROID = OBS_SLICES["target_centroid"]
@@ -43,6 +43,23 @@ def soft_to_thrust(p: np.ndarray) -> np.ndarray:
     """Five-way action weights (north, west, south, east, stay) -> thrust (x, y)."""
     p = np.asarray(p)
     return np.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], axis=-1)
+
+
+def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None) -> torch.Tensor:
+    """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
+
+    A ``soft5+rally`` actor's sixth weight multiplies the step toward the
+    target's centroid, read from the UAV's observation ``obs`` and scaled to
+    ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
+    reach and a learner can choose when to head for the one place every UAV
+    knows (docs/training.md, "The rally opening").
+    """
+    p = F.softmax(logits, dim=-1)
+    thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
+    if logits.shape[-1] > ACTION_COUNT:
+        to = obs[..., CENTROID]
+        thrust = thrust + p[..., ACTION_COUNT : ACTION_COUNT + 1] * to / to.abs().sum(-1, keepdim=True).clamp_min(1e-6)
+    return thrust
 
 
 def mlp(inp: int, hidden: tuple[int, ...], out: int) -> nn.Sequential:

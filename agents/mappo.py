@@ -28,7 +28,7 @@ from torch import nn
 from sandbox.core.env import OBS_SIZE
 
 from .config import STD_MAX
-from .maddpg import ACTION_COUNT, CENTROID, Actor, mlp
+from .maddpg import ACTION_COUNT, Actor, mean_thrust, mlp
 
 
 class CentralValue(nn.Module):
@@ -105,23 +105,6 @@ class ThrustStd(nn.Module):
 
     def forward(self) -> torch.Tensor:
         return self.log_std.clamp(-3.0, self.log_cap)
-
-
-def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None) -> torch.Tensor:
-    """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
-
-    A ``soft5+rally`` actor's sixth weight multiplies the step toward the
-    target's centroid, read from the UAV's observation ``obs`` and scaled to
-    ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
-    reach and a learner can choose when to head for the one place every UAV
-    knows (docs/training.md, "The rally opening").
-    """
-    p = F.softmax(logits, dim=-1)
-    thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
-    if logits.shape[-1] > ACTION_COUNT:
-        to = obs[..., CENTROID]
-        thrust = thrust + p[..., ACTION_COUNT : ACTION_COUNT + 1] * to / to.abs().sum(-1, keepdim=True).clamp_min(1e-6)
-    return thrust
 
 
 class MAPPO:
