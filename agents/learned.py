@@ -13,7 +13,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
 
 from .checkpoint import load_actor
-from .maddpg import ACTION_COUNT, Actor, mean_thrust, soft_to_thrust
+from .maddpg import Actor, mean_thrust
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
@@ -65,10 +65,6 @@ class LearnedPolicy:
         names = [a for a in env.agents if a in obs]
         if not names:
             return {}
-        rows = np.stack([obs[a] for a in names]).astype(np.float32)
-        if self.actor.actions == ACTION_COUNT:
-            thrust = soft_to_thrust(self.weights(rows)).astype(np.float32)
-        else:  # the centroid step is read from each UAV's own observation
-            o = torch.from_numpy(rows)
-            thrust = mean_thrust(self.actor(o), o).numpy().astype(np.float32)
+        o = torch.from_numpy(np.stack([obs[a] for a in names]).astype(np.float32))
+        thrust = mean_thrust(self.actor(o), o).numpy()  # a soft5+rally actor reads its centroid step from o
         return {a: thrust[k] for k, a in enumerate(names)}
