@@ -149,7 +149,7 @@ def thrust_to_weights(thrust: np.ndarray) -> np.ndarray:
     total = w[:, :4].sum(1)
     over = total > 1
     w[over, :4] /= total[over, None]
-    w[:, 4] = 1.0 - w[:, :4].sum(1)
+    w[:, 4] = np.maximum(1.0 - w[:, :4].sum(1), 0.0)  # float32 rounding can leave -1e-8 where the four sum to 1
     return w
 
 
