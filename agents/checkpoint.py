@@ -113,8 +113,8 @@ def actor_checkpoint(actor: Actor, meta: dict[str, Any]) -> dict[str, Any]:
         "obs_layout": OBS_LAYOUT_ID,
         "obs_size": actor.obs_size,
         "action_count": actor.actions,
-        # five-way weights read as a thrust vector (soft_to_thrust); soft5+rally adds the centroid step
-        "action_mode": next(mode for mode, count in ACTION_MODES.items() if count == actor.actions),
+        # five-way weights read as a thrust vector (soft_to_thrust); soft5+rally / soft5+meet add a sixth step
+        "action_mode": actor.mode,
         "hidden": list(actor.hidden),
         "state_dict": {k: v.detach().clone() for k, v in actor.state_dict().items()},
         "meta": meta,
@@ -187,7 +187,7 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
             got = tuple(t.shape) if isinstance(t, torch.Tensor) else type(t).__name__
             raise UserError(f"{path}: state_dict: {key}: expected a float tensor of shape {shape}, got {got}")
     check_finite(state, f"{path}: state_dict")
-    actor = Actor(obs_size, hidden, actions)
+    actor = Actor(obs_size, hidden, actions, mode)
     actor.load_state_dict({k: v.float() for k, v in state.items()})
     actor.eval()
     return actor, dict(meta)

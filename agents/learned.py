@@ -66,5 +66,5 @@ class LearnedPolicy:
         if not names:
             return {}
         o = torch.from_numpy(np.stack([obs[a] for a in names]).astype(np.float32))
-        thrust = mean_thrust(self.actor(o), o).numpy()  # a soft5+rally actor reads its centroid step from o
+        thrust = mean_thrust(self.actor(o), o, self.actor.toward).numpy()  # a six-action actor's step reads o
         return {a: thrust[k] for k, a in enumerate(names)}

@@ -30,11 +30,12 @@ from sandbox.core.observation import OBS_SLICES
 
 ACTION_COUNT = 5
 #: An actor's action sets, by the name its checkpoint's ``action_mode`` records, and their sizes:
-#: ``soft5`` the five weights read as a thrust; ``soft5+rally`` (MAPPO only) a sixth weight on the step toward
-#: the target's centroid (:func:`mean_thrust`).
-ACTION_MODES = {"soft5": ACTION_COUNT, "soft5+rally": ACTION_COUNT + 1}
-#: where an observation row holds the target's centroid minus the UAV's position (the sixth action's direction)
-CENTROID = OBS_SLICES["target_centroid"]
+#: ``soft5`` the five weights read as a thrust; ``soft5+rally`` and ``soft5+meet`` (MAPPO only) a sixth weight on
+#: the step toward the target's centroid or toward the meeting point on the target (:func:`mean_thrust`).
+ACTION_MODES = {"soft5": ACTION_COUNT, "soft5+rally": ACTION_COUNT + 1, "soft5+meet": ACTION_COUNT + 1}
+#: where an observation row holds the place minus the UAV's position that a mode's sixth weight steps toward
+RALLY_TO = {"soft5+rally": OBS_SLICES["target_centroid"], "soft5+meet": OBS_SLICES["meeting_point"]}
+CENTROID = RALLY_TO["soft5+rally"]
 #: float32 numbers one transition of one UAV slot holds: obs, next obs, action, reward, alive, next alive, done
 SLOT_FLOATS = 2 * OBS_SIZE + ACTION_COUNT + 4
 
@@ -45,19 +46,21 @@ def soft_to_thrust(p: np.ndarray) -> np.ndarray:
     return np.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], axis=-1)
 
 
-def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None) -> torch.Tensor:
+def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID) -> torch.Tensor:
     """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
 
-    A ``soft5+rally`` actor's sixth weight multiplies the step toward the
-    target's centroid, read from the UAV's observation ``obs`` and scaled to
+    A six-action actor's sixth weight multiplies the step toward a place
+    every UAV knows, read from the UAV's observation ``obs`` at the columns
+    ``toward`` (its mode's :data:`RALLY_TO`: the target's centroid for
+    ``soft5+rally``, the meeting point for ``soft5+meet``) and scaled to
     ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
-    reach and a learner can choose when to head for the one place every UAV
-    knows (docs/training.md, "The rally opening").
+    reach and a learner can choose when to head there (docs/training.md,
+    "The rally opening").
     """
     p = F.softmax(logits, dim=-1)
     thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
     if logits.shape[-1] > ACTION_COUNT:
-        to = obs[..., CENTROID]
+        to = obs[..., toward]
         thrust = thrust + p[..., ACTION_COUNT : ACTION_COUNT + 1] * to / to.abs().sum(-1, keepdim=True).clamp_min(1e-6)
     return thrust
 
@@ -81,10 +84,19 @@ class Actor(nn.Module):
     """
 
     def __init__(
-        self, obs_size: int = OBS_SIZE, hidden: tuple[int, ...] = (64, 64), actions: int = ACTION_COUNT
+        self,
+        obs_size: int = OBS_SIZE,
+        hidden: tuple[int, ...] = (64, 64),
+        actions: int = ACTION_COUNT,
+        mode: str | None = None,
     ) -> None:
         super().__init__()
-        self.obs_size, self.hidden, self.actions = obs_size, tuple(hidden), actions
+        mode = mode or ("soft5" if actions == ACTION_COUNT else "soft5+rally")
+        if ACTION_MODES.get(mode) != actions:
+            raise ValueError(f"action mode {mode!r} does not have {actions} actions")
+        self.obs_size, self.hidden, self.actions, self.mode = obs_size, tuple(hidden), actions, mode
+        #: the observation columns the sixth weight steps toward (None for five actions)
+        self.toward = RALLY_TO.get(mode)
         self.net = mlp(obs_size, self.hidden, actions)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:

@@ -17,6 +17,10 @@ toward the target's centroid, the one place every UAV knows, weighted by the
 share of the live fleet that the UAV's group lacks
 (:func:`rendezvous_potential`). Groups that have not met are paid for
 closing on the place where they would meet; a whole swarm feels no pull.
+
+``meet``: ``rendezvous`` with the pull toward the meeting point instead (the
+target's point nearest its centroid, observation layout v5), which lies on
+the target where the centroid of a ring, a frame or a C does not.
 """
 
 from __future__ import annotations
@@ -26,7 +30,9 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous")
+REWARDS = ("eq9", "difference", "rendezvous", "meet")
+#: the observation columns each pulling reward's potential measures the distance to
+PULL_TO = {"rendezvous": OBS_SLICES["target_centroid"], "meet": OBS_SLICES["meeting_point"]}
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
 #: sample points inside the target on which the difference reward counts coverage
@@ -76,9 +82,9 @@ def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray
     return 100.0 * penalty * (best[0] - best[1:]) / len(points)
 
 
-def rendezvous_potential(obs: np.ndarray, pull: float = PULL) -> np.ndarray:
-    """``Phi(o) = -pull (1 - fleet share) |target centroid - own position|`` for observation rows ``obs``
-    (n, OBS_SIZE): 0 for a UAV whose group is the whole live swarm, lower the farther a UAV of a small
-    group is from the target's centroid."""
-    dist = np.linalg.norm(obs[:, OBS_SLICES["target_centroid"]], axis=1)
+def rendezvous_potential(obs: np.ndarray, pull: float = PULL, toward: slice = PULL_TO["rendezvous"]) -> np.ndarray:
+    """``Phi(o) = -pull (1 - fleet share) |place - own position|`` for observation rows ``obs`` (n, OBS_SIZE):
+    0 for a UAV whose group is the whole live swarm, lower the farther a UAV of a small group is from the
+    place whose offset the columns ``toward`` hold (the target's centroid; :data:`PULL_TO`)."""
+    dist = np.linalg.norm(obs[:, toward], axis=1)
     return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist

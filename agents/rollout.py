@@ -18,7 +18,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 
 from .maddpg import ACTION_COUNT, soft_to_thrust
-from .rewards import PULL, difference_rewards, rendezvous_potential, target_points
+from .rewards import PULL, PULL_TO, difference_rewards, rendezvous_potential, target_points
 
 #: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
 MAX_ADDED = 4
@@ -38,9 +38,9 @@ class Episode:
         gamma: float = 0.99,
         pull: float = PULL,
     ) -> None:
-        """``reward``: ``eq9`` (the env's reward), ``difference`` or ``rendezvous`` (:mod:`agents.rewards`) as
-        the training reward; ``gamma`` and ``pull``: the learner's discount and the pull, which
-        ``rendezvous``'s shaping uses."""
+        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous`` or ``meet``
+        (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
+        the pull, which the shaping of ``rendezvous`` and ``meet`` uses."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
@@ -87,7 +87,7 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        pull = self.reward == "rendezvous" and len(self.idx) > 0
+        pull = self.reward in PULL_TO and len(self.idx) > 0
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
@@ -107,8 +107,9 @@ class Episode:
         return rew, next_obs, next_alive
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
-        """``rendezvous``'s shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
-        shaped = self.gamma * rendezvous_potential(next_obs, self.pull) - rendezvous_potential(obs, self.pull)
+        """The pull's shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
+        to = PULL_TO[self.reward]
+        shaped = self.gamma * rendezvous_potential(next_obs, self.pull, to) - rendezvous_potential(obs, self.pull, to)
         return np.where(alive > 0, shaped, 0.0).astype(np.float32)
 
     def _difference(self, rew_d: dict[str, float], infos: dict[str, dict]) -> np.ndarray:

@@ -111,7 +111,6 @@ def train_mappo(
 
     from . import checkpoint
     from .curve_eval import EVAL_FIELDS, evaluate_actor
-    from .maddpg import ACTION_MODES
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss
     from .rollout import MAX_ADDED, Episode
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
@@ -135,7 +134,7 @@ def train_mappo(
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, ACTION_MODES[cfg.actions])
+    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, cfg.actions)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
     warm = _warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
     if st is not None:

@@ -101,11 +101,12 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--ent-coef", type=float, default=d.ent_coef, help="entropy bonus weight (default 0.01)")
     g.add_argument(
         "--reward",
-        choices=("eq9", "difference", "rendezvous"),
+        choices=("eq9", "difference", "rendezvous", "meet"),
         default=d.reward,
         help="training reward: eq9 (the paper's, default), difference (each UAV's marginal contribution to the "
         "best connected component's coverage) or rendezvous (difference plus a pull toward the target's centroid "
-        "for UAVs whose group is not the whole swarm); eval always reports Eq. 9",
+        "for UAVs whose group is not the whole swarm) or meet (the same pull toward the meeting point, the target's "
+        "point nearest its centroid); eval always reports Eq. 9",
     )
     g.add_argument(
         "--pull",
@@ -125,9 +126,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--actions",
         choices=tuple(ACTION_MODES),
         default=d.actions,
-        help="the actor's actions: soft5 (five weights read as a thrust; default) or soft5+rally (a sixth weight on "
-        "the step toward the target's centroid, which the learner may choose when a group is short of the fleet; "
-        "--algo mappo, --dist gaussian)",
+        help="the actor's actions: soft5 (five weights read as a thrust; default), soft5+rally (a sixth weight on "
+        "the step toward the target's centroid, which the learner may choose when a group is short of the fleet) "
+        "or soft5+meet (the same toward the meeting point on the target); --algo mappo, --dist gaussian",
     )
     g.add_argument(
         "--std-max",

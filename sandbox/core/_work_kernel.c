@@ -15,7 +15,8 @@
  * allocates every buffer for cap agents, k neighbour slots and n_sensor sensor points). */
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
-    /* observation rows: obs_stride = obs_size values, the gap view's 32 on the n_gap points, the fleet share */
+    /* observation rows of obs_stride values: obs_size values, the gap view's 32 on the n_gap points, the fleet
+     * share, then the caller's (the meeting point, written by sandbox.core.backend) */
     int64_t obs_stride, n_gap;
     const float *gap_x, *gap_y;
     double gap_area;
@@ -73,7 +74,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
 {
     if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
         return -2;
-    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride != W->obs_size + 33 || W->n_gap < 0)
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride < W->obs_size + 33 || W->n_gap < 0)
         return -2;
     const int64_t count = W->count, k = W->k;
     for (int64_t i = 0; i < n; i++) {

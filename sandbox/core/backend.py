@@ -9,7 +9,7 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
   the agents per component, the target sensor
   (:func:`sandbox.core.observation.target_sensor`), the observations
   (:func:`sandbox.core.observation.build_observations`, then the gap view,
-  :func:`sandbox.core.observation.gap_view`), the penalty and reward
+  :func:`sandbox.core.observation.gap_view`, the fleet share and the meeting point), the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
   component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
 
@@ -37,6 +37,8 @@ from .reward import collision_penalty, coverage_reward
 from .work import F32, F64, I64, Work, checked, f64
 
 BACKENDS = ("auto", "numpy", "c")
+#: the observation columns after the ones the C kernel writes (its rows end with the fleet share)
+MEET = observation.OBS_SLICES["meeting_point"]
 
 
 class Outcome(NamedTuple):
@@ -93,7 +95,7 @@ class NumpyBackend:
         )
         gap = observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
-        obs = np.concatenate([obs, gap, fleet], axis=1)
+        obs = np.concatenate([obs, gap, fleet, observation.meeting_offsets(pv, frame)], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
@@ -193,6 +195,7 @@ class CBackend(NumpyBackend):
             raise ValueError(f"ddm_work_finish: {'index out of range' if code == -3 else 'sizes disagree'}")
         if raster:
             comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
+        w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values after the ones C writes
         return Outcome(
             comp,
             own,

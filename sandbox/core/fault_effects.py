@@ -172,6 +172,7 @@ class FaultEffects:
                 other = rng.normal(0.0, std, size=(len(rows), neighbours, 2))
                 out[rows, layout["self_pos"]] += (own / world_half).astype(np.float32)
                 out[rows, layout["target_centroid"]] -= own.astype(np.float32)
+                out[rows, layout["meeting_point"]] -= own.astype(np.float32)
                 out[rows, layout["target_box"]] -= np.tile(own, 2).astype(np.float32)
                 seen = nb[rows, :, 4:5] > 0
                 nb[rows, :, 0:2] += np.where(seen, other - own[:, None, :], 0.0).astype(np.float32)

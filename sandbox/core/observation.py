@@ -9,9 +9,13 @@ view: where the target lies that no other UAV of its group covers
 tells it), and its group's share of the live fleet (``fleet_share``: the one
 number from outside its comm graph, the count of live UAVs a ground station
 broadcasts; without it a UAV cannot tell a whole swarm of 3 from 3 of 32 that
-have not met yet). The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID`
-names it in saved actors. Each layout appends to the one before (v3 adds the
-gap view to v2, v4 the fleet share to v3), so an actor saved for an earlier
+have not met yet), and the meeting point: the target's point nearest its
+centroid (:func:`meeting_point`; the centroid itself where it lies on the
+target), a place every UAV can compute from Assumption 1 alone and which,
+unlike the centroid of a ring or a frame, lies on the target. The layout is
+:data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved actors. Each
+layout appends to the one before (v3 adds the gap view to v2, v4 the fleet
+share to v3, v5 the meeting point to v4), so an actor saved for an earlier
 one reads the first values of today's observation.
 """
 
@@ -22,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 import shapely
+import shapely.ops
 
 #: Neighbour slots in an observation (nearest reachable agents first).
 NEIGHBOURS = 8
@@ -50,11 +55,12 @@ BASE_LAYOUT: tuple[tuple[str, int], ...] = (
 OBS_LAYOUT = BASE_LAYOUT + (
     ("gaps", GAP_SECTORS * len(GAP_BANDS)),  # a / (1 + a): a the gap area in disk areas
     ("fleet_share", 1),  # reachable agents / live agents
+    ("meeting_point", 2),  # the target's point nearest its centroid minus own position
 )
-#: the values of layout v2 (:func:`build_observations`); the gap view and the fleet share follow them
+#: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share and the meeting point follow
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v4:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -68,6 +74,7 @@ class Frame(NamedTuple):
     shift: np.ndarray  # (4,): world centre x, y, then 0, 0 (subtracted from x, y, vx, vy)
     scale: np.ndarray  # (4,): world half-extent x, y, then top speed twice
     target: np.ndarray  # (6,): target centroid x, y, then its bounding box xmin, ymin, xmax, ymax
+    meet: np.ndarray  # (2,): the meeting point (:func:`meeting_point`)
     radius: float  # coverage radius
     comm_range: float
     vmax: float  # top speed
@@ -87,7 +94,23 @@ def make_frame(
     scale = np.array([world_half[0], world_half[1], vmax, vmax])
     place = np.concatenate([np.array(target.centroid.coords[0]), np.array(target.bounds)])
     flat = np.concatenate([shift, scale, place])
-    return Frame(shift, scale, place, float(radius), float(comm_range), float(vmax), flat)
+    return Frame(shift, scale, place, meeting_point(target), float(radius), float(comm_range), float(vmax), flat)
+
+
+def meeting_point(target: shapely.Geometry) -> np.ndarray:
+    """(2,) the point of ``target`` nearest its centroid: the centroid where it lies in the target (a
+    convex target, an L's corner), else a point of the boundary around the hole or mouth that holds it
+    (a ring, a frame, a C). Shapely's nearest-point search fixes one of several equally near points, the
+    same one every time, so every UAV computes the same place."""
+    centre = target.centroid
+    if target.covers(centre):
+        return np.array(centre.coords[0])
+    return np.array(shapely.ops.nearest_points(target, centre)[0].coords[0])
+
+
+def meeting_offsets(pv: np.ndarray, frame: Frame) -> np.ndarray:
+    """(n, 2) float32 ``meeting_point`` values of agents ``pv`` ((n, >= 2) rows of x, y, ...)."""
+    return (frame.meet - pv[:, 0:2]).astype(np.float32)
 
 
 def sensor_offsets(radius: float) -> np.ndarray:

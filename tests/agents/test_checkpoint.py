@@ -144,11 +144,11 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     obs = torch.randn(6, OBS_SIZE)
     assert torch.equal(actor(obs), actor(obs[:, :BASE_OBS_SIZE]))
     assert not torch.equal(actor(obs), actor(torch.cat([obs[:, :1] + 1, obs[:, 1:]], 1)))
-    v3 = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-1])
+    v3 = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # saved for v3
-    assert actor.obs_size == v3_size == OBS_SIZE - 1
+    assert actor.obs_size == v3_size == OBS_SIZE - 3
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
 
 

@@ -32,7 +32,7 @@ def test_the_sixth_weight_steps_toward_the_centroid_and_five_weights_fly_as_befo
 
 def test_a_five_action_learner_widened_to_six_keeps_its_logits_and_nearly_its_thrust():
     old = MAPPO((16, 16))
-    wide = MAPPO((16, 16), actions=6)
+    wide = MAPPO((16, 16), mode="soft5+rally")
     wide.load_state(widen_actions(old.state(), 6), ("actor", "value", "norm", "std"))
     obs = _obs(50, 1)
     with torch.no_grad():

@@ -13,6 +13,7 @@ LAYOUT = {
     "target_centroid": slice(4, 6),
     "target_box": slice(6, 10),
     "neighbours": slice(10, 20),
+    "meeting_point": slice(20, 22),
 }
 
 
@@ -118,7 +119,7 @@ def test_thrust_faults():
 
 def test_sensing_faults():
     live = np.array([0, 1])
-    obs = np.arange(40, dtype=np.float32).reshape(2, 20)
+    obs = np.arange(44, dtype=np.float32).reshape(2, 22)
     obs[:, 14] = 1.0  # first neighbour slot present (its mask column)
     obs[:, 19] = 0.0  # second slot empty
     rng = np.random.default_rng(0)
@@ -135,3 +136,4 @@ def test_sensing_faults():
     d = out - obs
     assert np.abs(d[:, 0:2]).max() > 0 and np.allclose(d[:, 4:6], -d[:, 0:2], atol=1e-5) and np.allclose(d[:, 2:4], 0)
     assert np.allclose(d[:, 15:20], 0)  # the empty second slot gets no noise
+    assert np.allclose(d[:, 20:22], d[:, 4:6], atol=1e-5)  # the meeting point moves with the centroid

@@ -68,7 +68,7 @@ def test_env_observations_end_with_the_gap_view_of_the_live_swarm():
     pos = s["positions"][s["live_index"]] - env.target_offset
     want = gap_view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
     got = np.stack([obs[a] for a in env.agents])
-    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["fleet_share"].stop
+    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["meeting_point"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
 
