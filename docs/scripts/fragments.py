@@ -5,7 +5,7 @@ python docs/scripts/fragments.py groups SCENARIO ACTOR...  # the largest group's
 python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the comm range, score at the real one
 python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet UAVs fly to the centroid for T steps
 python docs/scripts/fragments.py rallymix MIX N              # learned against learned-rally on N fresh targets of MIX
-python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a soft5+rally actor's centroid weight, short or whole
+python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action actor's sixth weight, short or whole
 """
 
 from __future__ import annotations
@@ -155,8 +155,9 @@ def rallymix(mix: str, count: str, episodes: int = 3) -> None:
 
 
 def sixth(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> None:
-    """For soft5+rally actors: the mean weight of the sixth action (the step toward the centroid) for UAVs
-    whose group is short of the fleet and for the others, over the first ``steps`` of ``episodes`` seeded 0, 1, ..."""
+    """For six-action actors: the mean weight of the sixth action (the step toward the centroid or the meeting
+    point) for UAVs whose group is short of the fleet and for the others, over the first ``steps`` of
+    ``episodes`` seeded 0, 1, ..."""
     env = CoverageEnv(load(scenario), reward_path="exact")
     for actor in actors:
         pol, short, whole = LearnedPolicy.from_checkpoint(actor), [], []
