@@ -100,7 +100,9 @@ class Actor(nn.Module):
         self.net = mlp(obs_size, self.hidden, actions)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.net(obs[..., : self.obs_size])
+        # contiguous: the matrix product's rounding depends on the row stride, so without the copy an actor
+        # saved for a shorter layout would fly a little differently on each longer one
+        return self.net(obs[..., : self.obs_size].contiguous())
 
 
 class Critic(nn.Module):

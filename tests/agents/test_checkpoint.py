@@ -150,6 +150,9 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     actor, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # saved for v3
     assert actor.obs_size == v3_size == OBS_SIZE - 3
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
+    for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
+        wide = torch.randn(n, OBS_SIZE + 7)
+        assert torch.equal(actor(wide), actor(wide[:, :v3_size].clone())), n
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):
