@@ -112,8 +112,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--pull",
         type=float,
         default=d.pull,
-        help="rendezvous's pull: reward per unit of distance to the target's centroid for a UAV with no group "
-        "(default 10)",
+        help="the pull of rendezvous and meet: reward per unit of distance to the target's centroid (meet: to the "
+        "meeting point) for a UAV with no group (default 10)",
     )
     g.add_argument(
         "--dist",
