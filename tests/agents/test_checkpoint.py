@@ -27,6 +27,18 @@ def _saved(tmp_path, name, data):
     return path
 
 
+def _v3_actor(tmp_path):
+    """An actor file saved for observation layout v3 (the values before the fleet share), with an eval."""
+    from sandbox.core.observation import OBS_LAYOUT, OBS_SLICES
+
+    size = OBS_SLICES["gaps"].stop
+    ck = actor_checkpoint(Actor(size, (16,)), {"eval": {"scenarios": {"paper-exp1-n4": {"coverage_mean": 0.35}}}})
+    ck["obs_layout"] = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+    path = tmp_path / "v3.pt"
+    save(ck, path)
+    return path
+
+
 def test_bundled_actor_loads_and_drives_another_swarm_size():
     actor, meta = load_actor(DEFAULT_ACTOR)
     assert actor.hidden == (64, 64) and isinstance(meta, dict)
@@ -131,7 +143,7 @@ def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
     assert sorted((p.name, p.read_bytes()) for p in tmp_path.iterdir()) == before
 
 
-def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_first_values():
+def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_first_values(tmp_path):
     from agents.checkpoint import layout_fits
     from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SLICES
 
@@ -147,7 +159,7 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     v3 = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
-    actor, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # saved for v3
+    actor, _ = load_actor(_v3_actor(tmp_path))
     assert actor.obs_size == v3_size == OBS_SIZE - 3
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
@@ -158,7 +170,7 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):
     from agents.checkpoint import annotate
 
-    src = ROOT / "assets" / "scratch_actor.pt"  # saved for layout v3
+    src = _v3_actor(tmp_path)
     out = annotate(src, tmp_path / "a.pt", {"note": "figures added"})
     before, after = torch.load(src, weights_only=True), torch.load(out, weights_only=True)
     assert after["obs_layout"] == before["obs_layout"] and after["obs_size"] == before["obs_size"]
