@@ -6,6 +6,7 @@ python docs/scripts/fragments.py margin SCENARIO ACTOR F,F # observe at F x the 
 python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet UAVs fly to the centroid for T steps
 python docs/scripts/fragments.py rallymix MIX N              # learned against learned-rally on N fresh targets of MIX
 python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action actor's sixth weight, short or whole
+python docs/scripts/fragments.py whole SCENARIO ACTOR         # a six-action actor with the sixth withheld when whole
 """
 
 from __future__ import annotations
@@ -174,6 +175,35 @@ def sixth(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> No
               f"{w.mean() if len(w) else float('nan'):.3f} whole ({len(w)})")  # fmt: skip
 
 
+def whole(scenario: str, actor: str, episodes: int = 20) -> None:
+    """A six-action actor as flown and with its sixth action withheld (logit -1e9) from UAVs whose group is
+    the whole fleet, scored as ``eval`` scores (exact path, seeds 0, 1, ...): what the small weight it
+    keeps on that step when whole costs."""
+    import torch
+
+    from agents.maddpg import mean_thrust
+
+    sc, pol = load(scenario), LearnedPolicy.from_checkpoint(actor)
+    env = CoverageEnv(sc, reward_path="exact")
+    for withheld in (False, True):
+        got = []
+        for seed in range(int(episodes)):
+            obs, _ = env.reset(seed=seed)
+            for _ in range(sc.max_steps):
+                names = [a for a in env.agents if a in obs]
+                o = torch.from_numpy(np.stack([obs[a] for a in names]))
+                with torch.no_grad():
+                    logits = pol.actor(o)
+                    if withheld:
+                        logits[o[:, FS] >= 1, -1] = -1e9
+                    thrust = mean_thrust(logits, o, pol.actor.toward).numpy()
+                obs, *_ = env.step({a: thrust[k] for k, a in enumerate(names)})
+            got.append(env.metrics()["connected_coverage"])
+        limit = coverage_limit(sc.count, sc.coverage_radius, env.target.area)
+        print(f"{scenario}, sixth action {'withheld when whole' if withheld else 'as flown'}: "
+              f"{100 * np.mean(got) / limit:.1f}% of the limit")  # fmt: skip
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
     {
@@ -184,4 +214,5 @@ if __name__ == "__main__":
         "rally": rally,
         "rallymix": rallymix,
         "sixth": sixth,
+        "whole": whole,
     }[command](*args)
