@@ -35,6 +35,7 @@ from .observation import (
     OBS_SIZE,
     OBS_SLICES,
     grid_points,
+    meeting_point,
     sensor_offsets,
 )
 from .placement import place_target, random_spawn, rotated
@@ -272,6 +273,7 @@ class CoverageEnv(EventsAndFaults, MovingTarget, ParallelEnv):
             self._coverage = self._coverage_for[angle]
             self._gap_points = grid_points(self._coverage.target, GAP_POINTS)  # the gap view's, target frame
             self._gap_area = self._coverage.target.area / max(1, len(self._gap_points))
+            self._local_meet = meeting_point(self._coverage.target)  # moves with the target, never recomputed
         self._local_target = self._coverage.target
         self._motion = MotionState(s.motion, self._local_target.centroid.coords[0]) if s.motion else None
         self._set_offset(offset)

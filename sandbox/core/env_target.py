@@ -20,6 +20,7 @@ class MovingTarget:
     world_half: np.ndarray
     vmax: float
     _local_target: shapely.Geometry
+    _local_meet: np.ndarray  # the meeting point of _local_target (sandbox.core.observation.meeting_point)
 
     def _set_offset(self, offset: np.ndarray) -> None:
         """Put the (rotated) target at ``offset`` from where the scenario has it: the target drawn and
@@ -30,7 +31,13 @@ class MovingTarget:
         shapely.prepare(self.target)
         self.target_area = float(self.target.area)
         self._frame = make_frame(
-            self.target, self.world_center, self.world_half, self.vmax, s.coverage_radius, s.comm_range
+            self.target,
+            self.world_center,
+            self.world_half,
+            self.vmax,
+            s.coverage_radius,
+            s.comm_range,
+            self._local_meet + self.target_offset,
         )
 
     def move_target(self, offset: tuple[float, float]) -> None:

@@ -88,13 +88,16 @@ def make_frame(
     vmax: float,
     radius: float,
     comm_range: float,
+    meet: np.ndarray | None = None,
 ) -> Frame:
-    """The :class:`Frame` of an episode whose target (in world coordinates) is ``target``."""
+    """The :class:`Frame` of an episode whose target (in world coordinates) is ``target``; ``meet`` is its
+    :func:`meeting_point` when the caller has it (a moved target's point, translated), else computed."""
     shift = np.array([world_center[0], world_center[1], 0.0, 0.0])
     scale = np.array([world_half[0], world_half[1], vmax, vmax])
     place = np.concatenate([np.array(target.centroid.coords[0]), np.array(target.bounds)])
     flat = np.concatenate([shift, scale, place])
-    return Frame(shift, scale, place, meeting_point(target), float(radius), float(comm_range), float(vmax), flat)
+    meet = meeting_point(target) if meet is None else np.asarray(meet, dtype=float)
+    return Frame(shift, scale, place, meet, float(radius), float(comm_range), float(vmax), flat)
 
 
 def meeting_point(target: shapely.Geometry) -> np.ndarray:

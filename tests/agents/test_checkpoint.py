@@ -27,13 +27,20 @@ def _saved(tmp_path, name, data):
     return path
 
 
+def _v3_id():
+    """The ``obs_layout`` id of layout v3: today's fields up to the gap view."""
+    from sandbox.core.observation import OBS_LAYOUT
+
+    return "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+
+
 def _v3_actor(tmp_path):
     """An actor file saved for observation layout v3 (the values before the fleet share), with an eval."""
-    from sandbox.core.observation import OBS_LAYOUT, OBS_SLICES
+    from sandbox.core.observation import OBS_SLICES
 
     size = OBS_SLICES["gaps"].stop
     ck = actor_checkpoint(Actor(size, (16,)), {"eval": {"scenarios": {"paper-exp1-n4": {"coverage_mean": 0.35}}}})
-    ck["obs_layout"] = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+    ck["obs_layout"] = _v3_id()
     path = tmp_path / "v3.pt"
     save(ck, path)
     return path
@@ -145,7 +152,7 @@ def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
 
 def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_first_values(tmp_path):
     from agents.checkpoint import layout_fits
-    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SLICES
+    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT_ID, OBS_SLICES
 
     v2 = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in BASE_LAYOUT)
     assert layout_fits(v2, OBS_LAYOUT_ID) and layout_fits(OBS_LAYOUT_ID, OBS_LAYOUT_ID)
@@ -156,7 +163,7 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     obs = torch.randn(6, OBS_SIZE)
     assert torch.equal(actor(obs), actor(obs[:, :BASE_OBS_SIZE]))
     assert not torch.equal(actor(obs), actor(torch.cat([obs[:, :1] + 1, obs[:, 1:]], 1)))
-    v3 = "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+    v3 = _v3_id()
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(_v3_actor(tmp_path))
