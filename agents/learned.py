@@ -13,7 +13,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
 
 from .checkpoint import load_actor
-from .maddpg import Actor, mean_thrust
+from .maddpg import Actor
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
@@ -66,5 +66,5 @@ class LearnedPolicy:
         if not names:
             return {}
         o = torch.from_numpy(np.stack([obs[a] for a in names]).astype(np.float32))
-        thrust = mean_thrust(self.actor(o), o, self.actor.toward).numpy()  # a six-action actor's step reads o
+        thrust = self.actor.thrust(o).numpy()  # a six-action actor's step reads o
         return {a: thrust[k] for k, a in enumerate(names)}

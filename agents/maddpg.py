@@ -18,6 +18,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -31,11 +32,24 @@ from sandbox.core.observation import OBS_SLICES
 ACTION_COUNT = 5
 #: An actor's action sets, by the name its checkpoint's ``action_mode`` records, and their sizes:
 #: ``soft5`` the five weights read as a thrust; ``soft5+rally`` and ``soft5+meet`` (MAPPO only) a sixth weight on
-#: the step toward the target's centroid or toward the meeting point on the target (:func:`mean_thrust`).
-ACTION_MODES = {"soft5": ACTION_COUNT, "soft5+rally": ACTION_COUNT + 1, "soft5+meet": ACTION_COUNT + 1}
+#: the step toward the target's centroid or toward the meeting point on the target (:func:`mean_thrust`);
+#: ``soft5+meet-short`` offers that step only to a UAV whose group is short of the fleet
+ACTION_MODES = {
+    "soft5": ACTION_COUNT,
+    "soft5+rally": ACTION_COUNT + 1,
+    "soft5+meet": ACTION_COUNT + 1,
+    "soft5+meet-short": ACTION_COUNT + 1,
+}
 #: where an observation row holds the place minus the UAV's position that a mode's sixth weight steps toward
-RALLY_TO = {"soft5+rally": OBS_SLICES["target_centroid"], "soft5+meet": OBS_SLICES["meeting_point"]}
+RALLY_TO = {
+    "soft5+rally": OBS_SLICES["target_centroid"],
+    "soft5+meet": OBS_SLICES["meeting_point"],
+    "soft5+meet-short": OBS_SLICES["meeting_point"],
+}
 CENTROID = RALLY_TO["soft5+rally"]
+#: the modes whose sixth action is withheld (its logit -inf) from a UAV whose group is the whole live fleet
+SHORT_ONLY = frozenset({"soft5+meet-short"})
+_SHARE = OBS_SLICES["fleet_share"].start
 #: float32 numbers one transition of one UAV slot holds: obs, next obs, action, reward, alive, next alive, done
 SLOT_FLOATS = 2 * OBS_SIZE + ACTION_COUNT + 4
 
@@ -46,7 +60,9 @@ def soft_to_thrust(p: np.ndarray) -> np.ndarray:
     return np.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], axis=-1)
 
 
-def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID) -> torch.Tensor:
+def mean_thrust(
+    logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID, short_only: bool = False
+) -> torch.Tensor:
     """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
 
     A six-action actor's sixth weight multiplies the step toward a place
@@ -55,8 +71,16 @@ def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None, toward: s
     ``soft5+rally``, the meeting point for ``soft5+meet``) and scaled to
     ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
     reach and a learner can choose when to head there (docs/training.md,
-    "The rally opening").
+    "The rally opening"). With ``short_only`` the sixth action is withheld
+    from rows whose ``fleet_share`` is 1 (the group is the whole live fleet):
+    there the five weights alone fly, so a whole group spends nothing on
+    the step toward the meeting point.
     """
+    if short_only:
+        whole = obs[..., _SHARE] >= 1.0
+        logits = torch.cat(
+            [logits[..., :ACTION_COUNT], logits[..., ACTION_COUNT:].masked_fill(whole[..., None], -math.inf)], -1
+        )
     p = F.softmax(logits, dim=-1)
     thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
     if logits.shape[-1] > ACTION_COUNT:
@@ -97,12 +121,20 @@ class Actor(nn.Module):
         self.obs_size, self.hidden, self.actions, self.mode = obs_size, tuple(hidden), actions, mode
         #: the observation columns the sixth weight steps toward (None for five actions)
         self.toward = RALLY_TO.get(mode)
+        #: whether the sixth action is withheld from whole groups (:data:`SHORT_ONLY`)
+        self.short_only = mode in SHORT_ONLY
         self.net = mlp(obs_size, self.hidden, actions)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         # contiguous: the matrix product's rounding depends on the row stride, so without the copy an actor
         # saved for a shorter layout would fly a little differently on each longer one
         return self.net(obs[..., : self.obs_size].contiguous())
+
+    def thrust(self, obs: torch.Tensor, logits: torch.Tensor | None = None) -> torch.Tensor:
+        """The mean thrust this actor flies for ``obs``: :func:`mean_thrust` in its mode (``logits``, when
+        given, are this actor's output for ``obs``, computed once by the caller)."""
+        logits = self(obs) if logits is None else logits
+        return mean_thrust(logits, obs, self.toward, self.short_only)
 
 
 class Critic(nn.Module):

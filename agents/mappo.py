@@ -28,7 +28,7 @@ from torch import nn
 from sandbox.core.env import OBS_SIZE
 
 from .config import STD_MAX
-from .maddpg import ACTION_COUNT, ACTION_MODES, Actor, mean_thrust, mlp
+from .maddpg import ACTION_COUNT, ACTION_MODES, Actor, mlp
 
 
 class CentralValue(nn.Module):
@@ -161,7 +161,7 @@ class MAPPO:
             logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
             weights = np.eye(ACTION_COUNT, dtype=np.float32)[a]
         else:
-            mean, log_std = mean_thrust(logits, obs_t, self.actor.toward).numpy(), self.std().numpy()
+            mean, log_std = self.actor.thrust(obs_t, logits).numpy(), self.std().numpy()
             noise = rng.standard_normal(mean.shape).astype(np.float32)
             a = mean + np.exp(log_std) * noise
             logp = (-0.5 * noise**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
@@ -176,7 +176,7 @@ class MAPPO:
             logp = logp_all.gather(-1, act.long().unsqueeze(-1)).squeeze(-1)
             return logp, -(logp_all.exp() * logp_all).sum(-1)
         log_std = self.std()
-        z = (act - mean_thrust(logits, obs, self.actor.toward)) / log_std.exp()
+        z = (act - self.actor.thrust(obs, logits)) / log_std.exp()
         logp = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         entropy = (log_std + 0.5 * math.log(2 * math.pi * math.e)).sum().expand_as(logp)
         return logp, entropy

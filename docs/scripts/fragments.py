@@ -7,6 +7,7 @@ python docs/scripts/fragments.py rally SCENARIO ACTOR T,T   # short-of-the-fleet
 python docs/scripts/fragments.py rallymix MIX N              # learned against learned-rally on N fresh targets of MIX
 python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action actor's sixth weight, short or whole
 python docs/scripts/fragments.py whole SCENARIO ACTOR         # a six-action actor with the sixth withheld when whole
+python docs/scripts/fragments.py best SCENARIO [STARTS]       # the best placement of a small swarm, by coordinate ascent
 """
 
 from __future__ import annotations
@@ -181,8 +182,6 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
     keeps on that step when whole costs."""
     import torch
 
-    from agents.maddpg import mean_thrust
-
     sc, pol = load(scenario), LearnedPolicy.from_checkpoint(actor)
     env = CoverageEnv(sc, reward_path="exact")
     for withheld in (False, True):
@@ -196,12 +195,46 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
                     logits = pol.actor(o)
                     if withheld:
                         logits[o[:, FS] >= 1, -1] = -1e9
-                    thrust = mean_thrust(logits, o, pol.actor.toward).numpy()
+                    thrust = pol.actor.thrust(o, logits).numpy()
                 obs, *_ = env.step({a: thrust[k] for k, a in enumerate(names)})
             got.append(env.metrics()["connected_coverage"])
         limit = coverage_limit(sc.count, sc.coverage_radius, env.target.area)
         print(f"{scenario}, sixth action {'withheld when whole' if withheld else 'as flown'}: "
               f"{100 * np.mean(got) / limit:.1f}% of the limit")  # fmt: skip
+
+
+def best(scenario: str, starts: int = 30) -> None:
+    """The best placement of the swarm that coordinate ascent finds from ``starts`` random starts (seeded 0)
+    on the target as placed at reset (seed 0), all UAVs taken as one group: what the limit, the disks'
+    area over the target's, leaves out for a small swarm whose disks must overlap to fill the target."""
+    sc = load(scenario)
+    env = CoverageEnv(sc, reward_path="exact")
+    env.reset(seed=0)
+    target, r, rng = env.target, sc.coverage_radius, np.random.default_rng(0)
+    x0, y0, x1, y1 = target.bounds
+
+    def share(x: np.ndarray) -> float:
+        return _best_component(x.reshape(-1, 2), target, r, np.inf)
+
+    top, where = 0.0, None
+    for _ in range(int(starts)):
+        x = np.column_stack([rng.uniform(x0, x1, sc.count), rng.uniform(y0, y1, sc.count)]).ravel()
+        v, step = share(x), 0.05
+        while step > 1e-4:
+            moved = False
+            for i in range(x.size):
+                for d in (step, -step):
+                    y = x.copy()
+                    y[i] += d
+                    if (w := share(y)) > v:
+                        x, v, moved = y, w, True
+            if not moved:
+                step /= 2
+        if v > top:
+            top, where = v, x.reshape(-1, 2)
+    limit = coverage_limit(sc.count, r, target.area)
+    print(f"{scenario}: best placement found covers {100 * top:.2f}% of the target, {100 * top / limit:.2f}% "
+          f"of the limit ({100 * limit:.2f}%), at {np.round(where, 3).tolist()}")  # fmt: skip
 
 
 if __name__ == "__main__":
@@ -215,4 +248,5 @@ if __name__ == "__main__":
         "rallymix": rallymix,
         "sixth": sixth,
         "whole": whole,
+        "best": best,
     }[command](*args)

@@ -128,7 +128,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=d.actions,
         help="the actor's actions: soft5 (five weights read as a thrust; default), soft5+rally (a sixth weight on "
         "the step toward the target's centroid, which the learner may choose when a group is short of the fleet) "
-        "or soft5+meet (the same toward the meeting point on the target); --algo mappo, --dist gaussian",
+        "or soft5+meet (the same toward the meeting point on the target), or soft5+meet-short (soft5+meet with the "
+        "sixth weight withheld once the group is the whole fleet); --algo mappo, --dist gaussian",
     )
     g.add_argument(
         "--std-max",

@@ -196,8 +196,7 @@ def test_sampled_actions_log_probs_agree_with_the_loss_and_fly_the_weights_given
     assert weights.shape == (3, 5, 5) and np.allclose(weights.sum(-1), 1.0, atol=1e-5) and (weights >= 0).all()
     assert (ent > 0).all()
     if dist == "gaussian":  # the mean thrust is what the flown actor applies
-        from agents.maddpg import soft_to_thrust
-        from agents.mappo import mean_thrust
+        from agents.maddpg import mean_thrust, soft_to_thrust
 
         with torch.no_grad():
             m = mean_thrust(algo.actor(torch.from_numpy(obs))).numpy()
@@ -274,7 +273,7 @@ def test_std_max_caps_the_exploration_spread_and_resumes_a_run_with_the_cap(tmp_
     obs = rng.normal(size=(50, 4, OBS_SIZE)).astype(np.float32)
     a, *_ = capped.act(obs, np.ones((50, 4), dtype=np.float32), rng)
     with torch.no_grad():
-        from agents.mappo import mean_thrust
+        from agents.maddpg import mean_thrust
 
         mean = mean_thrust(capped.actor(torch.from_numpy(obs))).numpy()
     assert 0.08 < np.std(a - mean) < 0.12

@@ -8,8 +8,8 @@ import torch
 from agents.checkpoint import actor_checkpoint, load_actor, safe_load, save
 from agents.config import TrainConfig
 from agents.learned import LearnedPolicy
-from agents.maddpg import RALLY_TO, Actor
-from agents.mappo import MAPPO, mean_thrust
+from agents.maddpg import RALLY_TO, Actor, mean_thrust
+from agents.mappo import MAPPO
 from agents.rewards import PULL_TO, rendezvous_potential
 from agents.train_mappo import train_mappo
 from sandbox.core.catalog import load
@@ -70,3 +70,47 @@ def test_a_tiny_meet_run_writes_an_actor_that_flies_toward_the_target(tmp_path):
             to = obs[a][MEET]
             assert np.allclose(thrust, to / np.abs(to).sum(), atol=1e-4)
         obs, *_ = env.step(act)
+
+
+def test_a_meet_short_actor_withholds_the_sixth_action_from_whole_groups_only():
+    obs = torch.from_numpy(np.random.default_rng(1).normal(size=(6, OBS_SIZE)).astype(np.float32))
+    obs[:, SHARE] = torch.tensor([1.0, 0.5, 1.0, 0.25, 1.0, 0.75])
+    logits = torch.from_numpy(np.random.default_rng(2).normal(size=(6, 6)).astype(np.float32))
+    logits[:, 5] = 4.0  # a heavy sixth weight, so withholding it moves the thrust a lot
+    short = Actor(hidden=(8,), actions=6, mode="soft5+meet-short")
+    got = short.thrust(obs, logits).numpy()
+    whole = (obs[:, SHARE] >= 1).numpy()
+    assert np.allclose(got[whole], mean_thrust(logits[whole, :5]).numpy(), atol=1e-6)  # the five alone
+    assert np.allclose(got[~whole], mean_thrust(logits[~whole], obs[~whole], MEET).numpy(), atol=1e-6)
+    assert not np.allclose(got[whole], mean_thrust(logits[whole], obs[whole], MEET).numpy(), atol=1e-2)
+    assert short.toward == MEET and not Actor(hidden=(8,), actions=6, mode="soft5+meet").short_only
+
+
+def test_mappo_scores_a_meet_short_action_with_the_mask_it_was_drawn_with():
+    algo = MAPPO((16,), mode="soft5+meet-short")
+    with torch.no_grad():
+        algo.actor.net[-1].bias[5] = 3.0
+    env = CoverageEnv(load("paper-exp1-n4"))
+    obs, _ = env.reset(seed=0)
+    rows = np.stack([obs[a] for a in env.agents])[None].astype(np.float32)
+    rows[0, :2, SHARE] = 1.0  # two whole, two short
+    rows[0, 2:, SHARE] = 0.5
+    act, _, logp, _ = algo.act(rows, np.ones((1, 4), np.float32), np.random.default_rng(0))
+    back, _ = algo.log_prob_entropy(torch.from_numpy(rows), torch.from_numpy(act))
+    assert np.allclose(back.detach().numpy(), logp, atol=1e-5)
+    back.sum().backward()  # whole rows send no gradient into the sixth output
+    g = algo.actor.net[-1].bias.grad
+    algo.actor.zero_grad()
+    rows[0, 2:, SHARE] = 1.0
+    algo.log_prob_entropy(torch.from_numpy(rows), torch.from_numpy(act))[0].sum().backward()
+    assert g[5] != 0 and algo.actor.net[-1].bias.grad[5] == 0
+
+
+def test_a_tiny_meet_short_run_writes_an_actor_of_its_mode(tmp_path):
+    cfg = TrainConfig.for_algo(
+        "mappo", scenarios=["paper-exp1-n4"], episodes=2, hidden=(16, 16), envs=2, epochs=1,
+        minibatches=2, snapshots=(), actions="soft5+meet-short", reward="meet",
+    )  # fmt: skip
+    train_mappo(cfg, tmp_path / "run", progress=False)
+    actor, _ = load_actor(tmp_path / "run" / "actor.pt")
+    assert actor.mode == "soft5+meet-short" and actor.short_only

@@ -6,8 +6,8 @@ import torch
 from agents.checkpoint import load_actor, safe_load
 from agents.config import TrainConfig
 from agents.learned import LearnedPolicy
-from agents.maddpg import CENTROID, soft_to_thrust
-from agents.mappo import MAPPO, mean_thrust, widen_actions
+from agents.maddpg import CENTROID, mean_thrust, soft_to_thrust
+from agents.mappo import MAPPO, widen_actions
 from agents.train_mappo import train_mappo
 from sandbox.cli import main
 from sandbox.core.catalog import load
