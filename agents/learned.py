@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
@@ -58,7 +57,7 @@ class LearnedPolicy:
     @torch.no_grad()
     def weights(self, obs: np.ndarray) -> np.ndarray:
         """Softmax weights over the actor's actions (five, or six with the centroid step) for each row of ``obs``."""
-        return F.softmax(self.actor(torch.from_numpy(np.asarray(obs, dtype=np.float32))), dim=-1).numpy()
+        return self.actor.flown_weights(torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()
 
     @torch.no_grad()
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:

@@ -60,6 +60,14 @@ def soft_to_thrust(p: np.ndarray) -> np.ndarray:
     return np.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], axis=-1)
 
 
+def withhold_when_whole(logits: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+    """``logits`` with the sixth action's at minus infinity in the rows whose ``fleet_share`` in ``obs`` is 1."""
+    whole = obs[..., _SHARE] >= 1.0
+    return torch.cat(
+        [logits[..., :ACTION_COUNT], logits[..., ACTION_COUNT:].masked_fill(whole[..., None], -math.inf)], -1
+    )
+
+
 def mean_thrust(
     logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID, short_only: bool = False
 ) -> torch.Tensor:
@@ -77,10 +85,7 @@ def mean_thrust(
     the step toward the meeting point.
     """
     if short_only:
-        whole = obs[..., _SHARE] >= 1.0
-        logits = torch.cat(
-            [logits[..., :ACTION_COUNT], logits[..., ACTION_COUNT:].masked_fill(whole[..., None], -math.inf)], -1
-        )
+        logits = withhold_when_whole(logits, obs)
     p = F.softmax(logits, dim=-1)
     thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
     if logits.shape[-1] > ACTION_COUNT:
@@ -135,6 +140,12 @@ class Actor(nn.Module):
         given, are this actor's output for ``obs``, computed once by the caller)."""
         logits = self(obs) if logits is None else logits
         return mean_thrust(logits, obs, self.toward, self.short_only)
+
+    def flown_weights(self, obs: torch.Tensor) -> torch.Tensor:
+        """The softmax weights this actor flies for ``obs``: the sixth at 0 for whole groups in a
+        :data:`SHORT_ONLY` mode."""
+        logits = self(obs)
+        return F.softmax(withhold_when_whole(logits, obs) if self.short_only else logits, dim=-1)
 
 
 class Critic(nn.Module):

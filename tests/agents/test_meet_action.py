@@ -84,6 +84,8 @@ def test_a_meet_short_actor_withholds_the_sixth_action_from_whole_groups_only():
     assert np.allclose(got[~whole], mean_thrust(logits[~whole], obs[~whole], MEET).numpy(), atol=1e-6)
     assert not np.allclose(got[whole], mean_thrust(logits[whole], obs[whole], MEET).numpy(), atol=1e-2)
     assert short.toward == MEET and not Actor(hidden=(8,), actions=6, mode="soft5+meet").short_only
+    w = LearnedPolicy(short).weights(obs.numpy())  # what the inspector shows is what flies
+    assert (w[whole, 5] == 0).all() and (w[~whole, 5] > 0).all() and np.allclose(w.sum(1), 1, atol=1e-6)
 
 
 def test_mappo_scores_a_meet_short_action_with_the_mask_it_was_drawn_with():
