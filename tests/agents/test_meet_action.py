@@ -50,13 +50,18 @@ def test_the_meet_pull_measures_the_distance_to_the_meeting_point():
     assert np.allclose(rendezvous_potential(rows, 10.0), 5 * meet)
 
 
-def test_a_tiny_meet_run_writes_an_actor_that_flies_toward_the_target(tmp_path):
+def _tiny_meet_run(tmp_path, scenario: str, episodes: int, actions: str):
+    """A tiny MAPPO run on the meet reward; its final actor and meta."""
     cfg = TrainConfig.for_algo(
-        "mappo", scenarios=["holdout3-n20-r008-ring"], episodes=4, hidden=(16, 16), envs=2, epochs=1,
-        minibatches=2, snapshots=(), actions="soft5+meet", reward="meet",
+        "mappo", scenarios=[scenario], episodes=episodes, hidden=(16, 16), envs=2, epochs=1,
+        minibatches=2, snapshots=(), actions=actions, reward="meet",
     )  # fmt: skip
     train_mappo(cfg, tmp_path / "run", progress=False)
-    actor, meta = load_actor(tmp_path / "run" / "actor.pt")
+    return load_actor(tmp_path / "run" / "actor.pt")
+
+
+def test_a_tiny_meet_run_writes_an_actor_that_flies_toward_the_target(tmp_path):
+    actor, meta = _tiny_meet_run(tmp_path, "holdout3-n20-r008-ring", 4, "soft5+meet")
     assert actor.mode == "soft5+meet" and json.loads(meta["config"])["reward"] == "meet"
     with torch.no_grad():  # all weight on the sixth output: the actor flies to the meeting point
         actor.net[-1].bias[:] = torch.tensor([0.0, 0.0, 0.0, 0.0, 0.0, 40.0])
@@ -109,10 +114,5 @@ def test_mappo_scores_a_meet_short_action_with_the_mask_it_was_drawn_with():
 
 
 def test_a_tiny_meet_short_run_writes_an_actor_of_its_mode(tmp_path):
-    cfg = TrainConfig.for_algo(
-        "mappo", scenarios=["paper-exp1-n4"], episodes=2, hidden=(16, 16), envs=2, epochs=1,
-        minibatches=2, snapshots=(), actions="soft5+meet-short", reward="meet",
-    )  # fmt: skip
-    train_mappo(cfg, tmp_path / "run", progress=False)
-    actor, _ = load_actor(tmp_path / "run" / "actor.pt")
+    actor, _ = _tiny_meet_run(tmp_path, "paper-exp1-n4", 2, "soft5+meet-short")
     assert actor.mode == "soft5+meet-short" and actor.short_only
