@@ -146,7 +146,11 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "rooms": {"thin": THIN_SHARE},
     "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
     "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
+    "sparse+small": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25},
 }
+#: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
+#: target, where how precisely each one is placed decides the coverage
+SMALL_COUNTS, SMALL_SHARES = (2, 5), (0.6, 1.2)
 
 
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
@@ -175,17 +179,23 @@ def _disk_share(rng: np.random.Generator, low: float) -> float:
 
 
 def _scaled_free_form(
-    rng: np.random.Generator, count: int, radius: float, share_low: float = 0.4
+    rng: np.random.Generator,
+    count: int,
+    radius: float,
+    share_low: float = 0.4,
+    shares: tuple[float, float] | None = None,
 ) -> tuple[list[list[float]], list[list[list[float]]]]:
     """A :func:`random_target` scaled so that ``count`` disks of ``radius`` could cover a
-    :func:`_disk_share` of it, as far as the world allows (a 1 x 0.5 rectangle if 100 draws all fail)."""
+    :func:`_disk_share` of it (uniform in ``shares`` when given), as far as the world allows (a 1 x 0.5
+    rectangle if 100 draws all fail)."""
     import shapely
 
     for _ in range(100):
         ring, holes = random_target(rng)
         pts = np.array(ring)
         area = shapely.Polygon(ring, holes).area
-        want = count * math.pi * radius**2 / _disk_share(rng, share_low)
+        share = float(rng.uniform(*shares)) if shares else _disk_share(rng, share_low)
+        want = count * math.pi * radius**2 / share
         scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
         scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
         ring = (pts * scale).round(4).tolist()
@@ -196,6 +206,23 @@ def _scaled_free_form(
     return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
 
 
+def _drawn_target(
+    rng: np.random.Generator, count: int, radius: float, thin: float, share_low: float, max_count: int
+) -> tuple[int, list[list[float]], list[list[list[float]]]]:
+    """:func:`wide_scenario`'s swarm size and target: a thin one with probability ``thin`` (the size chosen
+    for it), else a free-form one scaled for ``count`` disks."""
+    drawn = None
+    if thin and rng.random() < thin:
+        for _ in range(100):
+            drawn = thin_target(rng, radius)
+            if drawn is not None:
+                break
+    if drawn is None:
+        return count, *_scaled_free_form(rng, count, radius, share_low)
+    ring, area = drawn
+    return int(np.clip(round(area * _disk_share(rng, share_low) / (math.pi * radius**2)), 2, max_count)), ring, []
+
+
 def wide_scenario(
     base: Scenario,
     rng: np.random.Generator,
@@ -204,6 +231,7 @@ def wide_scenario(
     share_low: float = 0.4,
     log_comm: bool = False,
     comm_max_r: float = 0.0,
+    small: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -215,7 +243,9 @@ def wide_scenario(
     as far as the 2 x 2 world allows; rotation, placement and spawn are random.
     With probability ``thin`` it is a corridor or rooms target instead
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
-    chosen for the same 40-160%.
+    chosen for the same 40-160%. With probability ``small`` the swarm is
+    instead 2-5 UAVs on a free-form target they could cover 60-120% of
+    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`).
     """
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
@@ -225,17 +255,11 @@ def wide_scenario(
         comm = float(math.exp(rng.uniform(math.log(2 * radius), math.log(top))))
     else:
         comm = float(rng.uniform(2 * radius, top))
-    drawn = None
-    if thin and rng.random() < thin:
-        for _ in range(100):
-            drawn = thin_target(rng, radius)
-            if drawn is not None:
-                break
-    if drawn is not None:
-        (ring, area), holes = drawn, []
-        count = int(np.clip(round(area * _disk_share(rng, share_low) / (math.pi * radius**2)), 2, max_count))
+    if small and rng.random() < small:
+        count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
+        ring, holes = _scaled_free_form(rng, count, radius, shares=SMALL_SHARES)
     else:
-        ring, holes = _scaled_free_form(rng, count, radius, share_low)
+        count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count)
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),

@@ -154,7 +154,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="random targets: paper (4..--max-agents UAVs, r 0.12), wide (2-32 UAVs, r 0.05-0.15, comm 2r-1.0) or "
         "rooms (wide, a third of it corridors and rooms joined by passages a few disks wide) or sparse (rooms, "
         "with small swarms on large targets and short comm ranges as common as the rest) or fragments (sparse, half "
-        "of it thin targets, comm ranges 2r-6r: swarms that start in pieces)",
+        "of it thin targets, comm ranges 2r-6r: swarms that start in pieces) or sparse+small (sparse, a quarter "
+        "of it 2-5 UAVs on targets they could cover 60-120%% of)",
     )
     p.add_argument(
         "--snapshots",

@@ -62,3 +62,18 @@ def test_the_fragments_mix_draws_comm_ranges_of_at_most_six_radii_and_thin_targe
     assert hops.min() >= 2 - 1e-2 and hops.max() <= 6 + 1e-2  # rounded to 4 decimals
     assert np.mean(hops < 3.5) > 0.35  # log-uniform in 2r-6r: about half under 3.5r
     assert 40 <= len(set(thin)) <= 80  # a thin target in about half the draws (one radius each, redraws repeat it)
+
+
+def test_the_sparse_small_mix_adds_a_few_disks_that_must_overlap_to_fill_a_target():
+    base = load("paper-exp1-n4")
+
+    def tight(mix):  # 2-5 UAVs whose disks could cover 60-120% of the target
+        rng = np.random.default_rng(9)
+        drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES[mix]) for _ in range(300)]
+        shares = np.array([s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area for s in drawn])
+        counts = np.array([s.count for s in drawn])
+        assert counts.max() > 16 and (shares < 0.3).any()  # both keep the sparse mix's range
+        return ((counts <= 5) & (shares >= 0.6 - 1e-3) & (shares <= 1.2 + 1e-3)).mean()
+
+    sparse, small = tight("sparse"), tight("sparse+small")
+    assert small >= sparse + 0.15  # a quarter of the draws, less those the smallest target size caps
