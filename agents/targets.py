@@ -147,6 +147,7 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
     "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
     "sparse+small": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25},
+    "sparse+small-half": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.5},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage

@@ -75,5 +75,6 @@ def test_the_sparse_small_mix_adds_a_few_disks_that_must_overlap_to_fill_a_targe
         assert counts.max() > 16 and (shares < 0.3).any()  # both keep the sparse mix's range
         return ((counts <= 5) & (shares >= 0.6 - 1e-3) & (shares <= 1.2 + 1e-3)).mean()
 
-    sparse, small = tight("sparse"), tight("sparse+small")
+    sparse, small, half = tight("sparse"), tight("sparse+small"), tight("sparse+small-half")
     assert small >= sparse + 0.15  # a quarter of the draws, less those the smallest target size caps
+    assert half >= small + 0.15  # half of them
