@@ -56,7 +56,7 @@ class LearnedPolicy:
 
     @torch.no_grad()
     def weights(self, obs: np.ndarray) -> np.ndarray:
-        """Softmax weights over the actor's actions (five, or six with the centroid step) for each row of ``obs``."""
+        """The weights the actor flies over its actions (five, or six with a sixth step) for each row of ``obs``."""
         return self.actor.flown_weights(torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()
 
     @torch.no_grad()
