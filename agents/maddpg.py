@@ -68,9 +68,7 @@ def withhold_when_whole(logits: torch.Tensor, obs: torch.Tensor) -> torch.Tensor
     )
 
 
-def mean_thrust(
-    logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID, short_only: bool = False
-) -> torch.Tensor:
+def mean_thrust(logits: torch.Tensor, obs: torch.Tensor | None = None, toward: slice = CENTROID) -> torch.Tensor:
     """The thrust a flown actor applies: its softmax weights read as (east - west, north - south).
 
     A six-action actor's sixth weight multiplies the step toward a place
@@ -79,13 +77,9 @@ def mean_thrust(
     ``soft5+rally``, the meeting point for ``soft5+meet``) and scaled to
     ``|x| + |y| = 1``, so the thrust stays where the five weights alone can
     reach and a learner can choose when to head there (docs/training.md,
-    "The rally opening"). With ``short_only`` the sixth action is withheld
-    from rows whose ``fleet_share`` is 1 (the group is the whole live fleet):
-    there the five weights alone fly, so a whole group spends nothing on
-    the step toward the meeting point.
+    "The rally opening"). A :data:`SHORT_ONLY` actor's logits come here with
+    the sixth withheld from whole groups (:meth:`Actor.flown_logits`).
     """
-    if short_only:
-        logits = withhold_when_whole(logits, obs)
     p = F.softmax(logits, dim=-1)
     thrust = torch.stack([p[..., 3] - p[..., 1], p[..., 0] - p[..., 2]], dim=-1)
     if logits.shape[-1] > ACTION_COUNT:
@@ -135,17 +129,21 @@ class Actor(nn.Module):
         # saved for a shorter layout would fly a little differently on each longer one
         return self.net(obs[..., : self.obs_size].contiguous())
 
-    def thrust(self, obs: torch.Tensor, logits: torch.Tensor | None = None) -> torch.Tensor:
-        """The mean thrust this actor flies for ``obs``: :func:`mean_thrust` in its mode (``logits``, when
-        given, are this actor's output for ``obs``, computed once by the caller)."""
+    def flown_logits(self, obs: torch.Tensor, logits: torch.Tensor | None = None) -> torch.Tensor:
+        """The logits this actor flies for ``obs`` (``logits``, when given, are its output for ``obs``,
+        computed once by the caller): in a :data:`SHORT_ONLY` mode the sixth withheld from whole groups,
+        so a whole group flies on the five weights alone and spends nothing on the step toward the
+        meeting point."""
         logits = self(obs) if logits is None else logits
-        return mean_thrust(logits, obs, self.toward, self.short_only)
+        return withhold_when_whole(logits, obs) if self.short_only else logits
+
+    def thrust(self, obs: torch.Tensor, logits: torch.Tensor | None = None) -> torch.Tensor:
+        """The mean thrust this actor flies for ``obs``: :func:`mean_thrust` of its :meth:`flown_logits`."""
+        return mean_thrust(self.flown_logits(obs, logits), obs, self.toward)
 
     def flown_weights(self, obs: torch.Tensor) -> torch.Tensor:
-        """The softmax weights this actor flies for ``obs``: the sixth at 0 for whole groups in a
-        :data:`SHORT_ONLY` mode."""
-        logits = self(obs)
-        return F.softmax(withhold_when_whole(logits, obs) if self.short_only else logits, dim=-1)
+        """The softmax weights this actor flies for ``obs`` (of its :meth:`flown_logits`)."""
+        return F.softmax(self.flown_logits(obs), dim=-1)
 
 
 class Critic(nn.Module):

@@ -177,10 +177,12 @@ def sixth(scenario: str, *actors: str, episodes: int = 5, steps: int = 60) -> No
 
 
 def whole(scenario: str, actor: str, episodes: int = 20) -> None:
-    """A six-action actor as flown and with its sixth action withheld (logit -1e9) from UAVs whose group is
-    the whole fleet, scored as ``eval`` scores (exact path, seeds 0, 1, ...): what the small weight it
-    keeps on that step when whole costs."""
+    """A six-action actor as flown and with its sixth action withheld (``withhold_when_whole``) from UAVs
+    whose group is the whole fleet, scored as ``eval`` scores (exact path, seeds 0, 1, ...): what the small
+    weight it keeps on that step when whole costs."""
     import torch
+
+    from agents.maddpg import withhold_when_whole
 
     sc, pol = load(scenario), LearnedPolicy.from_checkpoint(actor)
     env = CoverageEnv(sc, reward_path="exact")
@@ -193,9 +195,7 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
                 o = torch.from_numpy(np.stack([obs[a] for a in names]))
                 with torch.no_grad():
                     logits = pol.actor(o)
-                    if withheld:
-                        logits[o[:, FS] >= 1, -1] = -1e9
-                    thrust = pol.actor.thrust(o, logits).numpy()
+                    thrust = pol.actor.thrust(o, withhold_when_whole(logits, o) if withheld else logits).numpy()
                 obs, *_ = env.step({a: thrust[k] for k, a in enumerate(names)})
             got.append(env.metrics()["connected_coverage"])
         limit = coverage_limit(sc.count, sc.coverage_radius, env.target.area)
