@@ -231,6 +231,43 @@ def widen_actions(state: dict[str, Any], actions: int) -> dict[str, Any]:
     return {**state, "actor": actor}
 
 
+def widen_hidden(state: dict[str, Any], fresh: dict[str, Any]) -> dict[str, Any]:
+    """A MAPPO learner ``state`` with narrower hidden layers grown to those of ``fresh`` (a newly built learner's
+    :meth:`MAPPO.state`, same depth), computing exactly what it did (Net2Net's function-preserving growth).
+
+    Each weight matrix keeps its old block; the rows of the added units keep
+    ``fresh``'s initial weights (their inputs), and the columns that feed an
+    added unit's output into an old unit or into the output layer are zero.
+    The value's second net reads the pooled encoding between the observation
+    and the live count, so the zero columns go in before that last column.
+    """
+
+    def grow(old: torch.Tensor, new: torch.Tensor) -> torch.Tensor:
+        out = new.clone()
+        if old.dim() == 1:
+            out[: len(old)] = old
+            return out
+        out[: old.shape[0]] = 0.0
+        out[: old.shape[0], : old.shape[1]] = old
+        return out
+
+    nets = {}
+    for key in ("actor", "value"):
+        old, new = state[key], fresh[key]
+        if [k for k in old] != [k for k in new] or any(old[k].dim() != new[k].dim() for k in old):
+            raise ValueError(f"{key}: not the same layers as this run's")
+        grown = {}
+        for k, w in old.items():
+            if any(a > b for a, b in zip(w.shape, new[k].shape)):
+                raise ValueError(f"{key}.{k}: {tuple(w.shape)} is wider than this run's {tuple(new[k].shape)}")
+            if key == "value" and k == "net.0.weight" and w.shape[1] < new[k].shape[1]:
+                pad = w.new_zeros(w.shape[0], new[k].shape[1] - w.shape[1])
+                w = torch.cat([w[:, :-1], pad, w[:, -1:]], dim=1)
+            grown[k] = grow(w, new[k])
+        nets[key] = grown
+    return {**state, **nets}
+
+
 #: what a warm start takes from another run: everything but the optimizer
 WARM_PARTS = ("actor", "value", "norm", "std")
 

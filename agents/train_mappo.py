@@ -74,11 +74,12 @@ def _boundaries(cfg: TrainConfig) -> list[int]:
 
 def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
     """What the checkpoints' ``meta`` records of ``cfg.warm_start``; its networks, widened to today's
-    observation, go into ``algo`` unless it is None (a resumed run restores its own)."""
+    observation, to this run's action set and to its ``--hidden`` widths, go into ``algo`` unless it is None
+    (a resumed run restores its own)."""
     from sandbox.core.env import OBS_SIZE
 
     from . import checkpoint
-    from .mappo import WARM_PARTS, widen_actions, widen_inputs
+    from .mappo import WARM_PARTS, widen_actions, widen_hidden, widen_inputs
 
     path = cfg.warm_start
     st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
@@ -88,10 +89,18 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
         if old > OBS_SIZE:
             raise ValueError(f"made for {old} observation values, the env has {OBS_SIZE}")
         if algo is not None:
-            algo.load_state(widen_actions(widen_inputs(learner, old, OBS_SIZE), algo.actor.actions), WARM_PARTS)
+            grown = widen_actions(widen_inputs(learner, old, OBS_SIZE), algo.actor.actions)
+            algo.load_state(widen_hidden(grown, algo.state()), WARM_PARTS)
     except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
         raise UserError(f"{path}: learner: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
-    return {"from": str(path), "episodes": int(st["episode"]), "obs_size": old, "reward": st["config"].get("reward")}
+    cfg_then = st["config"]
+    return {
+        "from": str(path),
+        "episodes": int(st["episode"]),
+        "obs_size": old,
+        "reward": cfg_then.get("reward"),
+        "hidden": cfg_then.get("hidden"),
+    }
 
 
 def train_mappo(

@@ -143,8 +143,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=d.warm_start,
         metavar="RUN/train_state.pt",
         help="start from another MAPPO run's networks, at its end or at a snapshot (RUN/train_state_epN.pt; "
-        "new observation inputs get zero weights; a fresh optimizer and episode count; recorded in the "
-        "checkpoints' meta)",
+        "new observation inputs get zero weights; with wider --hidden layers than its own, the added units "
+        "start with zero outgoing weights, so the nets compute what they did; a fresh optimizer and episode "
+        "count; recorded in the checkpoints' meta)",
     )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
