@@ -85,11 +85,21 @@ def _random_star(rng: np.random.Generator) -> np.ndarray | None:
     return ring
 
 
-def _corridor(rng: np.random.Generator, radius: float) -> Any:
-    """A corridor 2.2r-4r wide along a path of 2-5 straight runs, each turning 90 degrees from the last."""
+#: the widths of thin targets' corridors and passages (in coverage radii) and the gaps between rooms (plane
+#: units): ``standard`` for every mix but one; ``narrow`` adds corridors and passages narrower than a disk
+#: and longer passages, where a small swarm must string itself out through them
+THIN_RANGES: dict[str, dict[str, tuple[float, float]]] = {
+    "standard": {"corridor": (2.2, 4.0), "passage": (2.2, 3.5), "gap": (0.15, 0.4)},
+    "narrow": {"corridor": (1.2, 4.0), "passage": (1.0, 3.5), "gap": (0.15, 0.7)},
+}
+
+
+def _corridor(rng: np.random.Generator, radius: float, ranges: dict[str, tuple[float, float]]) -> Any:
+    """A corridor ``ranges["corridor"]`` radii wide (2.2r-4r by default) along a path of 2-5 straight runs,
+    each turning 90 degrees from the last."""
     import shapely
 
-    width = rng.uniform(2.2, 4.0) * radius
+    width = rng.uniform(*ranges["corridor"]) * radius
     pts, heading = [np.zeros(2)], rng.uniform(0, 2 * np.pi)
     for _ in range(int(rng.integers(2, 6))):
         step = rng.uniform(0.3, 0.9) * np.array([np.cos(heading), np.sin(heading)])
@@ -98,8 +108,9 @@ def _corridor(rng: np.random.Generator, radius: float) -> Any:
     return shapely.LineString(pts).buffer(width / 2, cap_style="square", join_style="mitre")
 
 
-def _rooms(rng: np.random.Generator, radius: float) -> Any:
-    """2-3 rectangular rooms in a row (each turning or not), joined by passages 2.2r-3.5r wide."""
+def _rooms(rng: np.random.Generator, radius: float, ranges: dict[str, tuple[float, float]]) -> Any:
+    """2-3 rectangular rooms in a row (each turning or not), ``ranges["gap"]`` apart (0.15-0.4 by default),
+    joined by passages ``ranges["passage"]`` radii wide (2.2r-3.5r by default)."""
     import shapely
 
     parts, centre, heading = [], np.zeros(2), rng.uniform(0, 2 * np.pi)
@@ -108,9 +119,9 @@ def _rooms(rng: np.random.Generator, radius: float) -> Any:
     for _ in range(int(rng.integers(1, 3))):
         nxt = rng.uniform(0.25, 0.6, size=2)
         axis = np.array([np.cos(heading), np.sin(heading)])
-        gap = rng.uniform(0.15, 0.4)
+        gap = rng.uniform(*ranges["gap"])
         far = centre + axis * (np.max(size) / 2 + gap + np.max(nxt) / 2)
-        width = rng.uniform(2.2, 3.5) * radius
+        width = rng.uniform(*ranges["passage"]) * radius
         parts.append(shapely.LineString([centre, far]).buffer(width / 2, cap_style="flat"))
         parts.append(shapely.box(*(far - nxt / 2), *(far + nxt / 2)))
         centre, size = far, nxt
@@ -118,12 +129,16 @@ def _rooms(rng: np.random.Generator, radius: float) -> Any:
     return shapely.union_all(parts)
 
 
-def thin_target(rng: np.random.Generator, radius: float) -> tuple[list[list[float]], float] | None:
+def thin_target(
+    rng: np.random.Generator, radius: float, ranges: str = "standard"
+) -> tuple[list[list[float]], float] | None:
     """A corridor or rooms-and-passages target for disks of ``radius`` (centred, rounded, fitting the
-    world at any rotation) and its area, or None when the draw is unusable."""
+    world at any rotation; widths and gaps from :data:`THIN_RANGES` ``[ranges]``) and its area, or None
+    when the draw is unusable."""
     import shapely
 
-    shape = _corridor(rng, radius) if rng.random() < 0.5 else _rooms(rng, radius)
+    sizes = THIN_RANGES[ranges]
+    shape = _corridor(rng, radius, sizes) if rng.random() < 0.5 else _rooms(rng, radius, sizes)
     shape = shapely.simplify(shape, 1e-4)
     if shape.geom_type != "Polygon" or len(shape.interiors):
         return None
@@ -148,6 +163,7 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
     "sparse+small": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25},
     "sparse+small-half": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.5},
+    "sparse+small+narrow": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25, "narrow": True},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
@@ -208,14 +224,14 @@ def _scaled_free_form(
 
 
 def _drawn_target(
-    rng: np.random.Generator, count: int, radius: float, thin: float, share_low: float, max_count: int
+    rng: np.random.Generator, count: int, radius: float, thin: float, share_low: float, max_count: int, ranges: str
 ) -> tuple[int, list[list[float]], list[list[list[float]]]]:
     """:func:`wide_scenario`'s swarm size and target: a thin one with probability ``thin`` (the size chosen
-    for it), else a free-form one scaled for ``count`` disks."""
+    for it; :data:`THIN_RANGES` ``[ranges]``), else a free-form one scaled for ``count`` disks."""
     drawn = None
     if thin and rng.random() < thin:
         for _ in range(100):
-            drawn = thin_target(rng, radius)
+            drawn = thin_target(rng, radius, ranges)
             if drawn is not None:
                 break
     if drawn is None:
@@ -233,6 +249,7 @@ def wide_scenario(
     log_comm: bool = False,
     comm_max_r: float = 0.0,
     small: float = 0.0,
+    narrow: bool = False,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -246,7 +263,9 @@ def wide_scenario(
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
     chosen for the same 40-160%. With probability ``small`` the swarm is
     instead 2-5 UAVs on a free-form target they could cover 60-120% of
-    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`).
+    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`). With ``narrow`` the thin
+    targets' corridors and passages may be narrower than a disk and their
+    passages longer (:data:`THIN_RANGES`).
     """
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
@@ -260,7 +279,8 @@ def wide_scenario(
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
         ring, holes = _scaled_free_form(rng, count, radius, shares=SMALL_SHARES)
     else:
-        count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count)
+        ranges = "narrow" if narrow else "standard"
+        count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, ranges)
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),

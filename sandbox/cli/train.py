@@ -156,7 +156,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         "rooms (wide, a third of it corridors and rooms joined by passages a few disks wide) or sparse (rooms, "
         "with small swarms on large targets and short comm ranges as common as the rest) or fragments (sparse, half "
         "of it thin targets, comm ranges 2r-6r: swarms that start in pieces) or sparse+small (sparse, a quarter "
-        "of it 2-5 UAVs on targets they could cover 60-120%% of) or sparse+small-half (the same, half of it)",
+        "of it 2-5 UAVs on targets they could cover 60-120%% of) or sparse+small-half (the same, half of it) or "
+        "sparse+small+narrow (sparse+small, its corridors and passages down to one radius wide, passages longer)",
     )
     p.add_argument(
         "--snapshots",

@@ -55,7 +55,7 @@ def test_the_sparse_mix_draws_small_swarms_on_large_targets_and_short_comm_range
 def test_the_fragments_mix_draws_comm_ranges_of_at_most_six_radii_and_thin_targets_half_the_time(monkeypatch):
     thin = []
     draw = targets.thin_target
-    monkeypatch.setattr(targets, "thin_target", lambda rng, r: thin.append(r) or draw(rng, r))
+    monkeypatch.setattr(targets, "thin_target", lambda rng, r, *a: thin.append(r) or draw(rng, r, *a))
     rng, base = np.random.default_rng(8), load("paper-exp1-n4")
     drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["fragments"]) for _ in range(120)]
     hops = np.array([s.comm_range / s.coverage_radius for s in drawn])
@@ -78,3 +78,22 @@ def test_the_sparse_small_mix_adds_a_few_disks_that_must_overlap_to_fill_a_targe
     sparse, small, half = tight("sparse"), tight("sparse+small"), tight("sparse+small-half")
     assert small >= sparse + 0.15  # a quarter of the draws, less those the smallest target size caps
     assert half >= small + 0.15  # half of them
+
+
+def _pinched(poly, r):
+    """Whether a disk of radius 1.05r cannot pass everywhere inside: the target shrunk by it is empty or in pieces."""
+    core = poly.buffer(-1.05 * r)
+    return core.is_empty or core.geom_type != "Polygon"
+
+
+def test_narrow_thin_targets_have_passages_a_disk_cannot_pass_and_the_standard_ones_never():
+    rng = np.random.default_rng(12)
+    standard = [targets.thin_target(rng, 0.1) for _ in range(80)]
+    narrow = [targets.thin_target(rng, 0.1, "narrow") for _ in range(80)]
+    standard, narrow = [[shapely.Polygon(d[0]) for d in ds if d is not None] for ds in (standard, narrow)]
+    assert len(standard) > 45 and len(narrow) > 30 and all(p.is_valid for p in standard + narrow)
+    assert not any(_pinched(p, 0.1) for p in standard)
+    assert 0.2 <= np.mean([_pinched(p, 0.1) for p in narrow]) <= 0.8
+    rng, base = np.random.default_rng(13), load("paper-exp1-n4")
+    drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["sparse+small+narrow"]) for _ in range(150)]
+    assert any(_pinched(s.target_polygon(), s.coverage_radius) for s in drawn)
