@@ -8,6 +8,7 @@ python docs/scripts/fragments.py rallymix MIX N              # learned against l
 python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action actor's sixth weight, short or whole
 python docs/scripts/fragments.py whole SCENARIO ACTOR         # a six-action actor with the sixth withheld when whole
 python docs/scripts/fragments.py best SCENARIO [STARTS]       # the best placement of a small swarm, by coordinate ascent
+python docs/scripts/fragments.py ends SCENARIO ACTOR          # how each of 10 seeded episodes ends: groups, pile-ups
 """
 
 from __future__ import annotations
@@ -237,6 +238,22 @@ def best(scenario: str, starts: int = 30) -> None:
           f"of the limit ({100 * limit:.2f}%), at {np.round(where, 3).tolist()}")  # fmt: skip
 
 
+def ends(scenario: str, actor: str, episodes: int = 10) -> None:
+    """How each episode seeded 0, 1, ... ends: the UAVs' fleet shares, the closest two UAVs' distance (bodies
+    touch at twice the body radius), the sixth weights of a six-action actor and the connected coverage."""
+    sc = load(scenario)
+    env, pol = CoverageEnv(sc, reward_path="exact"), LearnedPolicy.from_checkpoint(actor)
+    for seed in range(int(episodes)):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(sc.max_steps):
+            obs, *_ = env.step(pol.act(env, obs))
+        o = np.stack([obs[a] for a in obs])  # the last observations: the episode is over, env.agents is empty
+        pos = env.world.positions()
+        gap = np.linalg.norm(pos[:, None] - pos[None], axis=-1)[np.triu_indices(len(pos), 1)].min()
+        print(f"seed {seed}: fleet shares {np.round(o[:, FS].astype(float), 2).tolist()}, closest two {gap:.3f} apart, sixth "
+              f"weights {np.round(pol.weights(o)[:, -1].astype(float), 2).tolist()}, coverage {env.metrics()['connected_coverage']:.3f}")  # fmt: skip
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
     {
@@ -249,4 +266,5 @@ if __name__ == "__main__":
         "sixth": sixth,
         "whole": whole,
         "best": best,
+        "ends": ends,
     }[command](*args)
