@@ -163,7 +163,13 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
     "sparse+small": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25},
     "sparse+small-half": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.5},
-    "sparse+small+narrow": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25, "narrow": True},
+    "sparse+small+narrow": {
+        "thin": THIN_SHARE,
+        "share_low": 0.15,
+        "log_comm": True,
+        "small": 0.25,
+        "thin_ranges": "narrow",
+    },
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
@@ -249,7 +255,7 @@ def wide_scenario(
     log_comm: bool = False,
     comm_max_r: float = 0.0,
     small: float = 0.0,
-    narrow: bool = False,
+    thin_ranges: str = "standard",
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -263,9 +269,9 @@ def wide_scenario(
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
     chosen for the same 40-160%. With probability ``small`` the swarm is
     instead 2-5 UAVs on a free-form target they could cover 60-120% of
-    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`). With ``narrow`` the thin
-    targets' corridors and passages may be narrower than a disk and their
-    passages longer (:data:`THIN_RANGES`).
+    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`). ``thin_ranges`` names the
+    thin targets' widths and gaps (:data:`THIN_RANGES`: ``narrow`` lets
+    corridors and passages be narrower than a disk and passages longer).
     """
 
     count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
@@ -279,8 +285,7 @@ def wide_scenario(
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
         ring, holes = _scaled_free_form(rng, count, radius, shares=SMALL_SHARES)
     else:
-        ranges = "narrow" if narrow else "standard"
-        count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, ranges)
+        count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, thin_ranges)
     return base.with_changes(
         name="random wide-mix target",
         target=tuple(tuple(p) for p in ring),
