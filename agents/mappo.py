@@ -233,7 +233,8 @@ def widen_actions(state: dict[str, Any], actions: int) -> dict[str, Any]:
 
 def widen_hidden(state: dict[str, Any], fresh: dict[str, Any]) -> dict[str, Any]:
     """A MAPPO learner ``state`` with narrower hidden layers grown to those of ``fresh`` (a newly built learner's
-    :meth:`MAPPO.state`, same depth), computing exactly what it did (Net2Net's function-preserving growth).
+    :meth:`MAPPO.state`, same depth), computing exactly what it did (a function-preserving growth as in
+    Net2Net, with zero outgoing weights where Net2Net copies units).
 
     Each weight matrix keeps its old block; the rows of the added units keep
     ``fresh``'s initial weights (their inputs), and the columns that feed an
@@ -254,7 +255,7 @@ def widen_hidden(state: dict[str, Any], fresh: dict[str, Any]) -> dict[str, Any]
     nets = {}
     for key in ("actor", "value"):
         old, new = state[key], fresh[key]
-        if [k for k in old] != [k for k in new] or any(old[k].dim() != new[k].dim() for k in old):
+        if list(old) != list(new) or any(old[k].dim() != new[k].dim() for k in old):
             raise ValueError(f"{key}: not the same layers as this run's")
         grown = {}
         for k, w in old.items():
