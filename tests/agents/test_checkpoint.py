@@ -48,7 +48,7 @@ def _v3_actor(tmp_path):
 
 def test_bundled_actor_loads_and_drives_another_swarm_size():
     actor, meta = load_actor(DEFAULT_ACTOR)
-    assert actor.hidden == (64, 64) and isinstance(meta, dict)
+    assert actor.hidden == (128, 128) and isinstance(meta, dict)
     env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
     obs, _ = env.reset(seed=0)
     acts = LearnedPolicy(actor).act(env, obs)
