@@ -1,4 +1,4 @@
-"""What several test modules share: paths, the shipped scenarios, a session with a named policy."""
+"""What several test modules share: paths, the shipped scenarios, a session with a named policy, a tiny MAPPO run."""
 
 from pathlib import Path
 
@@ -14,3 +14,12 @@ def session(scenario="default", policy="lloyd", seed=0, actor=None, **kwargs):
     return Session.from_scenario(
         scenario, policy=lambda env: make_policy(policy, env, actor, seed=seed), seed=seed, **kwargs
     )
+
+
+def mappo_cfg(episodes, **kw):
+    """A tiny MAPPO :class:`TrainConfig` on ``paper-exp1-n4`` (16 x 16, 2 envs, failures and random targets)."""
+    from agents.config import TrainConfig
+
+    base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=(16, 16), envs=2, epochs=2, minibatches=2)
+    base.update(failure_prob=0.5, random_targets=0.5, snapshots=())
+    return TrainConfig.for_algo("mappo", **{**base, **kw})

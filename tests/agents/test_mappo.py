@@ -18,12 +18,7 @@ from sandbox import CoverageEnv, load_scenario
 from sandbox.cli import main
 from sandbox.core.env import OBS_SIZE
 from tests.helpers import ROOT
-
-
-def _cfg(episodes, **kw):
-    base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=(16, 16), envs=2, epochs=2, minibatches=2)
-    base.update(failure_prob=0.5, random_targets=0.5, snapshots=())
-    return TrainConfig.for_algo("mappo", **{**base, **kw})
+from tests.helpers import mappo_cfg as _cfg
 
 
 def _log(path):

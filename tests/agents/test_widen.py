@@ -3,16 +3,11 @@
 import torch
 
 from agents.checkpoint import load_actor
-from agents.config import TrainConfig
 from agents.mappo import MAPPO, widen_hidden
 from agents.train_mappo import train_mappo
 from sandbox.cli import main
 from sandbox.core.env import OBS_SIZE
-
-
-def _cfg(episodes, hidden, **kw):
-    base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=hidden, envs=2, epochs=2, minibatches=2)
-    return TrainConfig.for_algo("mappo", **{**base, "random_targets": 0.5, "snapshots": (), **kw})
+from tests.helpers import mappo_cfg
 
 
 def test_widened_actor_and_value_compute_what_the_narrow_ones_did():
@@ -30,8 +25,10 @@ def test_widened_actor_and_value_compute_what_the_narrow_ones_did():
 
 def test_a_warm_start_with_wider_hidden_layers_starts_where_the_run_was_and_records_its_widths(tmp_path):
     src, out = tmp_path / "src", tmp_path / "wide"
-    train_mappo(_cfg(2, (16, 16), checkpoint_every=2), src, progress=False)
-    train_mappo(_cfg(4, (32, 24), warm_start=str(src / "train_state.pt"), snapshots=(0,)), out, progress=False)
+    train_mappo(mappo_cfg(2, checkpoint_every=2), src, progress=False)
+    train_mappo(
+        mappo_cfg(4, hidden=(32, 24), warm_start=str(src / "train_state.pt"), snapshots=(0,)), out, progress=False
+    )
     before, start, (after, meta) = (
         load_actor(src / "actor.pt")[0],
         load_actor(out / "actor_ep0.pt")[0],
@@ -47,7 +44,7 @@ def test_a_warm_start_with_wider_hidden_layers_starts_where_the_run_was_and_reco
 
 def test_a_warm_start_into_narrower_or_other_depth_layers_is_one_line_naming_the_file(tmp_path, capsys):
     src = tmp_path / "src"
-    train_mappo(_cfg(2, (16, 16), checkpoint_every=2), src, progress=False)
+    train_mappo(mappo_cfg(2, checkpoint_every=2), src, progress=False)
     state = src / "train_state.pt"
     for hidden, needle in [(["8", "8"], "is wider than this run's"), (["32"], "not the same layers as this run's")]:
         argv = ["train", "paper-exp1-n4", "--algo", "mappo", "--warm-start", str(state), "--hidden", *hidden]
