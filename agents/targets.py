@@ -170,10 +170,14 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
         "small": 0.25,
         "thin_ranges": "narrow",
     },
+    "sparse+small+few": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25, "few": 0.2},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
 SMALL_COUNTS, SMALL_SHARES = (2, 5), (0.6, 1.2)
+#: the disk shares (log-uniform) of the ``few`` draws: as many UAVs as a ``small`` draw on a target far
+#: larger than their disks, where huddling at the meeting point covers a fraction of what spreading does
+FEW_SHARES = (0.04, 0.6)
 
 
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
@@ -207,17 +211,23 @@ def _scaled_free_form(
     radius: float,
     share_low: float = 0.4,
     shares: tuple[float, float] | None = None,
+    log_shares: bool = False,
 ) -> tuple[list[list[float]], list[list[list[float]]]]:
     """A :func:`random_target` scaled so that ``count`` disks of ``radius`` could cover a
-    :func:`_disk_share` of it (uniform in ``shares`` when given), as far as the world allows (a 1 x 0.5
-    rectangle if 100 draws all fail)."""
+    :func:`_disk_share` of it (uniform in ``shares`` when given, log-uniform with ``log_shares``), as far
+    as the world allows (a 1 x 0.5 rectangle if 100 draws all fail)."""
     import shapely
 
     for _ in range(100):
         ring, holes = random_target(rng)
         pts = np.array(ring)
         area = shapely.Polygon(ring, holes).area
-        share = float(rng.uniform(*shares)) if shares else _disk_share(rng, share_low)
+        if shares and log_shares:
+            share = math.exp(rng.uniform(math.log(shares[0]), math.log(shares[1])))
+        elif shares:
+            share = float(rng.uniform(*shares))
+        else:
+            share = _disk_share(rng, share_low)
         want = count * math.pi * radius**2 / share
         scale = math.sqrt(np.clip(want, 0.05, 1.6) / area)
         scale = min(scale, 0.95 / float(np.max(np.hypot(*pts.T))))  # fits the world at any rotation
@@ -256,6 +266,7 @@ def wide_scenario(
     comm_max_r: float = 0.0,
     small: float = 0.0,
     thin_ranges: str = "standard",
+    few: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -269,7 +280,9 @@ def wide_scenario(
     (:func:`thin_target`, drawn at the disks' scale), and the swarm size is
     chosen for the same 40-160%. With probability ``small`` the swarm is
     instead 2-5 UAVs on a free-form target they could cover 60-120% of
-    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`). ``thin_ranges`` names the
+    (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`); failing that, with probability
+    ``few``, as many UAVs on a free-form target they could cover 4-60% of
+    (:data:`FEW_SHARES`, log-uniform). ``thin_ranges`` names the
     thin targets' widths and gaps (:data:`THIN_RANGES`: ``narrow`` lets
     corridors and passages be narrower than a disk and passages longer).
     """
@@ -284,6 +297,9 @@ def wide_scenario(
     if small and rng.random() < small:
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
         ring, holes = _scaled_free_form(rng, count, radius, shares=SMALL_SHARES)
+    elif few and rng.random() < few:
+        count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
+        ring, holes = _scaled_free_form(rng, count, radius, shares=FEW_SHARES, log_shares=True)
     else:
         count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, thin_ranges)
     return base.with_changes(

@@ -97,3 +97,18 @@ def test_narrow_thin_targets_have_passages_a_disk_cannot_pass_and_the_standard_o
     rng, base = np.random.default_rng(13), load("paper-exp1-n4")
     drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["sparse+small+narrow"]) for _ in range(150)]
     assert any(_pinched(s.target_polygon(), s.coverage_radius) for s in drawn)
+
+
+def test_the_few_mix_adds_a_few_disks_on_targets_far_larger_than_they_can_cover():
+    base = load("paper-exp1-n4")
+
+    def few_and_tight(mix):  # 2-5 UAVs on a target they could cover under 15% of, and 60-120% of
+        rng = np.random.default_rng(14)
+        drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES[mix]) for _ in range(400)]
+        shares = np.array([s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area for s in drawn])
+        few = np.array([s.count for s in drawn]) <= 5
+        return (few & (shares < 0.15)).mean(), (few & (shares >= 0.6 - 1e-3) & (shares <= 1.2 + 1e-3)).mean()
+
+    (sparse_few, small_tight), (few, few_tight) = few_and_tight("sparse+small"), few_and_tight("sparse+small+few")
+    assert sparse_few <= 0.01 and few >= 0.04  # about 0.75 * 0.2 * 0.49 of the draws
+    assert small_tight >= 0.25 and few_tight >= 0.2  # the small draws stay: a quarter of the draws, and more

@@ -1,0 +1,67 @@
+"""Write the scenario sets of docs/training.md's section "The shipped free-form targets at other sizes".
+
+python docs/scripts/sweep.py write DIR         # the sweep set: 4 freeform-* targets x 3, 12, 16, 32 UAVs x r 0.06, 0.08, 0.15
+python docs/scripts/sweep.py write-held5 DIR   # held-out set 5: 6 held-out shapes x (3, r 0.06), (3, r 0.08), (5, r 0.06)
+
+Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
+else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SWEEP = {
+    "shapes": ("freeform-l-shape", "freeform-ring-lake", "freeform-star", "freeform-u-valley"),
+    "sizes": [(n, r) for n in (3, 12, 16, 32) for r in (0.06, 0.08, 0.15)],
+}
+HELD5 = {
+    "shapes": (
+        "holdout2-n3-r015-pentagon",
+        "holdout2-n8-r010-dumbbell",
+        "holdout2-n12-r008-zigzag",
+        "holdout3-n8-r010-h",
+        "holdout3-n16-r008-c-loop",
+        "holdout3-n20-r008-ring",
+    ),
+    "sizes": [(3, 0.06), (3, 0.08), (5, 0.06)],
+}
+
+
+def resized(text: str, shape: str, count: int, radius: float) -> str:
+    """A scenario file's ``text`` with ``count`` UAVs of coverage radius ``radius``, renamed."""
+    for key, value in (("count", str(count)), ("coverage_radius", str(radius))):
+        text, found = re.subn(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
+        if not found:
+            raise SystemExit(f"{shape}.toml: no {key} line to replace")
+    return re.sub(r"^name = .*$", f'name = "{shape} with {count} UAVs of r {radius}"', text, count=1, flags=re.M)
+
+
+def write(spec: dict, out: Path) -> list[Path]:
+    """Write every shape x size of ``spec`` into ``out``; returns the files."""
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for shape in spec["shapes"]:
+        text = (SCENARIOS / f"{shape}.toml").read_text()
+        short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
+        for count, radius in spec["sizes"]:
+            path = out / f"sw-{short}-n{count}-r{radius:.2f}.toml"
+            path.write_text(resized(text, shape, count, radius))
+            files.append(path)
+    return files
+
+
+def main(argv: list[str]) -> int:
+    sets = {"write": SWEEP, "write-held5": HELD5}
+    if len(argv) != 2 or argv[0] not in sets:
+        print("\n".join(__doc__.strip().splitlines()[2:4]), file=sys.stderr)
+        return 2
+    print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
