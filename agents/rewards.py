@@ -21,6 +21,13 @@ closing on the place where they would meet; a whole swarm feels no pull.
 ``meet``: ``rendezvous`` with the pull toward the meeting point instead (the
 target's point nearest its centroid, observation layout v5), which lies on
 the target where the centroid of a ring, a frame or a C does not.
+
+``meet-share``: ``meet`` with the difference reward divided by the live
+swarm's limit ``min(1, n pi r^2 / mu(T))`` (:func:`limit_share`), so that
+a UAV is paid in shares of what the swarm could cover: 3 disks on a target
+they could cover 5% of earn what 3 disks on one they could fill earn,
+where Eq. 9's scale pays them a twentieth. Within an episode of fixed
+swarm size this is a constant factor; the pull is not scaled.
 """
 
 from __future__ import annotations
@@ -30,9 +37,13 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous", "meet")
+REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share")
 #: the observation columns each pulling reward's potential measures the distance to
-PULL_TO = {"rendezvous": OBS_SLICES["target_centroid"], "meet": OBS_SLICES["meeting_point"]}
+PULL_TO = {
+    "rendezvous": OBS_SLICES["target_centroid"],
+    "meet": OBS_SLICES["meeting_point"],
+    "meet-share": OBS_SLICES["meeting_point"],
+}
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
 #: sample points inside the target on which the difference reward counts coverage
@@ -42,6 +53,14 @@ POINTS = 1000
 def target_points(env: CoverageEnv, count: int = POINTS) -> np.ndarray:
     """(P, 2) points of a regular grid inside the env's (placed) target, about ``count`` of them."""
     return grid_points(env.target, count)
+
+
+def limit_share(env: CoverageEnv) -> float:
+    """``meet-share``'s divisor: the live swarm's limit ``min(1, n pi r^2 / mu(T))`` (at least 1e-6)."""
+    from sandbox.core.recovery import coverage_limit
+
+    live = len(env.state_arrays()["live_index"])
+    return max(coverage_limit(live, env.scenario.coverage_radius, float(env.target.area)), 1e-6)
 
 
 def _components(adj: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 
 from .maddpg import ACTION_COUNT, soft_to_thrust
-from .rewards import PULL, PULL_TO, difference_rewards, rendezvous_potential, target_points
+from .rewards import PULL, PULL_TO, difference_rewards, limit_share, rendezvous_potential, target_points
 
 #: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
 MAX_ADDED = 4
@@ -38,8 +38,8 @@ class Episode:
         gamma: float = 0.99,
         pull: float = PULL,
     ) -> None:
-        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous`` or ``meet``
-        (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
+        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet`` or
+        ``meet-share`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
         the pull, which the shaping of ``rendezvous`` and ``meet`` uses."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
@@ -99,6 +99,8 @@ class Episode:
         self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
         if self.reward != "eq9" and len(self.idx):
             rew[self.idx] = self._difference(rew_d, info_d)
+            if self.reward == "meet-share":
+                rew[self.idx] /= limit_share(self.env)
         if pull:
             rew[self.idx] += self._pull(self.live_obs, next_obs[self.idx], next_alive[self.idx])
         self.collisions += self.env.metrics()["collisions"]

@@ -20,6 +20,7 @@ RESUME_HELP = (
 def configure(p: argparse.ArgumentParser) -> None:
     from agents.config import ALGOS, RANDOM_MIXES, TrainConfig
     from agents.maddpg import ACTION_MODES
+    from agents.rewards import REWARDS
 
     d = TrainConfig()
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files or shipped names to mix")
@@ -101,12 +102,13 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--ent-coef", type=float, default=d.ent_coef, help="entropy bonus weight (default 0.01)")
     g.add_argument(
         "--reward",
-        choices=("eq9", "difference", "rendezvous", "meet"),
+        choices=REWARDS,
         default=d.reward,
         help="training reward: eq9 (the paper's, default), difference (each UAV's marginal contribution to the "
         "best connected component's coverage) or rendezvous (difference plus a pull toward the target's centroid "
         "for UAVs whose group is not the whole swarm) or meet (the same pull toward the meeting point, the target's "
-        "point nearest its centroid); eval always reports Eq. 9",
+        "point nearest its centroid) or meet-share (meet with the difference reward divided by the live swarm's limit, "
+        "so that small swarms on large targets are paid as much as full ones); eval always reports Eq. 9",
     )
     g.add_argument(
         "--pull",

@@ -116,3 +116,26 @@ def test_mappo_scores_a_meet_short_action_with_the_mask_it_was_drawn_with():
 def test_a_tiny_meet_short_run_writes_an_actor_of_its_mode(tmp_path):
     actor, _ = _tiny_meet_run(tmp_path, "paper-exp1-n4", 2, "soft5+meet-short")
     assert actor.mode == "soft5+meet-short" and actor.short_only
+
+
+def test_the_meet_share_reward_is_the_difference_reward_over_the_swarms_limit_and_the_same_pull():
+    from agents.rewards import limit_share
+    from agents.rollout import Episode
+
+    def episode(reward):  # 8 UAVs of r 0.08 on an S corridor, comm range 0.25: groups short of the fleet feel the pull
+        return Episode(CoverageEnv(load("holdout-r008-n8-s")), np.random.default_rng(0), 8, 0.0, reward, gamma=0.9)
+
+    diff, meet, share = episode("difference"), episode("meet"), episode("meet-share")
+    limit = limit_share(share.env)
+    area = share.env.target.area
+    assert np.isclose(limit, 8 * np.pi * 0.08**2 / area) and limit < 0.25  # the S corridor's limit, 19.6%
+    go = np.tile([0.0, 0.0, 1.0, 0.0, 0.0], (8, 1))  # everyone north
+    for _ in range(3):
+        for e in (diff, meet, share):
+            e.observe()
+        r_d, *_ = diff.step(go)
+        r_m, *_ = meet.step(go)
+        r_s, *_ = share.step(go)
+        pull = r_m - r_d  # meet's shaping alone
+        assert np.abs(pull).max() > 0.01 and np.abs(r_d).max() > 0.01
+        assert np.allclose(r_s, r_d / limit + pull, atol=1e-4)
