@@ -2,6 +2,7 @@
 
 python docs/scripts/sweep.py write DIR         # the sweep set: 4 freeform-* targets x 3, 12, 16, 32 UAVs x r 0.06, 0.08, 0.15
 python docs/scripts/sweep.py write-held5 DIR   # held-out set 5: 6 held-out shapes x (3, r 0.06), (3, r 0.08), (5, r 0.06)
+python docs/scripts/sweep.py write-held6 DIR   # held-out set 6: set 1's 6 shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -29,6 +30,17 @@ HELD5 = {
     ),
     "sizes": [(3, 0.06), (3, 0.08), (5, 0.06)],
 }
+HELD6 = {
+    "shapes": (
+        "holdout-n12-frame",
+        "holdout-n16-cross",
+        "holdout-n3-square",
+        "holdout-n32-r006-rooms",
+        "holdout-r008-n8-s",
+        "holdout-r015-n4-hexagon",
+    ),
+    "sizes": [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)],
+}
 
 
 def resized(text: str, shape: str, count: int, radius: float) -> str:
@@ -55,9 +67,9 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {"write": SWEEP, "write-held5": HELD5}
+    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6}
     if len(argv) != 2 or argv[0] not in sets:
-        print("\n".join(__doc__.strip().splitlines()[2:4]), file=sys.stderr)
+        print("\n".join(__doc__.strip().splitlines()[2:5]), file=sys.stderr)
         return 2
     print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
     return 0
