@@ -40,7 +40,7 @@ class Episode:
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet`` or
         ``meet-share`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
-        the pull, which the shaping of ``rendezvous`` and ``meet`` uses."""
+        the pull, which the shaping of ``rendezvous``, ``meet`` and ``meet-share`` uses."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
