@@ -59,8 +59,7 @@ def limit_share(env: CoverageEnv) -> float:
     """``meet-share``'s divisor: the live swarm's limit ``min(1, n pi r^2 / mu(T))`` (at least 1e-6)."""
     from sandbox.core.recovery import coverage_limit
 
-    live = len(env.state_arrays()["live_index"])
-    return max(coverage_limit(live, env.scenario.coverage_radius, float(env.target.area)), 1e-6)
+    return max(coverage_limit(len(env.live_index), env.scenario.coverage_radius, env.target_area), 1e-6)
 
 
 def _components(adj: np.ndarray) -> np.ndarray:

@@ -294,12 +294,11 @@ def wide_scenario(
         comm = float(math.exp(rng.uniform(math.log(2 * radius), math.log(top))))
     else:
         comm = float(rng.uniform(2 * radius, top))
-    if small and rng.random() < small:
+    tight = bool(small) and rng.random() < small
+    if tight or (few and rng.random() < few):
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
-        ring, holes = _scaled_free_form(rng, count, radius, shares=SMALL_SHARES)
-    elif few and rng.random() < few:
-        count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
-        ring, holes = _scaled_free_form(rng, count, radius, shares=FEW_SHARES, log_shares=True)
+        shares = SMALL_SHARES if tight else FEW_SHARES
+        ring, holes = _scaled_free_form(rng, count, radius, shares=shares, log_shares=not tight)
     else:
         count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, thin_ranges)
     return base.with_changes(

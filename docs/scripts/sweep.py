@@ -10,11 +10,13 @@ else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-
 
 from __future__ import annotations
 
-import re
 import sys
 from pathlib import Path
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+from sandbox.core.catalog import load
+from sandbox.core.scenario_toml import scenario_to_toml
+from sandbox.files import atomic_write_bytes
+
 SWEEP = {
     "shapes": ("freeform-l-shape", "freeform-ring-lake", "freeform-star", "freeform-u-valley"),
     "sizes": [(n, r) for n in (3, 12, 16, 32) for r in (0.06, 0.08, 0.15)],
@@ -43,26 +45,19 @@ HELD6 = {
 }
 
 
-def resized(text: str, shape: str, count: int, radius: float) -> str:
-    """A scenario file's ``text`` with ``count`` UAVs of coverage radius ``radius``, renamed."""
-    for key, value in (("count", str(count)), ("coverage_radius", str(radius))):
-        text, found = re.subn(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
-        if not found:
-            raise SystemExit(f"{shape}.toml: no {key} line to replace")
-    return re.sub(r"^name = .*$", f'name = "{shape} with {count} UAVs of r {radius}"', text, count=1, flags=re.M)
-
-
 def write(spec: dict, out: Path) -> list[Path]:
     """Write every shape x size of ``spec`` into ``out``; returns the files."""
     out.mkdir(parents=True, exist_ok=True)
     files = []
     for shape in spec["shapes"]:
-        text = (SCENARIOS / f"{shape}.toml").read_text()
+        shipped = load(shape)
         short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
         for count, radius in spec["sizes"]:
+            resized = shipped.with_changes(
+                count=count, coverage_radius=radius, name=f"{shape} with {count} UAVs of r {radius}"
+            )
             path = out / f"sw-{short}-n{count}-r{radius:.2f}.toml"
-            path.write_text(resized(text, shape, count, radius))
-            files.append(path)
+            files.append(atomic_write_bytes(path, scenario_to_toml(resized).encode()))
     return files
 
 
