@@ -171,6 +171,14 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
         "thin_ranges": "narrow",
     },
     "sparse+small+few": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25, "few": 0.2},
+    "sparse+small+few+dense": {
+        "thin": THIN_SHARE,
+        "share_low": 0.15,
+        "log_comm": True,
+        "small": 0.25,
+        "few": 0.2,
+        "dense": 0.25,
+    },
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
@@ -178,6 +186,9 @@ SMALL_COUNTS, SMALL_SHARES = (2, 5), (0.6, 1.2)
 #: the disk shares (log-uniform) of the ``few`` draws: as many UAVs as a ``small`` draw on a target far
 #: larger than their disks, where huddling at the meeting point covers a fraction of what spreading does
 FEW_SHARES = (0.04, 0.6)
+#: the swarm sizes (log-uniform) and disk shares (log-uniform) of the ``dense`` draws: many UAVs whose disks
+#: could cover the target several times over, where the limit is the whole target and every gap left costs
+DENSE_COUNTS, DENSE_SHARES = (8, 32), (1.6, 5.0)
 
 
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
@@ -267,6 +278,7 @@ def wide_scenario(
     small: float = 0.0,
     thin_ranges: str = "standard",
     few: float = 0.0,
+    dense: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -282,7 +294,10 @@ def wide_scenario(
     instead 2-5 UAVs on a free-form target they could cover 60-120% of
     (:data:`SMALL_COUNTS`, :data:`SMALL_SHARES`); failing that, with probability
     ``few``, as many UAVs on a free-form target they could cover 4-60% of
-    (:data:`FEW_SHARES`, log-uniform). ``thin_ranges`` names the
+    (:data:`FEW_SHARES`, log-uniform); failing both, with probability
+    ``dense``, 8-32 UAVs on a free-form target they could cover 1.6-5 times
+    over (:data:`DENSE_COUNTS`, :data:`DENSE_SHARES`, both log-uniform, as
+    far as the world allows). ``thin_ranges`` names the
     thin targets' widths and gaps (:data:`THIN_RANGES`: ``narrow`` lets
     corridors and passages be narrower than a disk and passages longer).
     """
@@ -299,6 +314,10 @@ def wide_scenario(
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
         shares = SMALL_SHARES if tight else FEW_SHARES
         ring, holes = _scaled_free_form(rng, count, radius, shares=shares, log_shares=not tight)
+    elif dense and rng.random() < dense:
+        low, high = DENSE_COUNTS
+        count = int(np.clip(round(math.exp(rng.uniform(math.log(low), math.log(high)))), low, min(high, max_count)))
+        ring, holes = _scaled_free_form(rng, count, radius, shares=DENSE_SHARES, log_shares=True)
     else:
         count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, thin_ranges)
     return base.with_changes(

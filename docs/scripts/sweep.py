@@ -3,6 +3,7 @@
 python docs/scripts/sweep.py write DIR         # the sweep set: 4 freeform-* targets x 3, 12, 16, 32 UAVs x r 0.06, 0.08, 0.15
 python docs/scripts/sweep.py write-held5 DIR   # held-out set 5: 6 held-out shapes x (3, r 0.06), (3, r 0.08), (5, r 0.06)
 python docs/scripts/sweep.py write-held6 DIR   # held-out set 6: set 1's 6 shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
+python docs/scripts/sweep.py write-held7 DIR   # held-out set 7: 6 shapes of sets 2-3 x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -44,6 +45,18 @@ HELD6 = {
     "sizes": [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)],
 }
 
+HELD7 = {
+    "shapes": (
+        "holdout2-n16-r006-frame",
+        "holdout2-n20-r006-triangle",
+        "holdout2-n32-r008-big-l",
+        "holdout3-n12-r006-comb",
+        "holdout3-n3-r015-rooms",
+        "holdout3-n32-r006-plus",
+    ),
+    "sizes": [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)],
+}
+
 
 def write(spec: dict, out: Path) -> list[Path]:
     """Write every shape x size of ``spec`` into ``out``; returns the files."""
@@ -62,9 +75,9 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6}
+    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7}
     if len(argv) != 2 or argv[0] not in sets:
-        print("\n".join(__doc__.strip().splitlines()[2:5]), file=sys.stderr)
+        print("\n".join(__doc__.strip().splitlines()[2:6]), file=sys.stderr)
         return 2
     print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
     return 0

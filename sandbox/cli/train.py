@@ -159,7 +159,10 @@ def configure(p: argparse.ArgumentParser) -> None:
         "with small swarms on large targets and short comm ranges as common as the rest) or fragments (sparse, half "
         "of it thin targets, comm ranges 2r-6r: swarms that start in pieces) or sparse+small (sparse, a quarter "
         "of it 2-5 UAVs on targets they could cover 60-120%% of) or sparse+small-half (the same, half of it) or "
-        "sparse+small+narrow (sparse+small, its corridors and passages down to one radius wide, passages longer)",
+        "sparse+small+narrow (sparse+small, its corridors and passages down to one radius wide, passages longer) or "
+        "sparse+small+few (sparse+small, a fifth of the rest 2-5 UAVs on targets they could cover 4-60%% of) or "
+        "sparse+small+few+dense (sparse+small+few, a quarter of the rest 8-32 UAVs whose disks could cover the "
+        "target 1.6-5 times over)",
     )
     p.add_argument(
         "--snapshots",

@@ -112,3 +112,18 @@ def test_the_few_mix_adds_a_few_disks_on_targets_far_larger_than_they_can_cover(
     (sparse_few, small_tight), (few, few_tight) = few_and_tight("sparse+small"), few_and_tight("sparse+small+few")
     assert sparse_few <= 0.01 and few >= 0.04  # about 0.75 * 0.2 * 0.49 of the draws
     assert small_tight >= 0.25 and few_tight >= 0.2  # the small draws stay: a quarter of the draws, and more
+
+
+def test_the_dense_mix_adds_many_disks_that_could_cover_the_target_several_times_over():
+    base = load("paper-exp1-n4")
+
+    def dense(mix):  # 8+ UAVs whose disks could cover the target 1.6 times over or more, and the small draws
+        rng = np.random.default_rng(15)
+        drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES[mix]) for _ in range(400)]
+        shares = np.array([s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area for s in drawn])
+        counts = np.array([s.count for s in drawn])
+        return ((counts >= 8) & (shares >= 1.6)).mean(), ((counts <= 5) & (shares < 0.15)).mean()
+
+    (plain, plain_few), (more, few) = dense("sparse+small+few"), dense("sparse+small+few+dense")
+    assert plain <= 0.02 and more >= 0.08  # about 0.75 * 0.8 * 0.25 of the draws, most of them inside the world
+    assert few >= 0.04 and plain_few >= 0.04  # the few draws stay
