@@ -10,9 +10,10 @@ import torch
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.errors import UserError
+from sandbox.core.world import ACTIONS
 
 from .checkpoint import load_actor
-from .maddpg import Actor
+from .maddpg import SIXTH_STEP, Actor
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 #: The bundled actor trained from scratch with MAPPO (no demonstrations, no teacher); the ``mappo`` policy.
@@ -58,6 +59,16 @@ class LearnedPolicy:
     def weights(self, obs: np.ndarray) -> np.ndarray:
         """The weights the actor flies over its actions (five, or six with a sixth step) for each row of ``obs``."""
         return self.actor.flown_weights(torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()
+
+    def action_labels(self) -> tuple[str, ...]:
+        """The names of the actions :meth:`weights` weighs, in its column order."""
+        return ACTIONS + ((SIXTH_STEP[self.actor.mode],) if self.actor.actions > len(ACTIONS) else ())
+
+    @torch.no_grad()
+    def withheld(self, obs: np.ndarray) -> np.ndarray:
+        """Per row of ``obs`` and action, whether the actor may not take it there (in ``soft5+meet-short``
+        the sixth step, for a UAV whose group is the whole live fleet)."""
+        return torch.isinf(self.actor.flown_logits(torch.from_numpy(np.asarray(obs, dtype=np.float32)))).numpy()
 
     @torch.no_grad()
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:

@@ -47,6 +47,8 @@ RALLY_TO = {
     "soft5+meet-short": OBS_SLICES["meeting_point"],
 }
 CENTROID = RALLY_TO["soft5+rally"]
+#: what the inspector calls each mode's sixth action
+SIXTH_STEP = {"soft5+rally": "to centroid", "soft5+meet": "to meeting pt", "soft5+meet-short": "to meeting pt"}
 #: the modes whose sixth action is withheld (its logit -inf) from a UAV whose group is the whole live fleet
 SHORT_ONLY = frozenset({"soft5+meet-short"})
 _SHARE = OBS_SLICES["fleet_share"].start

@@ -6,8 +6,10 @@ UAV sees them, so position noise or a blind fault shows), the target
 sensor's sample points (filled where the observation says "inside the
 target"), and Lloyd's goal for it when the policy has ``goals(env)``. In
 the panel: its component, own and group coverage from the env's infos,
-and the actor's action probabilities when the policy has ``weights(obs)``.
-Policies are used by duck typing: the viewer never imports ``agents``.
+and the actor's action probabilities when the policy has ``weights(obs)``,
+named by its ``action_labels()`` (a sixth step, toward the meeting point,
+included) and marked "withheld" where its ``withheld(obs)`` says the actor
+may not take that action at this step. Policies are used by duck typing: the viewer never imports ``agents``.
 """
 
 from __future__ import annotations
@@ -51,6 +53,8 @@ class Inspection:
         self.sensor_points = np.zeros((0, 2))
         self.sensor_inside = np.zeros(0, dtype=bool)
         self.weights: np.ndarray | None = None
+        self.labels: tuple[str, ...] = ACTIONS
+        self.withheld = np.zeros(0, dtype=bool)
         self.goal: np.ndarray | None = None
         self.info: dict[str, float] = dict(getattr(env, "_infos", {}).get(name, {}))
         self.panel: tuple[Any, pygame.Surface] | None = None  # the drawn panel, kept while nothing changes
@@ -63,7 +67,18 @@ class Inspection:
         self.sensor_points = self.pos + offsets
         self.sensor_inside = np.asarray(obs[OBS_SLICES["target_sensor"]], dtype=float) > 0.5
         if callable(getattr(policy, "weights", None)):
-            self.weights = np.asarray(policy.weights(np.asarray(obs)[None, :]), dtype=float)[0]
+            row = np.asarray(obs)[None, :]
+            self.weights = np.asarray(policy.weights(row), dtype=float)[0]
+            named = getattr(policy, "action_labels", None)
+            labels = tuple(named()) if callable(named) else ACTIONS
+            extra = len(self.weights) - len(labels)
+            self.labels = labels[: len(self.weights)] + tuple(
+                f"action {k}" for k in range(len(labels), len(labels) + extra)
+            )
+            barred = getattr(policy, "withheld", None)
+            self.withheld = (
+                np.asarray(barred(row), dtype=bool)[0] if callable(barred) else np.zeros(len(self.weights), dtype=bool)
+            )
         if callable(getattr(policy, "goals", None)):
             goals, _ = policy.goals(env)
             rows = np.flatnonzero(np.asarray(env.live_index) == idx)
@@ -113,7 +128,7 @@ class Inspection:
 
 def panel_height(r: Any, ins: Inspection, font: int) -> int:
     line = r.font(font).get_linesize() + 1
-    bars = (len(ACTIONS) * (line + 1) + line) if ins.weights is not None else 0
+    bars = (len(ins.weights) * (line + 1) + line) if ins.weights is not None else 0
     return 2 * max(6, font // 2) + line + 2 + len(ins.rows()) * line + bars
 
 
@@ -146,10 +161,16 @@ def _render_panel(r: Any, rect: pygame.Rect, ins: Inspection, policy_name: str, 
     if ins.weights is not None:
         s.blit(r.text("action probabilities", font, TEXT_DIM), (pad, y))
         y += line
-        name_w = max(r.font(font).size(a)[0] for a in ACTIONS) + pad
+        name_w = max(r.font(font).size(a)[0] for a in ins.labels) + pad
         room = rect.width - 2 * pad - name_w - r.font(font).size("100%")[0] - 6
         best = int(np.argmax(ins.weights))
-        for k, (a, p) in enumerate(zip(ACTIONS, ins.weights.tolist())):
+        for k, (a, p) in enumerate(zip(ins.labels, ins.weights.tolist())):
+            if ins.withheld[k]:  # the actor may not take it here: say so rather than draw an empty bar
+                s.blit(r.text(a, font, TEXT_DIM), (pad, y))
+                note = fit_line(r, ["withheld: whole group"], rect.width - 2 * pad - name_w, font, TEXT_DIM)
+                s.blit(note or r.text("withheld", font, TEXT_DIM), (pad + name_w, y))
+                y += line + 1
+                continue
             s.blit(r.text(a, font, TEXT), (pad, y))
             bar = pygame.Rect(pad + name_w, y + 3, max(1, room), line - 7)
             pygame.draw.rect(s, BAR_BG, bar)

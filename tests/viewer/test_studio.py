@@ -359,3 +359,16 @@ def test_dragging_the_target_moves_it_and_the_run_records_it(tmp_path):
         assert sb.env.target.bounds == pytest.approx(moved)
     finally:
         app.close()
+
+
+def test_inspector_names_the_sixth_step_and_says_when_a_whole_group_may_not_take_it():
+    from sandbox.viewer.inspector import Inspection
+
+    sb = session("default", policy="learned")  # the bundled actor flies soft5+meet-short
+    start = Inspection(sb.env, sb.policy, "uav_0")
+    assert start.labels[-1] == "to meeting pt" and len(start.weights) == len(start.labels) == 6
+    assert sb.env.metrics()["components"] > 1 and not start.withheld.any()  # short of the fleet: offered
+    assert sb.run_until(lambda m: m["components"] == 1, within=150) is not None
+    whole = Inspection(sb.env, sb.policy, "uav_0")
+    assert whole.withheld.tolist() == [False] * 5 + [True]  # a whole group: the sixth step is withheld ...
+    assert whole.weights[5] == 0 and whole.weights[:5].sum() == pytest.approx(1, abs=1e-5)  # ... and weighs 0
