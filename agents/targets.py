@@ -179,6 +179,15 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
         "few": 0.2,
         "dense": 0.25,
     },
+    "sparse+small+few+dense+close": {
+        "thin": THIN_SHARE,
+        "share_low": 0.15,
+        "log_comm": True,
+        "small": 0.25,
+        "few": 0.2,
+        "dense": 0.25,
+        "close": 0.2,
+    },
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
@@ -189,6 +198,9 @@ FEW_SHARES = (0.04, 0.6)
 #: the swarm sizes (log-uniform) and disk shares (log-uniform) of the ``dense`` draws: many UAVs whose disks
 #: could cover the target several times over, where the limit is the whole target and every gap left costs
 DENSE_COUNTS, DENSE_SHARES = (8, 32), (1.6, 5.0)
+#: the comm ranges (uniform, in coverage radii) of the ``close`` draws: shorter than a disk's diameter, so the
+#: disks of any two linked UAVs overlap and a connected swarm covers less than its limit
+CLOSE_COMM_R = (1.2, 2.0)
 
 
 def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -> Scenario:
@@ -279,6 +291,7 @@ def wide_scenario(
     thin_ranges: str = "standard",
     few: float = 0.0,
     dense: float = 0.0,
+    close: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -297,7 +310,10 @@ def wide_scenario(
     (:data:`FEW_SHARES`, log-uniform); failing both, with probability
     ``dense``, 8-32 UAVs on a free-form target they could cover 1.6-5 times
     over (:data:`DENSE_COUNTS`, :data:`DENSE_SHARES`, both log-uniform, as
-    far as the world allows). ``thin_ranges`` names the
+    far as the world allows). With probability ``close`` (drawn after the
+    comm range) the comm range is instead 1.2r-2r (:data:`CLOSE_COMM_R`,
+    uniform), under the issue's 2r, as a scenario with large disks and a
+    shipped short range has it. ``thin_ranges`` names the
     thin targets' widths and gaps (:data:`THIN_RANGES`: ``narrow`` lets
     corridors and passages be narrower than a disk and passages longer).
     """
@@ -309,6 +325,8 @@ def wide_scenario(
         comm = float(math.exp(rng.uniform(math.log(2 * radius), math.log(top))))
     else:
         comm = float(rng.uniform(2 * radius, top))
+    if close and rng.random() < close:
+        comm = float(rng.uniform(CLOSE_COMM_R[0] * radius, CLOSE_COMM_R[1] * radius))
     tight = bool(small) and rng.random() < small
     if tight or (few and rng.random() < few):
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))

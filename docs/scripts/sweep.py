@@ -4,6 +4,7 @@ python docs/scripts/sweep.py write DIR         # the sweep set: 4 freeform-* tar
 python docs/scripts/sweep.py write-held5 DIR   # held-out set 5: 6 held-out shapes x (3, r 0.06), (3, r 0.08), (5, r 0.06)
 python docs/scripts/sweep.py write-held6 DIR   # held-out set 6: set 1's 6 shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held7 DIR   # held-out set 7: 6 shapes of sets 2-3 x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
+python docs/scripts/sweep.py write-held8 DIR   # held-out set 8: 6 shapes x (3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -57,6 +58,18 @@ HELD7 = {
     "sizes": [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)],
 }
 
+HELD8 = {
+    "shapes": (
+        "gen-r006-n10",
+        "gen-n32-r008",
+        "holdout2-n12-r008-zigzag",
+        "holdout2-n8-r010-dumbbell",
+        "holdout3-n8-r010-h",
+        "holdout3-n16-r008-c-loop",
+    ),
+    "sizes": [(3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)],
+}
+
 
 def write(spec: dict, out: Path) -> list[Path]:
     """Write every shape x size of ``spec`` into ``out``; returns the files."""
@@ -64,7 +77,10 @@ def write(spec: dict, out: Path) -> list[Path]:
     files = []
     for shape in spec["shapes"]:
         shipped = load(shape)
-        short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
+        if shape.startswith("gen-"):  # named by size, not by shape: keep the whole name
+            short = shape
+        else:
+            short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
         for count, radius in spec["sizes"]:
             resized = shipped.with_changes(
                 count=count, coverage_radius=radius, name=f"{shape} with {count} UAVs of r {radius}"
@@ -75,9 +91,9 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7}
+    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7, "write-held8": HELD8}
     if len(argv) != 2 or argv[0] not in sets:
-        print("\n".join(__doc__.strip().splitlines()[2:6]), file=sys.stderr)
+        print("\n".join(__doc__.strip().splitlines()[2:7]), file=sys.stderr)
         return 2
     print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
     return 0

@@ -127,3 +127,16 @@ def test_the_dense_mix_adds_many_disks_that_could_cover_the_target_several_times
     (plain, plain_few), (more, few) = dense("sparse+small+few"), dense("sparse+small+few+dense")
     assert plain <= 0.02 and more >= 0.08  # about 0.75 * 0.8 * 0.25 of the draws, most of them inside the world
     assert few >= 0.04 and plain_few >= 0.04  # the few draws stay
+
+
+def test_the_close_mix_gives_a_fifth_of_its_draws_comm_ranges_under_a_disk_diameter():
+    base = load("paper-exp1-n4")
+
+    def short(mix):
+        rng = np.random.default_rng(16)
+        drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES[mix]) for _ in range(300)]
+        return np.array([s.comm_range / s.coverage_radius for s in drawn])
+
+    plain, close = short("sparse+small+few+dense"), short("sparse+small+few+dense+close")
+    assert plain.min() >= 2 - 1e-2  # the 2r-1.0 (rounded to 4 places)
+    assert 0.12 <= (close < 2 - 1e-2).mean() <= 0.28 and close.min() >= 1.2 - 1e-2
