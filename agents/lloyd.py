@@ -63,6 +63,20 @@ def step_model(dt: float) -> tuple[float, float, float, float, float]:
     return p_v, p_u, v_v, v_u, h / (1.0 - q)
 
 
+def predicted(
+    pos: np.ndarray, vel: np.ndarray, thrust: np.ndarray, model: tuple[float, float, float, float, float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where a UAV at ``pos`` moving at ``vel`` will be after one step of ``thrust`` (broadcast over
+    leading axes), and where it comes to rest if it stays from then on, by :func:`step_model`'s ``model``."""
+    A, B, _, D, coast = model
+    return pos + A * vel + B * thrust, pos + coast * vel + (B + coast * D) * thrust
+
+
+def link_margin(comm_range: float) -> float:
+    """The slack kept under ``comm_range`` on a spanning-tree link: 6% of the range, at least 0.02."""
+    return max(0.02, 0.06 * comm_range)
+
+
 def spanning_forest(pos: np.ndarray, comm_range: float, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Minimum spanning forest of the comm graph (Prim, one tree per component).
 
@@ -264,20 +278,19 @@ class LloydPolicy:
         n = len(live)
         if n == 0:
             return {}
-        A, B, C, D, coast = self._model
+        _, B, _, D, coast = self._model
         pulse = B + coast * D  # how far one step of thrust moves the rest point
         pos = st["positions"][live]
         vel = st["velocities"][live]
         labels = np.asarray(st["labels"])
         goals, _ = self.goals(env, st)
         rc = float(st["comm_range"])
-        margin = self.margin if self.margin is not None else max(0.02, 0.06 * rc)
+        margin = self.margin if self.margin is not None else link_margin(rc)
         safe = rc - margin
         gap = 2.0 * float(st["body_radius"]) + self.collision_margin
 
         u = self.candidates  # (K, 2); index STAY is the zero vector
-        nxt = pos[:, None, :] + A * vel[:, None, :] + B * u[None, :, :]  # (n, K, 2) next positions
-        rest = pos[:, None, :] + coast * vel[:, None, :] + pulse * u[None, :, :]  # (n, K, 2) rest points
+        nxt, rest = predicted(pos[:, None, :], vel[:, None, :], u[None, :, :], self._model)  # (n, K, 2) each
         err = np.hypot(*(rest - goals[:, None, :]).transpose(2, 0, 1))  # (n, K)
         err[:, STAY] -= self.hysteresis * pulse  # a move must beat staying by a margin
 
@@ -317,4 +330,4 @@ def rest_pulse(dt: float = 0.1) -> float:
     return B + coast * D
 
 
-__all__ = ["LloydPolicy", "step_model", "spanning_forest", "rest_pulse"]
+__all__ = ["LloydPolicy", "step_model", "predicted", "link_margin", "spanning_forest", "rest_pulse"]

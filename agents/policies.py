@@ -14,9 +14,20 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = ("learned", "mappo", "maddpg", "imitation", "learned-rally", "lloyd", "lloyd-fine", "random", "idle")
+POLICIES = (
+    "learned",
+    "mappo",
+    "maddpg",
+    "imitation",
+    "learned-rally",
+    "learned-links",
+    "lloyd",
+    "lloyd-fine",
+    "random",
+    "idle",
+)
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
-ACTOR_POLICIES = ("learned", "learned-rally")
+ACTOR_POLICIES = ("learned", "learned-rally", "learned-links")
 
 
 class Policy(Protocol):
@@ -124,6 +135,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .rally import RallyPolicy
 
         return RallyPolicy(LearnedPolicy.from_checkpoint(actor))
+    if name == "learned-links":  # a learned actor (the default unless ``actor``) that keeps its comm links
+        from .links import LinkKeptPolicy
+
+        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

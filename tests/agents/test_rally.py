@@ -53,7 +53,9 @@ def test_learned_rally_is_a_policy_of_every_command_and_takes_an_actor(capsys):
     env = CoverageEnv(load("paper-exp1-n4"))
     assert isinstance(make_policy("learned-rally", env, actor="assets/scratch_actor.pt"), RallyPolicy)
     assert "learned-rally" in available_policies()
-    with pytest.raises(UserError, match="only used with --policy learned or learned-rally, not 'lloyd'"):
+    with pytest.raises(
+        UserError, match="only used with --policy learned or learned-rally or learned-links, not 'lloyd'"
+    ):
         make_policy("lloyd", env, actor="assets/scratch_actor.pt")
     shares = {}
     for name, actor in [("learned", "maddpg"), ("learned-rally", "maddpg"), ("learned", None)]:

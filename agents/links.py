@@ -1,0 +1,121 @@
+"""``learned-links``: a learned actor flown with its comm links kept.
+
+The learned actors learn to stay connected only through the reward, and at
+the edge of the comm range a link can break for a step or for good: on
+small swarms with large disks, where spreading out puts neighbours just
+inside the range, a swarm often ends the episode in pieces (docs/training.md,
+"Keeping the links at flight time"). :class:`LinkKeptPolicy` flies the actor's
+thrust through :func:`keep_links`, the rule ``lloyd`` keeps its links by:
+over the comm graph's minimum spanning forest, a UAV's step may not take its
+next position or its rest point farther than ``comm_range - margin`` from its
+parent's. Where the actor's thrust would, the UAV flies the blend of its own
+thrust and its parent's (already kept) thrust with the most of its own that
+keeps the link; its parent's thrust alone keeps it whenever the link held
+at rest before the step. What a UAV needs for this is what the paper's
+Algorithm 1 gives it: the states of the UAVs it reaches, and its parent's
+decision passed down the tree.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sandbox.core.env import CoverageEnv
+
+from .learned import LearnedPolicy
+from .lloyd import link_margin, predicted, spanning_forest, step_model
+
+#: the shares of its own thrust a UAV tries, most first, before flying its parent's alone
+BLENDS = np.array([1.0, 0.75, 0.5, 0.25, 0.0])
+
+
+def keep_links(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    labels: np.ndarray,
+    thrust: np.ndarray,
+    comm_range: float,
+    model: tuple[float, float, float, float, float],
+) -> np.ndarray:
+    """``thrust`` (n, 2) with each UAV's step kept within its spanning-tree link.
+
+    ``pos``, ``vel`` (n, 2) and ``labels`` (n,) are the live UAVs' positions,
+    velocities and comm components, ``model`` :func:`agents.lloyd.step_model`'s
+    coefficients. In Prim order (parent first) each UAV gets the first blend
+    ``b * own + (1 - b) * parent's`` of :data:`BLENDS` whose next position and
+    rest point (:func:`agents.lloyd.predicted`) both lie within
+    ``comm_range - link_margin(comm_range)`` of its parent's, or the blend that
+    overshoots least. Roots and UAVs whose thrust keeps the link fly their own.
+    """
+    thrust = np.asarray(thrust, dtype=float)
+    out = thrust.copy()
+    if len(pos) < 2:
+        return out
+    safe = comm_range - link_margin(comm_range)
+    order, parent = spanning_forest(pos, comm_range, labels)
+    nxt, rest = predicted(pos, vel, out, model)
+    for i in order.tolist():
+        j = parent[i]
+        if j < 0:
+            continue
+        blends = BLENDS[:, None] * thrust[i] + (1.0 - BLENDS[:, None]) * out[j]
+        cn, cr = predicted(pos[i], vel[i], blends, model)
+        over = np.maximum(np.hypot(*(cn - nxt[j]).T), np.hypot(*(cr - rest[j]).T)) - safe
+        fits = np.flatnonzero(over <= 0.0)
+        k = int(fits[0]) if len(fits) else int(np.argmin(over))
+        out[i] = blends[k]
+        nxt[i], rest[i] = cn[k], cr[k]
+    return out
+
+
+class LinkKeptPolicy:
+    """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`."""
+
+    name = "learned-links"
+
+    def __init__(self, inner: LearnedPolicy) -> None:
+        self.inner = inner
+        self.label = self.name
+        self._model: tuple[float, float, float, float, float] | None = None
+        self._dt: float | None = None
+
+    @property
+    def meta(self) -> dict[str, Any]:
+        return self.inner.meta
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
+        self.inner.reset(env, seed)
+        self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
+
+    # the inspector shows the actor's own weights: what it asked for before the links were kept
+    def weights(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.weights(obs)
+
+    def action_labels(self) -> tuple[str, ...]:
+        return self.inner.action_labels()
+
+    def withheld(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.withheld(obs)
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        acts = self.inner.act(env, obs)
+        if self._model is None or self._dt != env.scenario.dt:
+            self.reset(env)
+        assert self._model is not None
+        st = env.state_arrays()
+        live = st["live_index"]
+        names = [f"uav_{g}" for g in live.tolist()]
+        if len(names) < 2 or not acts:
+            return acts
+        thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
+        kept = keep_links(
+            st["positions"][live],
+            st["velocities"][live],
+            np.asarray(st["labels"]),
+            thrust,
+            float(st["comm_range"]),
+            self._model,
+        )
+        return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}
