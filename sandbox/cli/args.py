@@ -117,7 +117,9 @@ def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> N
 
     shown = default or "learned when the bundled actor exists, else lloyd"
     p.add_argument("--policy", default=default, help=f"{', '.join(POLICIES)} (default: {shown})")
-    p.add_argument("--actor", default=None, metavar="PATH", help="checkpoint for --policy learned, learned-rally or learned-links")
+    p.add_argument(
+        "--actor", default=None, metavar="PATH", help="checkpoint for --policy learned, learned-rally or learned-links"
+    )
 
 
 def policy_factory(name: str | None, actor: str | None = None, seed: int | None = None) -> Callable[[Any], Any]:
