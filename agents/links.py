@@ -8,12 +8,15 @@ inside the range, a swarm often ends the episode in pieces (docs/training.md,
 thrust through :func:`keep_links`, the rule ``lloyd`` keeps its links by:
 over the comm graph's minimum spanning forest, a UAV's step may not take its
 next position or its rest point farther than ``comm_range - margin`` from its
-parent's. Where the actor's thrust would, the UAV flies the blend of its own
-thrust and its parent's (already kept) thrust with the most of its own that
-keeps the link; its parent's thrust alone keeps it whenever the link held
-at rest before the step. What a UAV needs for this is what the paper's
-Algorithm 1 gives it: the states of the UAVs it reaches, and its parent's
-decision passed down the tree.
+parent's (here a margin of :data:`SLACK` of the range). It is applied only where the actor's thrust would split a group,
+and only to the UAVs that would leave its largest piece (the rest fly as
+the actor asks, so a dense swarm keeps its spread): each of those flies the
+blend of its own thrust and its tree parent's (already kept) thrust with the
+most of its own that keeps the link, the tree rooted in the largest piece.
+Its parent's thrust alone keeps the link whenever it held at rest before
+the step. What a UAV needs for this is what the paper's Algorithm 1 gives
+it: the states of the UAVs it reaches, and its parent's decision passed
+down the tree.
 """
 
 from __future__ import annotations
@@ -23,12 +26,16 @@ from typing import Any
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
+from sandbox.core.graph import components
 
 from .learned import LearnedPolicy
-from .lloyd import link_margin, predicted, spanning_forest, step_model
+from .lloyd import predicted, spanning_forest, step_model
 
 #: the shares of its own thrust a UAV tries, most first, before flying its parent's alone
 BLENDS = np.array([1.0, 0.75, 0.5, 0.25, 0.0])
+#: the slack kept under the comm range, as a share of it: the step model is exact but for collisions and
+#: forces from faults, and a wider slack (``lloyd``'s 6%) holds a spread swarm tighter than the actor flies it
+SLACK = 0.01
 
 
 def keep_links(
@@ -42,23 +49,31 @@ def keep_links(
     """``thrust`` (n, 2) with each UAV's step kept within its spanning-tree link.
 
     ``pos``, ``vel`` (n, 2) and ``labels`` (n,) are the live UAVs' positions,
-    velocities and comm components, ``model`` :func:`agents.lloyd.step_model`'s
-    coefficients. In Prim order (parent first) each UAV gets the first blend
+    velocities and comm components (labels 0..K-1), ``model``
+    :func:`agents.lloyd.step_model`'s coefficients. A component whose UAVs'
+    next positions and rest points under ``thrust`` stay one group within
+    ``safe = comm_range * (1 - SLACK)`` flies ``thrust``
+    unchanged: links may break there while others hold the group together. In
+    a component that would split, its largest piece flies as asked and the
+    spanning tree is rooted in it (:func:`_leaving`); in Prim order (parent
+    first) each UAV of the other pieces gets the first blend
     ``b * own + (1 - b) * parent's`` of :data:`BLENDS` whose next position and
     rest point (:func:`agents.lloyd.predicted`) both lie within
-    ``comm_range - link_margin(comm_range)`` of its parent's, or the blend that
-    overshoots least. Roots and UAVs whose thrust keeps the link fly their own.
+    ``safe`` of its parent's, or the blend that overshoots least.
     """
     thrust = np.asarray(thrust, dtype=float)
     out = thrust.copy()
     if len(pos) < 2:
         return out
-    safe = comm_range - link_margin(comm_range)
-    order, parent = spanning_forest(pos, comm_range, labels)
+    safe = comm_range * (1.0 - SLACK)
     nxt, rest = predicted(pos, vel, out, model)
+    leaving, roots = _leaving(nxt, rest, labels, safe)
+    if not leaving.any():
+        return out
+    order, parent = spanning_forest(pos, comm_range, labels, roots)
     for i in order.tolist():
         j = parent[i]
-        if j < 0:
+        if j < 0 or not leaving[i]:
             continue
         blends = BLENDS[:, None] * thrust[i] + (1.0 - BLENDS[:, None]) * out[j]
         cn, cr = predicted(pos[i], vel[i], blends, model)
@@ -68,6 +83,34 @@ def keep_links(
         out[i] = blends[k]
         nxt[i], rest[i] = cn[k], cr[k]
     return out
+
+
+def _leaving(nxt: np.ndarray, rest: np.ndarray, labels: np.ndarray, safe: float) -> tuple[np.ndarray, dict[int, int]]:
+    """Which UAVs the thrust would take out of their group, and a root in each group's largest piece.
+
+    Two UAVs stay linked if both their next positions and their rest points lie
+    within ``safe``. In each comm component the largest piece of that graph (ties:
+    the one holding the lowest index) keeps flying as asked; the UAVs of its other
+    pieces are leaving. Returns the mask and, per component that would split, a
+    member of its largest piece to root its spanning tree at.
+    """
+    leaving = np.zeros(len(labels), dtype=bool)
+    roots: dict[int, int] = {}
+    for k in np.unique(labels).tolist():
+        members = np.flatnonzero(labels == k)
+        if len(members) < 2:
+            continue
+        a, b = nxt[members], rest[members]
+        dn = np.hypot(*(a[:, None, :] - a[None, :, :]).transpose(2, 0, 1))
+        dr = np.hypot(*(b[:, None, :] - b[None, :, :]).transpose(2, 0, 1))
+        i, j = np.nonzero(np.triu(np.maximum(dn, dr) <= safe, 1))
+        piece, count = components(len(members), np.stack([i, j], axis=1))
+        if count == 1:
+            continue
+        main = int(np.argmax(np.bincount(piece)))
+        leaving[members] = piece != main
+        roots[k] = int(members[np.flatnonzero(piece == main)[0]])
+    return leaving, roots
 
 
 class LinkKeptPolicy:

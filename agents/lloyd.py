@@ -77,13 +77,15 @@ def link_margin(comm_range: float) -> float:
     return max(0.02, 0.06 * comm_range)
 
 
-def spanning_forest(pos: np.ndarray, comm_range: float, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def spanning_forest(
+    pos: np.ndarray, comm_range: float, labels: np.ndarray, roots: dict[int, int] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Minimum spanning forest of the comm graph (Prim, one tree per component).
 
     Returns ``(order, parent)``: every agent appears once in ``order`` after its
-    parent; roots (one per component, the member nearest the component's
-    centroid) have parent -1. Shortest links are kept, so they have the most
-    slack.
+    parent; roots (one per component: ``roots[label]`` where given, else the
+    member nearest the component's centroid) have parent -1. Shortest links
+    are kept, so they have the most slack.
     """
     n = len(pos)
     diff = pos[:, None, :] - pos[None, :, :]
@@ -97,6 +99,8 @@ def spanning_forest(pos: np.ndarray, comm_range: float, labels: np.ndarray) -> t
         members = np.flatnonzero(labels == k)
         centre = pos[members].mean(axis=0)
         root = int(members[np.argmin(np.hypot(*(pos[members] - centre).T))])
+        if roots is not None and int(k) in roots:
+            root = int(roots[int(k)])
         best = np.full(n, np.inf)
         via = np.full(n, -1, dtype=np.int64)
         node = root

@@ -2,39 +2,48 @@
 
 import numpy as np
 
-from agents.links import LinkKeptPolicy, keep_links
-from agents.lloyd import link_margin, predicted, spanning_forest, step_model
+from agents.links import SLACK, LinkKeptPolicy, keep_links
+from agents.lloyd import predicted, spanning_forest, step_model
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
-from sandbox.core.graph import comm_graph
+from sandbox.core.graph import comm_graph, components
 
 MODEL = step_model(0.1)
 
 
-def test_kept_thrust_holds_every_tree_link_and_leaves_safe_ones_alone():
+def whole(nxt, rest, safe):
+    """Whether UAVs linked where both their next positions and their rest points lie within ``safe`` form one group."""
+    d = np.maximum(*(np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1)) for p in (nxt, rest)))
+    i, j = np.nonzero(np.triu(d <= safe, 1))
+    return components(len(nxt), np.stack([i, j], axis=1))[1] == 1
+
+
+def test_kept_thrust_keeps_each_group_whole_and_leaves_groups_that_hold_alone():
     rng = np.random.default_rng(3)
     rc = 0.5
-    for _ in range(30):
-        pos = np.cumsum(rng.uniform(-0.3, 0.3, (6, 2)), axis=0)  # a loose chain, some links near the range
-        vel = rng.uniform(-0.3, 0.3, (6, 2))
+    safe = rc * (1 - SLACK)
+    checked = {"free": 0, "kept": 0}
+    for _ in range(200):
+        pos = np.cumsum(rng.uniform(-0.35, 0.35, (6, 2)), axis=0)  # a loose chain, some links near the range
+        vel = rng.uniform(-0.1, 0.1, (6, 2))
         labels = comm_graph(pos, rc).labels
         order, parent = spanning_forest(pos, rc, labels)
         thrust = rng.uniform(-1, 1, (6, 2))
         kept = keep_links(pos, vel, labels, thrust, rc, MODEL)
         nxt, rest = predicted(pos, vel, kept, MODEL)
         own_n, own_r = predicted(pos, vel, thrust, MODEL)
-        for i in order.tolist():
-            j = parent[i]
-            if j < 0:
-                assert np.array_equal(kept[i], thrust[i])  # a root flies its own thrust
+        before = pos + MODEL[4] * vel  # the rest points before the step
+        for k in np.unique(labels):
+            m = labels == k
+            if whole(own_n[m], own_r[m], safe):
+                assert np.array_equal(kept[m], thrust[m])  # the group holds as asked: flown as asked
+                checked["free"] += 1
                 continue
-            held = max(np.hypot(*(own_n[i] - nxt[j])), np.hypot(*(own_r[i] - rest[j])))
-            if held <= rc - link_margin(rc):
-                assert np.array_equal(kept[i], thrust[i])  # its own thrust keeps the link: flown as asked
-            before = np.hypot(*(pos[i] + MODEL[4] * vel[i] - pos[j] - MODEL[4] * vel[j]))
-            if before <= rc - link_margin(rc):  # the link held at rest before the step: it holds after it
-                assert np.hypot(*(nxt[i] - nxt[j])) <= rc - link_margin(rc) + 1e-9
-                assert np.hypot(*(rest[i] - rest[j])) <= rc - link_margin(rc) + 1e-9
+            tree = [(i, parent[i]) for i in np.flatnonzero(m) if parent[i] >= 0]
+            if all(np.hypot(*(before[i] - before[j])) <= safe for i, j in tree):  # its tree held at rest ...
+                assert whole(nxt[m], rest[m], safe)  # ... the group holds after the step
+                checked["kept"] += 1
+    assert checked["free"] >= 5 and checked["kept"] >= 5  # both cases arise in these draws
 
 
 class Scatter:
