@@ -152,42 +152,24 @@ def thin_target(
 
 #: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
 THIN_SHARE = 1 / 3
+#: the ``sparse`` mix's options, which the mixes named ``sparse+...`` extend
+_SPARSE = {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True}
 #: :func:`wide_scenario`'s options for each wide mix; ``sparse`` adds small swarms on large targets
 #: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0); ``fragments`` is
 #: ``sparse`` with half its targets thin and comm ranges of 2r-6r, where a swarm spawned at random over
-#: the world starts in pieces that must find each other before they can cover as one
+#: the world starts in pieces that must find each other before they can cover as one; ``+small``,
+#: ``+few``, ``+dense`` and ``+close`` add the draws of the :func:`wide_scenario` options of those names
 WIDE_MIXES: dict[str, dict[str, Any]] = {
     "wide": {},
     "rooms": {"thin": THIN_SHARE},
-    "sparse": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True},
+    "sparse": _SPARSE,
     "fragments": {"thin": 0.5, "share_low": 0.15, "log_comm": True, "comm_max_r": 6.0},
-    "sparse+small": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25},
-    "sparse+small-half": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.5},
-    "sparse+small+narrow": {
-        "thin": THIN_SHARE,
-        "share_low": 0.15,
-        "log_comm": True,
-        "small": 0.25,
-        "thin_ranges": "narrow",
-    },
-    "sparse+small+few": {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True, "small": 0.25, "few": 0.2},
-    "sparse+small+few+dense": {
-        "thin": THIN_SHARE,
-        "share_low": 0.15,
-        "log_comm": True,
-        "small": 0.25,
-        "few": 0.2,
-        "dense": 0.25,
-    },
-    "sparse+small+few+dense+close": {
-        "thin": THIN_SHARE,
-        "share_low": 0.15,
-        "log_comm": True,
-        "small": 0.25,
-        "few": 0.2,
-        "dense": 0.25,
-        "close": 0.2,
-    },
+    "sparse+small": {**_SPARSE, "small": 0.25},
+    "sparse+small-half": {**_SPARSE, "small": 0.5},
+    "sparse+small+narrow": {**_SPARSE, "small": 0.25, "thin_ranges": "narrow"},
+    "sparse+small+few": {**_SPARSE, "small": 0.25, "few": 0.2},
+    "sparse+small+few+dense": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25},
+    "sparse+small+few+dense+close": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25, "close": 0.2},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
