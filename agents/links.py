@@ -8,15 +8,15 @@ inside the range, a swarm often ends the episode in pieces (docs/training.md,
 thrust through :func:`keep_links`, the rule ``lloyd`` keeps its links by:
 over the comm graph's minimum spanning forest, a UAV's step may not take its
 next position or its rest point farther than ``comm_range - margin`` from its
-parent's (here a margin of :data:`SLACK` of the range). It is applied only where the actor's thrust would split a group,
-and only to the UAVs that would leave its largest piece (the rest fly as
-the actor asks, so a dense swarm keeps its spread): each of those flies the
-blend of its own thrust and its tree parent's (already kept) thrust with the
-most of its own that keeps the link, the tree rooted in the largest piece.
-Its parent's thrust alone keeps the link whenever it held at rest before
-the step. What a UAV needs for this is what the paper's Algorithm 1 gives
-it: the states of the UAVs it reaches, and its parent's decision passed
-down the tree.
+parent's (here a margin of :data:`SLACK` of the range). It is applied only
+where the actor's thrust would split a group, and only to the UAVs that
+would leave its largest piece (the rest fly as the actor asks, so a dense
+swarm keeps its spread): each of those flies the blend of its own thrust and
+its tree parent's (already kept) thrust with the most of its own that keeps
+the link, the tree rooted in the largest piece. Its parent's thrust alone
+keeps the link whenever it held at rest before the step. What a UAV needs
+for this is what the paper's Algorithm 1 gives it: the states of the UAVs it
+reaches, and its parent's decision passed down the tree.
 """
 
 from __future__ import annotations

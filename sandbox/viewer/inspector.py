@@ -9,7 +9,8 @@ the panel: its component, own and group coverage from the env's infos,
 and the actor's action probabilities when the policy has ``weights(obs)``,
 named by its ``action_labels()`` (a sixth step, toward the meeting point,
 included) and marked "withheld" where its ``withheld(obs)`` says the actor
-may not take that action at this step. Policies are used by duck typing: the viewer never imports ``agents``.
+may not take that action at this step. Policies are used by duck typing:
+the viewer never imports ``agents``.
 """
 
 from __future__ import annotations
