@@ -14,9 +14,11 @@ would leave its largest piece (the rest fly as the actor asks, so a dense
 swarm keeps its spread): each of those flies the blend of its own thrust and
 its tree parent's (already kept) thrust with the most of its own that keeps
 the link, the tree rooted in the largest piece. Its parent's thrust alone
-keeps the link whenever it held at rest before the step. What a UAV needs
-for this is what the paper's Algorithm 1 gives it: the states of the UAVs it
-reaches, and its parent's decision passed down the tree.
+keeps the link whenever it held at rest before the step. A UAV touching
+another flies as asked: the step model has no contact, and under contact it
+predicts splits that do not happen. What a UAV needs for this is what the
+paper's Algorithm 1 gives it: the states of the UAVs it reaches, and its
+parent's decision passed down the tree.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
-from sandbox.core.graph import components
+from sandbox.core.graph import collision_pairs, components
 
 from .learned import LearnedPolicy
 from .lloyd import predicted, spanning_forest, step_model
@@ -36,6 +38,8 @@ BLENDS = np.array([1.0, 0.75, 0.5, 0.25, 0.0])
 #: the slack kept under the comm range, as a share of it: the step model is exact but for collisions and
 #: forces from faults, and a wider slack (``lloyd``'s 6%) holds a spread swarm tighter than the actor flies it
 SLACK = 0.01
+#: how near two bodies' surfaces count as touching (plane units): such UAVs fly as the actor asks
+CONTACT = 0.01
 
 
 def keep_links(
@@ -45,6 +49,7 @@ def keep_links(
     thrust: np.ndarray,
     comm_range: float,
     model: tuple[float, float, float, float, float],
+    touching: np.ndarray | None = None,
 ) -> np.ndarray:
     """``thrust`` (n, 2) with each UAV's step kept within its spanning-tree link.
 
@@ -59,7 +64,9 @@ def keep_links(
     first) each UAV of the other pieces gets the first blend
     ``b * own + (1 - b) * parent's`` of :data:`BLENDS` whose next position and
     rest point (:func:`agents.lloyd.predicted`) both lie within
-    ``safe`` of its parent's, or the blend that overshoots least.
+    ``safe`` of its parent's, or the blend that overshoots least. A UAV marked
+    in ``touching`` (n,) flies its own thrust: the step model has no contact,
+    so what it predicts for a UAV pressed against another is not to be trusted.
     """
     thrust = np.asarray(thrust, dtype=float)
     out = thrust.copy()
@@ -68,6 +75,8 @@ def keep_links(
     safe = comm_range * (1.0 - SLACK)
     nxt, rest = predicted(pos, vel, out, model)
     leaving, roots = _leaving(nxt, rest, labels, safe)
+    if touching is not None:
+        leaving &= ~np.asarray(touching, dtype=bool)
     if not leaving.any():
         return out
     order, parent = spanning_forest(pos, comm_range, labels, roots)
@@ -153,12 +162,16 @@ class LinkKeptPolicy:
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
+        pos = st["positions"][live]
+        touching = np.zeros(len(names), dtype=bool)
+        touching[collision_pairs(pos, float(st["body_radius"]) + CONTACT / 2).ravel()] = True
         kept = keep_links(
-            st["positions"][live],
+            pos,
             st["velocities"][live],
             np.asarray(st["labels"]),
             thrust,
             float(st["comm_range"]),
             self._model,
+            touching,
         )
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}

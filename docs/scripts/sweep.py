@@ -5,6 +5,7 @@ python docs/scripts/sweep.py write-held5 DIR   # held-out set 5: 6 held-out shap
 python docs/scripts/sweep.py write-held6 DIR   # held-out set 6: set 1's 6 shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held7 DIR   # held-out set 7: 6 shapes of sets 2-3 x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held8 DIR   # held-out set 8: 6 shapes x (3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)
+python docs/scripts/sweep.py write-held9 DIR   # held-out set 9: 6 shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -70,6 +71,18 @@ HELD8 = {
     "sizes": [(3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)],
 }
 
+HELD9 = {
+    "shapes": (
+        "gen-n12-l",
+        "gen-n16-square",
+        "gen-n3-triangle",
+        "gen-r015-n6",
+        "paper-exp2-1x1",
+        "holdout3-n20-r008-ring",
+    ),
+    "sizes": [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
+}
+
 
 def write(spec: dict, out: Path) -> list[Path]:
     """Write every shape x size of ``spec`` into ``out``; returns the files."""
@@ -77,7 +90,7 @@ def write(spec: dict, out: Path) -> list[Path]:
     files = []
     for shape in spec["shapes"]:
         shipped = load(shape)
-        if shape.startswith("gen-"):  # named by size, not by shape: keep the whole name
+        if shape.startswith(("gen-", "paper-")):  # named by size, not by shape: keep the whole name
             short = shape
         else:
             short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
@@ -91,9 +104,9 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7, "write-held8": HELD8}
+    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7, "write-held8": HELD8, "write-held9": HELD9}
     if len(argv) != 2 or argv[0] not in sets:
-        print("\n".join(__doc__.strip().splitlines()[2:7]), file=sys.stderr)
+        print("\n".join(__doc__.strip().splitlines()[2:8]), file=sys.stderr)
         return 2
     print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
     return 0

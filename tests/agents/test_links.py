@@ -77,3 +77,14 @@ def test_a_swarm_that_scatters_on_its_own_stays_one_component_with_its_links_kep
 
     assert components(Scatter()).max() > 1  # left alone it splits
     assert (components(LinkKeptPolicy(Scatter())) == 1).all()  # kept, it stays one group every step
+
+
+def test_a_uav_touching_another_flies_as_the_actor_asks():
+    pos = np.array([[0.0, 0.0], [0.45, 0.0], [0.5, 0.05]])  # 1 and 2 touch; 1 is near the range of 0
+    vel = np.zeros((3, 2))
+    labels = np.zeros(3, dtype=np.int64)
+    thrust = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])  # 0 and 1 fly apart: the link would break
+    kept = keep_links(pos, vel, labels, thrust, 0.5, MODEL)
+    assert not np.array_equal(kept, thrust)  # free UAVs: held
+    touching = np.array([False, True, True])
+    assert np.array_equal(keep_links(pos, vel, labels, thrust, 0.5, MODEL, touching)[1], thrust[1])
