@@ -104,7 +104,14 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {"write": SWEEP, "write-held5": HELD5, "write-held6": HELD6, "write-held7": HELD7, "write-held8": HELD8, "write-held9": HELD9}
+    sets = {
+        "write": SWEEP,
+        "write-held5": HELD5,
+        "write-held6": HELD6,
+        "write-held7": HELD7,
+        "write-held8": HELD8,
+        "write-held9": HELD9,
+    }
     if len(argv) != 2 or argv[0] not in sets:
         print("\n".join(__doc__.strip().splitlines()[2:8]), file=sys.stderr)
         return 2
