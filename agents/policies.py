@@ -100,8 +100,9 @@ def check_actor(names: list[str], actor: str | None) -> None:
 
 
 def default_policy() -> str:
-    """``learned``: the default bundled actor (assets/default_actor.pt)."""
-    return POLICIES[0]
+    """``learned-links``: the default bundled actor (assets/default_actor.pt) flown with its comm links kept
+    (agents/links.py; chosen by the rule registered in docs/training.md, "Keeping the links at flight time")."""
+    return "learned-links"
 
 
 def bundled_twin(name: str) -> str | None:

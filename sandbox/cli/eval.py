@@ -11,9 +11,16 @@ def configure(p: argparse.ArgumentParser) -> None:
     from agents.policies import POLICIES
 
     p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
-    p.add_argument("--policy", default="learned", help=f"{', '.join(POLICIES)} (default: learned)")
     p.add_argument(
-        "--actor", default=None, metavar="PATH", help="checkpoint for --policy learned (default: the bundled actor)"
+        "--policy",
+        default=None,
+        help=f"{', '.join(POLICIES)} (default: learned-links, the default actor with its comm links kept)",
+    )
+    p.add_argument(
+        "--actor",
+        default=None,
+        metavar="PATH",
+        help="checkpoint for --policy learned, learned-rally or learned-links (default: the bundled actor)",
     )
     p.add_argument("--episodes", type=int, default=20, help="episodes to run, 1..10000 (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (>= 0); episode e uses seed+e")
@@ -32,9 +39,11 @@ def run(args: argparse.Namespace) -> int:
 
     name = args.scenario if args.scenario is not None else "default"
     scenario = with_kills(with_faults(load(name), args.fault), args.kill)
+    from agents.policies import default_policy
+
     result = evaluate(
         scenario,
-        args.policy,
+        args.policy or default_policy(),
         actor=args.actor,
         episodes=args.episodes,
         seed=args.seed,

@@ -49,7 +49,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     from agents.policies import POLICIES
 
-    p.add_argument("--policy", default=None, help=f"{', '.join(POLICIES)} (default: learned, else lloyd)")
+    p.add_argument("--policy", default=None, help=f"{', '.join(POLICIES)} (default: learned-links)")
     p.add_argument(
         "--actor", action="append", default=[], metavar="PATH",
         help="checkpoint for --policy learned; repeat it with --grid to put several side by side",
