@@ -154,24 +154,17 @@ class LinkKeptPolicy:
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         acts = self.inner.act(env, obs)
         if self._model is None or self._dt != env.scenario.dt:
-            self.reset(env)
-        assert self._model is not None
-        st = env.state_arrays()
-        live = st["live_index"]
+            self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
+        live = env.live_index
         names = [f"uav_{g}" for g in live.tolist()]
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
-        pos = st["positions"][live]
+        positions, velocities = env.world.state()
+        pos = positions[live]
         touching = np.zeros(len(names), dtype=bool)
-        touching[collision_pairs(pos, float(st["body_radius"]) + CONTACT / 2).ravel()] = True
+        touching[collision_pairs(pos, env.scenario.body_radius + CONTACT / 2).ravel()] = True
         kept = keep_links(
-            pos,
-            st["velocities"][live],
-            np.asarray(st["labels"]),
-            thrust,
-            float(st["comm_range"]),
-            self._model,
-            touching,
+            pos, velocities[live], env.graph.labels, thrust, env.scenario.comm_range, self._model, touching
         )
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}

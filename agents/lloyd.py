@@ -72,11 +72,6 @@ def predicted(
     return pos + A * vel + B * thrust, pos + coast * vel + (B + coast * D) * thrust
 
 
-def link_margin(comm_range: float) -> float:
-    """The slack kept under ``comm_range`` on a spanning-tree link: 6% of the range, at least 0.02."""
-    return max(0.02, 0.06 * comm_range)
-
-
 def spanning_forest(
     pos: np.ndarray, comm_range: float, labels: np.ndarray, roots: dict[int, int] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -289,7 +284,7 @@ class LloydPolicy:
         labels = np.asarray(st["labels"])
         goals, _ = self.goals(env, st)
         rc = float(st["comm_range"])
-        margin = self.margin if self.margin is not None else link_margin(rc)
+        margin = self.margin if self.margin is not None else max(0.02, 0.06 * rc)
         safe = rc - margin
         gap = 2.0 * float(st["body_radius"]) + self.collision_margin
 
@@ -334,4 +329,4 @@ def rest_pulse(dt: float = 0.1) -> float:
     return B + coast * D
 
 
-__all__ = ["LloydPolicy", "step_model", "predicted", "link_margin", "spanning_forest", "rest_pulse"]
+__all__ = ["LloydPolicy", "step_model", "predicted", "spanning_forest", "rest_pulse"]

@@ -20,81 +20,51 @@ from sandbox.core.catalog import load
 from sandbox.core.scenario_toml import scenario_to_toml
 from sandbox.files import atomic_write_bytes
 
-SWEEP = {
-    "shapes": ("freeform-l-shape", "freeform-ring-lake", "freeform-star", "freeform-u-valley"),
-    "sizes": [(n, r) for n in (3, 12, 16, 32) for r in (0.06, 0.08, 0.15)],
-}
-HELD5 = {
-    "shapes": (
-        "holdout2-n3-r015-pentagon",
-        "holdout2-n8-r010-dumbbell",
-        "holdout2-n12-r008-zigzag",
-        "holdout3-n8-r010-h",
-        "holdout3-n16-r008-c-loop",
-        "holdout3-n20-r008-ring",
+#: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
+SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
+    "write": (
+        ("freeform-l-shape", "freeform-ring-lake", "freeform-star", "freeform-u-valley"),
+        [(n, r) for n in (3, 12, 16, 32) for r in (0.06, 0.08, 0.15)],
     ),
-    "sizes": [(3, 0.06), (3, 0.08), (5, 0.06)],
-}
-HELD6 = {
-    "shapes": (
-        "holdout-n12-frame",
-        "holdout-n16-cross",
-        "holdout-n3-square",
-        "holdout-n32-r006-rooms",
-        "holdout-r008-n8-s",
-        "holdout-r015-n4-hexagon",
+    "write-held5": (
+        ("holdout2-n3-r015-pentagon", "holdout2-n8-r010-dumbbell", "holdout2-n12-r008-zigzag",
+         "holdout3-n8-r010-h", "holdout3-n16-r008-c-loop", "holdout3-n20-r008-ring"),
+        [(3, 0.06), (3, 0.08), (5, 0.06)],
     ),
-    "sizes": [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)],
-}
-
-HELD7 = {
-    "shapes": (
-        "holdout2-n16-r006-frame",
-        "holdout2-n20-r006-triangle",
-        "holdout2-n32-r008-big-l",
-        "holdout3-n12-r006-comb",
-        "holdout3-n3-r015-rooms",
-        "holdout3-n32-r006-plus",
+    "write-held6": (
+        ("holdout-n12-frame", "holdout-n16-cross", "holdout-n3-square",
+         "holdout-n32-r006-rooms", "holdout-r008-n8-s", "holdout-r015-n4-hexagon"),
+        [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)],
     ),
-    "sizes": [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)],
-}
-
-HELD8 = {
-    "shapes": (
-        "gen-r006-n10",
-        "gen-n32-r008",
-        "holdout2-n12-r008-zigzag",
-        "holdout2-n8-r010-dumbbell",
-        "holdout3-n8-r010-h",
-        "holdout3-n16-r008-c-loop",
+    "write-held7": (
+        ("holdout2-n16-r006-frame", "holdout2-n20-r006-triangle", "holdout2-n32-r008-big-l",
+         "holdout3-n12-r006-comb", "holdout3-n3-r015-rooms", "holdout3-n32-r006-plus"),
+        [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)],
     ),
-    "sizes": [(3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)],
-}
-
-HELD9 = {
-    "shapes": (
-        "gen-n12-l",
-        "gen-n16-square",
-        "gen-n3-triangle",
-        "gen-r015-n6",
-        "paper-exp2-1x1",
-        "holdout3-n20-r008-ring",
+    "write-held8": (
+        ("gen-r006-n10", "gen-n32-r008", "holdout2-n12-r008-zigzag",
+         "holdout2-n8-r010-dumbbell", "holdout3-n8-r010-h", "holdout3-n16-r008-c-loop"),
+        [(3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)],
     ),
-    "sizes": [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
-}
+    "write-held9": (
+        ("gen-n12-l", "gen-n16-square", "gen-n3-triangle",
+         "gen-r015-n6", "paper-exp2-1x1", "holdout3-n20-r008-ring"),
+        [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
+    ),
+}  # fmt: skip
 
 
-def write(spec: dict, out: Path) -> list[Path]:
-    """Write every shape x size of ``spec`` into ``out``; returns the files."""
+def write(shapes: tuple[str, ...], sizes: list[tuple[int, float]], out: Path) -> list[Path]:
+    """Write every shape x size into ``out``; returns the files."""
     out.mkdir(parents=True, exist_ok=True)
     files = []
-    for shape in spec["shapes"]:
+    for shape in shapes:
         shipped = load(shape)
         if shape.startswith(("gen-", "paper-")):  # named by size, not by shape: keep the whole name
             short = shape
         else:
             short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
-        for count, radius in spec["sizes"]:
+        for count, radius in sizes:
             resized = shipped.with_changes(
                 count=count, coverage_radius=radius, name=f"{shape} with {count} UAVs of r {radius}"
             )
@@ -104,18 +74,10 @@ def write(spec: dict, out: Path) -> list[Path]:
 
 
 def main(argv: list[str]) -> int:
-    sets = {
-        "write": SWEEP,
-        "write-held5": HELD5,
-        "write-held6": HELD6,
-        "write-held7": HELD7,
-        "write-held8": HELD8,
-        "write-held9": HELD9,
-    }
-    if len(argv) != 2 or argv[0] not in sets:
-        print("\n".join(__doc__.strip().splitlines()[2:8]), file=sys.stderr)
+    if len(argv) != 2 or argv[0] not in SETS:
+        print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
         return 2
-    print(f"wrote {len(write(sets[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
+    print(f"wrote {len(write(*SETS[argv[0]], Path(argv[1])))} scenarios to {argv[1]}")
     return 0
 
 

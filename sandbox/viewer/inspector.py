@@ -72,10 +72,8 @@ class Inspection:
             self.weights = np.asarray(policy.weights(row), dtype=float)[0]
             named = getattr(policy, "action_labels", None)
             labels = tuple(named()) if callable(named) else ACTIONS
-            extra = len(self.weights) - len(labels)
-            self.labels = labels[: len(self.weights)] + tuple(
-                f"action {k}" for k in range(len(labels), len(labels) + extra)
-            )
+            # a policy that names fewer actions than it weighs gets numbers for the rest; zip drops any extra
+            self.labels = labels + tuple(f"action {k}" for k in range(len(labels), len(self.weights)))
             barred = getattr(policy, "withheld", None)
             self.withheld = (
                 np.asarray(barred(row), dtype=bool)[0] if callable(barred) else np.zeros(len(self.weights), dtype=bool)
