@@ -202,6 +202,12 @@ def random_scenario(base: Scenario, rng: np.random.Generator, max_agents: int) -
     )
 
 
+def _log_count(rng: np.random.Generator, low: int, high: int, most: int | None = None) -> int:
+    """A swarm size log-uniform in ``low``..``high`` (rounded), at most ``most``."""
+    top = high if most is None else min(high, most)
+    return int(np.clip(round(math.exp(rng.uniform(math.log(low), math.log(high)))), low, top))
+
+
 def _disk_share(rng: np.random.Generator, low: float) -> float:
     """The share ``N pi r^2 / area`` a wide-mix target is drawn for: uniform in 0.4-1.6, or log-uniform
     in ``low``-1.6 when ``low`` is below 0.4 (sparse swarms on large targets as often as dense ones)."""
@@ -300,7 +306,7 @@ def wide_scenario(
     corridors and passages be narrower than a disk and passages longer).
     """
 
-    count = int(np.clip(round(math.exp(rng.uniform(math.log(2), math.log(max_count)))), 2, max_count))
+    count = _log_count(rng, 2, max_count)
     radius = float(rng.uniform(0.05, 0.15))
     top = min(1.0, comm_max_r * radius) if comm_max_r else 1.0
     if log_comm:
@@ -315,8 +321,7 @@ def wide_scenario(
         shares = SMALL_SHARES if tight else FEW_SHARES
         ring, holes = _scaled_free_form(rng, count, radius, shares=shares, log_shares=not tight)
     elif dense and rng.random() < dense:
-        low, high = DENSE_COUNTS
-        count = int(np.clip(round(math.exp(rng.uniform(math.log(low), math.log(high)))), low, min(high, max_count)))
+        count = _log_count(rng, *DENSE_COUNTS, most=max_count)
         ring, holes = _scaled_free_form(rng, count, radius, shares=DENSE_SHARES, log_shares=True)
     else:
         count, ring, holes = _drawn_target(rng, count, radius, thin, share_low, max_count, thin_ranges)
