@@ -86,6 +86,7 @@ class TrainConfig:
     actions: str = "soft5"  # agents.maddpg.ACTION_MODES
     std_max: float = STD_MAX
     warm_start: str = ""
+    keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:

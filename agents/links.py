@@ -155,16 +155,22 @@ class LinkKeptPolicy:
         acts = self.inner.act(env, obs)
         if self._model is None or self._dt != env.scenario.dt:
             self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
-        live = env.live_index
-        names = [f"uav_{g}" for g in live.tolist()]
+        names = [f"uav_{g}" for g in env.live_index.tolist()]
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
-        positions, velocities = env.world.state()
-        pos = positions[live]
-        touching = np.zeros(len(names), dtype=bool)
-        touching[collision_pairs(pos, env.scenario.body_radius + CONTACT / 2).ravel()] = True
-        kept = keep_links(
-            pos, velocities[live], env.graph.labels, thrust, env.scenario.comm_range, self._model, touching
-        )
+        kept = kept_thrust(env, thrust, self._model)
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}
+
+
+def kept_thrust(env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float, float, float, float]) -> np.ndarray:
+    """:func:`keep_links` on ``env``'s live UAVs now: ``thrust`` (n, 2) in ``env.live_index`` order, touching
+    UAVs exempt; what ``learned-links`` flies and what ``train --keep-links`` applies to the sampled thrust."""
+    live = env.live_index
+    if len(live) < 2:
+        return np.asarray(thrust, dtype=float)
+    positions, velocities = env.world.state()
+    pos = positions[live]
+    touching = np.zeros(len(live), dtype=bool)
+    touching[collision_pairs(pos, env.scenario.body_radius + CONTACT / 2).ravel()] = True
+    return keep_links(pos, velocities[live], env.graph.labels, thrust, env.scenario.comm_range, model, touching)

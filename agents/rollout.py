@@ -17,6 +17,8 @@ import numpy as np
 
 from sandbox.core.env import CoverageEnv
 
+from .links import kept_thrust
+from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import PULL, PULL_TO, difference_rewards, limit_share, rendezvous_potential, target_points
 
@@ -37,11 +39,15 @@ class Episode:
         add_prob: float = 0.0,
         gamma: float = 0.99,
         pull: float = PULL,
+        keep_links: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet`` or
         ``meet-share`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
-        the pull, which the shaping of ``rendezvous``, ``meet`` and ``meet-share`` uses."""
+        the pull, which the shaping of ``rendezvous``, ``meet`` and ``meet-share`` uses; ``keep_links``: the thrust
+        asked for goes through :func:`agents.links.keep_links` before the env flies it, as ``learned-links``
+        flies an actor (the rule is then part of the env the learner sees; it records the actions it asked for)."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
+        self.model = step_model(env.scenario.dt) if keep_links else None
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
@@ -87,6 +93,9 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
+        if self.model is not None and len(self.idx) > 1:
+            live = self.env.live_index
+            thrust[live] = kept_thrust(self.env, thrust[live], self.model)
         pull = self.reward in PULL_TO and len(self.idx) > 0
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)

@@ -220,6 +220,7 @@ def train_mappo(
                 "random_mix": cfg.random_mix,
                 "failures": cfg.failure_prob,
                 "additions": cfg.add_prob,
+                "links_kept": cfg.keep_links,
             },
             "reward": cfg.reward,
             "dist": cfg.dist,
@@ -256,7 +257,7 @@ def train_mappo(
             picked = [pick_env(e) for e in range(k)]
             m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
             episodes = [
-                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma, cfg.pull)
+                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma, cfg.pull, cfg.keep_links)
                 for env, _ in picked
             ]
             roll = collect(episodes, algo.act, rng)

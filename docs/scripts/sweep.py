@@ -6,6 +6,7 @@ python docs/scripts/sweep.py write-held6 DIR   # held-out set 6: set 1's 6 shape
 python docs/scripts/sweep.py write-held7 DIR   # held-out set 7: 6 shapes of sets 2-3 x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held8 DIR   # held-out set 8: 6 shapes x (3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)
 python docs/scripts/sweep.py write-held9 DIR   # held-out set 9: 6 shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
+python docs/scripts/sweep.py write-held10 DIR  # held-out set 10: set 6's shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -49,6 +50,11 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held9": (
         ("gen-n12-l", "gen-n16-square", "gen-n3-triangle",
          "gen-r015-n6", "paper-exp2-1x1", "holdout3-n20-r008-ring"),
+        [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
+    ),
+    "write-held10": (
+        ("holdout-n12-frame", "holdout-n16-cross", "holdout-n3-square",
+         "holdout-n32-r006-rooms", "holdout-r008-n8-s", "holdout-r015-n4-hexagon"),
         [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
     ),
 }  # fmt: skip

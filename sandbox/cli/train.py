@@ -149,6 +149,13 @@ def configure(p: argparse.ArgumentParser) -> None:
         "start with zero outgoing weights, so the nets compute what they did; a fresh optimizer and episode "
         "count; recorded in the checkpoints' meta)",
     )
+    p.add_argument(
+        "--keep-links",
+        action="store_true",
+        default=d.keep_links,
+        help="fly each sampled thrust through learned-links' rule before the env steps (the learner records what it "
+        "asked for; the rule is part of the env it learns in)",
+    )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
         "--random-mix",

@@ -33,3 +33,29 @@ def test_no_free_slot_no_addition():
     ep, roll = _rollout(4, 1.0)
     assert ep.add_count == 0 and (roll.alive[:, 0].sum(-1) == 4).all()
     assert ep.env.possible_agents == [f"uav_{i}" for i in range(4)]
+
+
+def test_keep_links_flies_the_asked_thrust_through_the_link_rule():
+    """Weights that push 8 UAVs apart split them when flown as asked; with ``keep_links`` they stay one group,
+    and a group that holds as asked is flown exactly as asked."""
+    from agents.rollout import thrust_to_weights
+
+    grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(8))
+    scenario = load_scenario(ROOT / "scenarios" / "default.toml").with_changes(spawn=grid)
+
+    def fly(keep, outward):
+        ep = Episode(CoverageEnv(scenario), np.random.default_rng(0), 8, 0.0, keep_links=keep)
+        parts = []
+        for _ in range(60):
+            ep.observe()
+            pos = ep.env.world.state()[0]
+            away = pos - pos.mean(axis=0) if outward else np.tile([0.3, 0.0], (8, 1))
+            away /= np.maximum(np.hypot(*away.T), 1e-9)[:, None] / (1.0 if outward else 0.3)
+            ep.step(thrust_to_weights(away))
+            parts.append(ep.env.metrics()["components"])
+        return np.array(parts), ep.env.world.state()[0]
+
+    assert fly(False, True)[0].max() > 1
+    assert (fly(True, True)[0] == 1).all()
+    plain, kept = fly(False, False), fly(True, False)  # all drift east together: nothing to keep
+    assert np.array_equal(plain[1], kept[1])
