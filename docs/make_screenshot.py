@@ -14,7 +14,7 @@ import numpy as np
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-from agents.policies import make_policy  # noqa: E402
+from agents.policies import default_policy, make_policy  # noqa: E402
 from sandbox.cli.args import with_faults  # noqa: E402
 from sandbox.core.catalog import load  # noqa: E402
 from sandbox.session import Session  # noqa: E402
@@ -54,7 +54,9 @@ def save(app: App, name: str) -> None:
 
 def app_screenshot() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        session = Session.from_scenario("freeform-ring-lake", policy=lambda env: make_policy("learned", env), seed=2)
+        session = Session.from_scenario(
+            "freeform-ring-lake", policy=lambda env: make_policy(default_policy(), env), seed=2
+        )
         app = App(session, size=(900, 700), out_dir=tmp)
         app.run(frames=360)  # about 6 s at 1x: the ring is covered
         pos = app.sb.positions()
@@ -77,7 +79,7 @@ def studio_screenshots() -> None:
     studio-lloyd (Voronoi cells and Lloyd's goal), studio-help."""
     scenario = with_faults(load("default"), FAULTS)
     with tempfile.TemporaryDirectory() as tmp:
-        sb = Session(scenario, policy=lambda env: make_policy("learned", env), seed=3)
+        sb = Session(scenario, policy=lambda env: make_policy(default_policy(), env), seed=3)
         app = App(sb, size=STUDIO_SIZE, realtime=False, out_dir=tmp)
         app.steps_per_frame = 1
         app.run(frames=90)
