@@ -28,6 +28,13 @@ a UAV is paid in shares of what the swarm could cover: 3 disks on a target
 they could cover 5% of earn what 3 disks on one they could fill earn,
 where Eq. 9's scale pays them a twentieth. Within an episode of fixed
 swarm size this is a constant factor; the pull is not scaled.
+
+``meet-gap``: ``meet`` plus, in a swarm whose disks could cover the whole
+target (limit 1), a second potential-based pull (:func:`gap_potential`) on
+each UAV that covers no point of the target alone, toward the nearest point
+of the target that no UAV covers. In such a swarm a redundant UAV earns no
+difference reward wherever it hovers near covered ground, so nothing tells
+it where the holes are (the tips of a star, the corners of a triangle).
 """
 
 from __future__ import annotations
@@ -37,12 +44,13 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share")
+REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap")
 #: the observation columns each pulling reward's potential measures the distance to
 PULL_TO = {
     "rendezvous": OBS_SLICES["target_centroid"],
     "meet": OBS_SLICES["meeting_point"],
     "meet-share": OBS_SLICES["meeting_point"],
+    "meet-gap": OBS_SLICES["meeting_point"],
 }
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
@@ -106,3 +114,22 @@ def rendezvous_potential(obs: np.ndarray, pull: float = PULL, toward: slice = PU
     place whose offset the columns ``toward`` hold (the target's centroid; :data:`PULL_TO`)."""
     dist = np.linalg.norm(obs[:, toward], axis=1)
     return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist
+
+
+def gap_potential(pos: np.ndarray, points: np.ndarray, radius: float, pull: float = PULL) -> np.ndarray:
+    """``meet-gap``'s second potential for UAVs at ``pos`` (n, 2):
+    ``Phi_i = -pull * |p_i - nearest uncovered point|`` for each UAV that covers no point of ``points``
+    alone, 0 for the others and for every UAV when no point is uncovered. The caller applies it only to
+    swarms whose limit is 1."""
+    n = len(pos)
+    if n == 0 or not len(points):
+        return np.zeros(n)
+    d2 = ((points[None, :, :] - pos[:, None, :]) ** 2).sum(-1)  # (n, P)
+    cover = d2 <= radius**2
+    count = cover.sum(0)
+    holes = count == 0
+    if not holes.any():
+        return np.zeros(n)
+    alone = (cover & (count == 1)[None, :]).any(1)
+    nearest = np.sqrt(d2[:, holes].min(1))
+    return np.where(alone, 0.0, -pull * nearest)

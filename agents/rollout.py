@@ -20,7 +20,15 @@ from sandbox.core.env import CoverageEnv
 from .links import kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
-from .rewards import PULL, PULL_TO, difference_rewards, limit_share, rendezvous_potential, target_points
+from .rewards import (
+    PULL,
+    PULL_TO,
+    difference_rewards,
+    gap_potential,
+    limit_share,
+    rendezvous_potential,
+    target_points,
+)
 
 #: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
 MAX_ADDED = 4
@@ -42,7 +50,7 @@ class Episode:
         keep_links: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet`` or
-        ``meet-share`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
+        ``meet-share`` or ``meet-gap`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount and
         the pull, which the shaping of ``rendezvous``, ``meet`` and ``meet-share`` uses; ``keep_links``: the thrust
         asked for goes through :func:`agents.links.keep_links` before the env flies it, as ``learned-links``
         flies an actor (the rule is then part of the env the learner sees; it records the actions it asked for)."""
@@ -93,6 +101,7 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
+        gap_before = self._gap() if self.reward == "meet-gap" else None  # before the step, by UAV index
         if self.model is not None and len(self.idx) > 1:
             live = self.env.live_index
             thrust[live] = kept_thrust(self.env, thrust[live], self.model)
@@ -112,10 +121,24 @@ class Episode:
                 rew[self.idx] /= limit_share(self.env)
         if pull:
             rew[self.idx] += self._pull(self.live_obs, next_obs[self.idx], next_alive[self.idx])
+        if gap_before is not None:
+            after = self._gap()
+            for i in self.idx.tolist():
+                if next_alive[i] and i in after and i in gap_before:
+                    rew[i] += self.gamma * after[i] - gap_before[i]
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
         self.t += 1
         return rew, next_obs, next_alive
+
+    def _gap(self) -> dict[int, float]:
+        """``meet-gap``'s second potential of each live UAV, by index; zeros unless the live swarm's limit is 1."""
+        env = self.env
+        live = env.live_index
+        if limit_share(env) < 1.0:
+            return dict.fromkeys(live.tolist(), 0.0)
+        pos = env.world.state()[0][live]
+        return dict(zip(live.tolist(), gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull)))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """The pull's shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""

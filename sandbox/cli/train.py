@@ -108,7 +108,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         "best connected component's coverage) or rendezvous (difference plus a pull toward the target's centroid "
         "for UAVs whose group is not the whole swarm) or meet (the same pull toward the meeting point, the target's "
         "point nearest its centroid) or meet-share (meet with the difference reward divided by the live swarm's limit, "
-        "so that small swarms on large targets are paid as much as full ones); eval always reports Eq. 9",
+        "so that small swarms on large targets are paid as much as full ones) or meet-gap (meet plus, in swarms that "
+        "could cover the whole target, a pull on each UAV that covers nothing alone toward the nearest uncovered "
+        "point); eval always reports Eq. 9",
     )
     g.add_argument(
         "--pull",

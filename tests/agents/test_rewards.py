@@ -1,0 +1,46 @@
+"""Training rewards (agents/rewards.py): ``meet-gap``'s pull toward the holes of a swarm that could fill its target."""
+
+import numpy as np
+
+from agents.rewards import gap_potential
+from agents.rollout import Episode, thrust_to_weights
+from sandbox import CoverageEnv, load_scenario
+from tests.helpers import ROOT
+
+POINTS = np.array([[x, y] for x in np.linspace(0, 1, 11) for y in np.linspace(0, 0.2, 3)])  # a 1 x 0.2 strip
+
+
+def test_gap_potential_pulls_only_redundant_uavs_toward_the_nearest_hole():
+    pos = np.array([[0.1, 0.1], [0.12, 0.1], [0.5, 0.1]])  # 0 and 1 overlap; 2 alone covers the middle
+    phi = gap_potential(pos, POINTS, 0.25, pull=10.0)
+    # 0 and 1 share everything they cover: neither covers a point alone; the nearest hole is x = 0.8
+    assert phi[2] == 0.0
+    hole = POINTS[np.all(((POINTS[None] - pos[:, None]) ** 2).sum(-1) > 0.25**2, axis=0)]
+    assert np.allclose(phi[:2], -10.0 * np.sqrt(((hole[None] - pos[:2, None]) ** 2).sum(-1)).min(1))
+    assert phi[1] > phi[0]  # 1 is nearer the hole
+    full = np.array([[0.1, 0.1], [0.5, 0.1], [0.9, 0.1], [0.5, 0.12]])
+    assert (gap_potential(full, POINTS, 0.25) == 0).all()  # no hole: no pull at all
+
+
+def test_meet_gap_pays_a_redundant_uav_for_closing_on_a_hole():
+    """8 UAVs of r 0.3 could cover paper-exp1-n8's target (limit 1): flying a redundant one toward the
+    nearest hole pays more under meet-gap than under meet, and nothing changes for a swarm that cannot."""
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml")
+
+    def first_reward(reward, radius, sign=1.0):
+        spawn = tuple((0.02 * k - 0.08, 0.0) for k in range(8))  # huddled in a row: 1-6 cover nothing alone
+        env = CoverageEnv(base.with_changes(spawn=spawn, coverage_radius=radius))
+        ep = Episode(env, np.random.default_rng(0), 8, 0.0, reward)
+        ep.observe()
+        pos = env.world.state()[0]
+        out = ep.points[np.all(((ep.points[None] - pos[:, None]) ** 2).sum(-1) > radius**2, axis=0)]
+        thrust = np.zeros((8, 2))
+        if len(out):
+            way = out[np.argmin(((out - pos[3]) ** 2).sum(-1))] - pos[3]
+            thrust[3] = sign * way / np.abs(way).sum()  # UAV 3 heads for the hole nearest it (or away)
+        return ep.step(thrust_to_weights(thrust))[0]
+
+    meet, gap = first_reward("meet", 0.3), first_reward("meet-gap", 0.3)
+    assert gap[3] > meet[3]
+    assert gap[3] > first_reward("meet-gap", 0.3, sign=-1.0)[3]  # closing on the hole pays more than leaving it
+    assert np.array_equal(first_reward("meet", 0.05), first_reward("meet-gap", 0.05))  # limit under 1
