@@ -58,12 +58,12 @@ def test_learned_rally_is_a_policy_of_every_command_and_takes_an_actor(capsys):
     ):
         make_policy("lloyd", env, actor="assets/scratch_actor.pt")
     shares = {}
-    for name, actor in [("learned", "maddpg"), ("learned-rally", "maddpg"), ("learned", None)]:
+    for name, actor in [("learned", "maddpg"), ("learned-rally", "maddpg"), ("learned-links", None)]:
         more = ["--actor", f"assets/{actor}_actor.pt"] if actor else []
         assert main(["eval", "holdout-r008-n8-s", "--policy", name, "--episodes", "3", "--json", *more]) == 0
         r = json.loads(capsys.readouterr().out)
         shares[name, actor] = r["coverage_mean"] / r["limit"]
     # in the S corridor the MADDPG actor's groups never meet (43% of the limit over these 3 episodes); met
-    # by the opening, they cover 87% of it; the default actor meets by itself (97%, docs/training.md)
+    # by the opening, they cover 87% of it; the default policy's groups meet without it (98%, docs/training.md)
     assert shares["learned", "maddpg"] < 0.6 and shares["learned-rally", "maddpg"] > 0.8
-    assert shares["learned", None] > 0.9
+    assert shares["learned-links", None] > 0.9
