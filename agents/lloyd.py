@@ -92,10 +92,11 @@ def spanning_forest(
     done = np.zeros(n, dtype=bool)
     for k in np.unique(labels):
         members = np.flatnonzero(labels == k)
-        centre = pos[members].mean(axis=0)
-        root = int(members[np.argmin(np.hypot(*(pos[members] - centre).T))])
         if roots is not None and int(k) in roots:
             root = int(roots[int(k)])
+        else:
+            centre = pos[members].mean(axis=0)
+            root = int(members[np.argmin(np.hypot(*(pos[members] - centre).T))])
         best = np.full(n, np.inf)
         via = np.full(n, -1, dtype=np.int64)
         node = root

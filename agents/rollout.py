@@ -69,6 +69,7 @@ class Episode:
         self.idx = np.zeros(0, dtype=np.int64)
         self.live_obs = np.zeros((0, self.size), dtype=np.float32)  # observe()'s rows of the live slots
         self.reward = reward
+        self._gap_after: dict[int, float] | None = None  # meet-gap's potentials after the last step
         if reward != "eq9":  # both other rewards build on the difference reward's points
             self.points = target_points(env)
 
@@ -101,8 +102,8 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        gap_before = self._gap() if self.reward == "meet-gap" else None  # before the step, by UAV index
-        if self.model is not None and len(self.idx) > 1:
+        gap_before = self._gap_before() if self.reward == "meet-gap" else None  # by UAV index
+        if self.model is not None:
             live = self.env.live_index
             thrust[live] = kept_thrust(self.env, thrust[live], self.model)
         pull = self.reward in PULL_TO and len(self.idx) > 0
@@ -123,6 +124,7 @@ class Episode:
             rew[self.idx] += self._pull(self.live_obs, next_obs[self.idx], next_alive[self.idx])
         if gap_before is not None:
             after = self._gap()
+            self._gap_after = after
             for i in self.idx.tolist():
                 if next_alive[i] and i in after and i in gap_before:
                     rew[i] += self.gamma * after[i] - gap_before[i]
@@ -130,6 +132,12 @@ class Episode:
         self.obs_d = next_d
         self.t += 1
         return rew, next_obs, next_alive
+
+    def _gap_before(self) -> dict[int, float]:
+        """:meth:`_gap` now: the last step's values while the live set is the same (nothing moves between
+        steps; a kill or an addition in :meth:`observe` changes the set, and with it the holes)."""
+        last = self._gap_after
+        return last if last is not None and list(last) == self.env.live_index.tolist() else self._gap()
 
     def _gap(self) -> dict[int, float]:
         """``meet-gap``'s second potential of each live UAV, by index; zeros unless the live swarm's limit is 1."""

@@ -21,6 +21,15 @@ from sandbox.core.catalog import load
 from sandbox.core.scenario_toml import scenario_to_toml
 from sandbox.files import atomic_write_bytes
 
+#: held-out set 1's six shipped shapes, which sets 6 and 10 fly at other sizes
+HELD1_SHAPES = (
+    "holdout-n12-frame",
+    "holdout-n16-cross",
+    "holdout-n3-square",
+    "holdout-n32-r006-rooms",
+    "holdout-r008-n8-s",
+    "holdout-r015-n4-hexagon",
+)
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -32,11 +41,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
          "holdout3-n8-r010-h", "holdout3-n16-r008-c-loop", "holdout3-n20-r008-ring"),
         [(3, 0.06), (3, 0.08), (5, 0.06)],
     ),
-    "write-held6": (
-        ("holdout-n12-frame", "holdout-n16-cross", "holdout-n3-square",
-         "holdout-n32-r006-rooms", "holdout-r008-n8-s", "holdout-r015-n4-hexagon"),
-        [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)],
-    ),
+    "write-held6": (HELD1_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
     "write-held7": (
         ("holdout2-n16-r006-frame", "holdout2-n20-r006-triangle", "holdout2-n32-r008-big-l",
          "holdout3-n12-r006-comb", "holdout3-n3-r015-rooms", "holdout3-n32-r006-plus"),
@@ -52,11 +57,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
          "gen-r015-n6", "paper-exp2-1x1", "holdout3-n20-r008-ring"),
         [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
     ),
-    "write-held10": (
-        ("holdout-n12-frame", "holdout-n16-cross", "holdout-n3-square",
-         "holdout-n32-r006-rooms", "holdout-r008-n8-s", "holdout-r015-n4-hexagon"),
-        [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
-    ),
+    "write-held10": (HELD1_SHAPES, [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)]),
 }  # fmt: skip
 
 
