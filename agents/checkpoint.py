@@ -193,6 +193,12 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
     return actor, dict(meta)
 
 
+def is_actor_file(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` holds an actor checkpoint (format :data:`ACTOR_FORMAT`) rather than a train state."""
+    data = safe_load(path)
+    return isinstance(data, dict) and data.get("format") == ACTOR_FORMAT
+
+
 def finite_number(value: Any, where: str) -> float:
     """``value`` as a float when it is a finite int or float, else a UserError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):

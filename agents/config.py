@@ -86,6 +86,7 @@ class TrainConfig:
     actions: str = "soft5"  # agents.maddpg.ACTION_MODES
     std_max: float = STD_MAX
     warm_start: str = ""
+    value_warmup: int = 0  # first episodes of a run in which only the value learns (the actor and its spread held)
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
 
     @classmethod
@@ -132,6 +133,7 @@ class TrainConfig:
             "minibatches": (1, 4096),
             "eval_every": (0, MAX_EPISODES),
             "eval_episodes": (1, 1000),
+            "value_warmup": (0, MAX_EPISODES),
         }
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
@@ -184,7 +186,12 @@ class TrainConfig:
         if self.algo != "mappo" and self.eval_every:
             raise UserError("--eval-every: the periodic evaluation is MAPPO's (--algo mappo)")
         if self.algo != "mappo" and self.warm_start:
-            raise UserError("--warm-start: starts MAPPO (--algo mappo) from a MAPPO run's train_state.pt")
+            raise UserError("--warm-start: starts MAPPO (--algo mappo) from a MAPPO run's train_state.pt or an actor")
+        if self.value_warmup and (self.algo != "mappo" or self.value_warmup >= self.episodes):
+            raise UserError(
+                f"--value-warmup: {self.value_warmup} episodes of value-only updates need --algo mappo and "
+                f"fewer than --episodes ({self.episodes})"
+            )
         if self.algo == "mappo" and self.demo_episodes:
             raise UserError("--demo-episodes: the imitation recipe is MADDPG's; MAPPO learns from scratch only")
         if not (math.isfinite(self.bc_alpha) and self.bc_alpha >= 0):

@@ -82,6 +82,8 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
     from .mappo import WARM_PARTS, widen_actions, widen_hidden, widen_inputs
 
     path = cfg.warm_start
+    if checkpoint.is_actor_file(path):
+        return _warm_start_actor(algo, cfg)
     st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
     learner = st["learner"]
     try:
@@ -100,6 +102,32 @@ def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
         "obs_size": old,
         "reward": cfg_then.get("reward"),
         "hidden": cfg_then.get("hidden"),
+    }
+
+
+def _warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
+    """:func:`_warm_start` from an actor file: its weights go into ``algo``'s actor (same layout, actions
+    and widths); the value, its normalisation and the spread stay fresh (``--value-warmup`` trains the value
+    first). Returns what ``meta`` records: the file, its episodes and lineage's total, its reward."""
+    from . import checkpoint
+
+    actor, meta = checkpoint.load_actor(cfg.warm_start)
+    if algo is not None:
+        if actor.hidden != algo.actor.hidden or actor.actions != algo.actor.actions or actor.mode != algo.actor.mode:
+            raise UserError(
+                f"{cfg.warm_start}: hidden/action_mode: an actor of {list(actor.hidden)} flying {actor.mode} does "
+                f"not fit this run's {list(algo.actor.hidden)} flying {algo.actor.mode} (--hidden, --actions)"
+            )
+        algo.actor.load_state_dict(actor.state_dict())
+    lineage = meta.get("lineage") if isinstance(meta.get("lineage"), dict) else {}
+    return {
+        "from": str(cfg.warm_start),
+        "episodes": meta.get("episodes"),
+        "total_episodes": lineage.get("total_episodes"),
+        "obs_size": actor.obs_size,
+        "reward": meta.get("reward"),
+        "hidden": list(actor.hidden),
+        "actor_only": True,
     }
 
 
@@ -291,6 +319,9 @@ def train_mappo(
                         raise _diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()
                     loss.backward()
+                    if done < cfg.value_warmup:  # value warm-up: the actor and its spread take no step
+                        for param in (*algo.actor.parameters(), *algo.std.parameters()):
+                            param.grad = None
                     grad = torch.nn.utils.clip_grad_norm_(algo.parameters(), 0.5)
                     algo.opt.step()
                     n_upd += 1

@@ -7,6 +7,7 @@ python docs/scripts/sweep.py write-held7 DIR   # held-out set 7: 6 shapes of set
 python docs/scripts/sweep.py write-held8 DIR   # held-out set 8: 6 shapes x (3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)
 python docs/scripts/sweep.py write-held9 DIR   # held-out set 9: 6 shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 python docs/scripts/sweep.py write-held10 DIR  # held-out set 10: set 6's shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
+python docs/scripts/sweep.py write-held11 DIR  # held-out set 11: set 7's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -30,6 +31,15 @@ HELD1_SHAPES = (
     "holdout-r008-n8-s",
     "holdout-r015-n4-hexagon",
 )
+#: held-out set 7's six shipped shapes, which set 11 flies at other sizes
+HELD7_SHAPES = (
+    "holdout2-n16-r006-frame",
+    "holdout2-n20-r006-triangle",
+    "holdout2-n32-r008-big-l",
+    "holdout3-n12-r006-comb",
+    "holdout3-n3-r015-rooms",
+    "holdout3-n32-r006-plus",
+)
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -42,11 +52,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
         [(3, 0.06), (3, 0.08), (5, 0.06)],
     ),
     "write-held6": (HELD1_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
-    "write-held7": (
-        ("holdout2-n16-r006-frame", "holdout2-n20-r006-triangle", "holdout2-n32-r008-big-l",
-         "holdout3-n12-r006-comb", "holdout3-n3-r015-rooms", "holdout3-n32-r006-plus"),
-        [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)],
-    ),
+    "write-held7": (HELD7_SHAPES, [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)]),
     "write-held8": (
         ("gen-r006-n10", "gen-n32-r008", "holdout2-n12-r008-zigzag",
          "holdout2-n8-r010-dumbbell", "holdout3-n8-r010-h", "holdout3-n16-r008-c-loop"),
@@ -58,6 +64,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
         [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
     ),
     "write-held10": (HELD1_SHAPES, [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)]),
+    "write-held11": (HELD7_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
 }  # fmt: skip
 
 

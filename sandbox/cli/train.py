@@ -149,7 +149,16 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="start from another MAPPO run's networks, at its end or at a snapshot (RUN/train_state_epN.pt; "
         "new observation inputs get zero weights; with wider --hidden layers than its own, the added units "
         "start with zero outgoing weights, so the nets compute what they did; a fresh optimizer and episode "
-        "count; recorded in the checkpoints' meta)",
+        "count; recorded in the checkpoints' meta), or from an actor file (ACTOR.pt, this run's layout, "
+        "actions and --hidden): its actor, with a fresh value and spread (see --value-warmup)",
+    )
+    g.add_argument(
+        "--value-warmup",
+        type=int,
+        default=d.value_warmup,
+        metavar="EPISODES",
+        help="the run's first EPISODES episodes update only the value (the actor and its spread are held), so a "
+        "fresh value learns the warm-started actor's returns before its advantages move the actor (default 0)",
     )
     p.add_argument(
         "--keep-links",

@@ -52,3 +52,42 @@ def test_a_warm_start_into_narrower_or_other_depth_layers_is_one_line_naming_the
         err = capsys.readouterr().err.strip()
         assert rc == 2 and f"{state}: learner: does not fit" in err and needle in err and "\n" not in err, err
         assert not (tmp_path / "x").exists()
+
+
+def test_a_warm_start_from_an_actor_file_flies_it_and_trains_only_the_value_during_the_warmup(tmp_path):
+    src, held, free = tmp_path / "src", tmp_path / "held", tmp_path / "free"
+    train_mappo(mappo_cfg(2, checkpoint_every=2), src, progress=False)
+    actor_file = src / "actor.pt"
+    given = load_actor(actor_file)[0].state_dict()
+    # 4 episodes in rollouts of 2: the first rollout (episodes 1-2) is inside a warm-up of 2, the second is not
+    train_mappo(mappo_cfg(4, warm_start=str(actor_file), value_warmup=2, snapshots=(0, 2)), held, progress=False)
+    start, at2 = load_actor(held / "actor_ep0.pt")[0].state_dict(), load_actor(held / "actor_ep2.pt")[0].state_dict()
+    end, meta = load_actor(held / "actor.pt")
+    assert all(torch.equal(start[k], given[k]) for k in given)  # the run begins with the file's actor
+    assert all(torch.equal(at2[k], given[k]) for k in given)  # held through the warm-up
+    assert not all(torch.equal(v, given[k]) for k, v in end.state_dict().items())  # and learns after it
+    assert meta["warm_start"]["actor_only"] and meta["warm_start"]["from"] == str(actor_file)
+    # the value learns during the warm-up; the spread is held at its fresh value
+    torch.manual_seed(0)  # the run's seed: the learner the run built before loading the actor
+    fresh = MAPPO((16, 16), mode="soft5")
+    state2 = torch.load(held / "train_state_ep2.pt", weights_only=True)["learner"]
+    assert any(not torch.equal(v, fresh.value.state_dict()[k]) for k, v in state2["value"].items())
+    assert torch.equal(state2["std"]["log_std"], fresh.std.log_std.detach())
+    # without the warm-up the first rollout already moves the actor
+    train_mappo(mappo_cfg(4, warm_start=str(actor_file), snapshots=(2,)), free, progress=False)
+    moved = load_actor(free / "actor_ep2.pt")[0].state_dict()
+    assert not all(torch.equal(moved[k], given[k]) for k in given)
+
+
+def test_an_actor_file_of_other_widths_or_a_warmup_as_long_as_the_run_is_one_line(tmp_path, capsys):
+    src = tmp_path / "src"
+    train_mappo(mappo_cfg(2, checkpoint_every=2), src, progress=False)
+    base = ["train", "paper-exp1-n4", "--algo", "mappo", "--warm-start", str(src / "actor.pt"), "--no-progress"]
+    for extra, needle in [
+        (["--hidden", "32", "32"], f"{src / 'actor.pt'}: hidden/action_mode: an actor of [16, 16]"),
+        (["--hidden", "16", "16", "--episodes", "4", "--value-warmup", "4"], "--value-warmup: 4 episodes"),
+    ]:
+        rc = main([*base, *extra, "--out", str(tmp_path / "x")])
+        err = capsys.readouterr().err.strip()
+        assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
+        assert not (tmp_path / "x").exists()

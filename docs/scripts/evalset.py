@@ -1,0 +1,87 @@
+"""Fly a policy over a set of scenario files and tabulate the held-out bars of docs/training.md.
+
+python docs/scripts/evalset.py fly DIR TAG POLICY [ACTOR] FILES...   # DIR/TAG/<file stem>.json, one per file
+python docs/scripts/evalset.py table DIR TAG=LABEL ...              # the markdown table of those flights
+
+``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
+file whose result is not there yet (so an interrupted set continues where it stopped) and writes its JSON
+atomically. ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
+last row with the bars met and the mean share. A learned flight meets a bar where it reaches 90% of the
+limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
+cells at 90%. The table needs a flight tagged ``lloyd``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from sandbox.files import atomic_write_bytes
+
+EPISODES, SEED, BAR = 20, 0, 0.9
+BASELINES = ("lloyd", "lloyd-fine")
+
+
+def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str]) -> int:
+    """Evaluate ``policy`` on every file not yet flown under ``out / tag``; returns the exit status."""
+    (out / tag).mkdir(parents=True, exist_ok=True)
+    for f in files:
+        dest = out / tag / f"{Path(f).stem}.json"
+        if dest.exists():
+            continue
+        cmd = [sys.executable, "main.py", "eval", f, "--episodes", str(EPISODES), "--seed", str(SEED), "--json"]
+        cmd += ["--policy", policy] + (["--actor", actor] if actor else [])
+        res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if res.returncode != 0:
+            print(f"{f}: eval failed: {res.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
+            return 2
+        atomic_write_bytes(dest, res.stdout.encode())
+        print(f"{tag} {Path(f).stem}: {100 * json.loads(res.stdout)['coverage_of_limit']:.1f}% of the limit")
+    return 0
+
+
+def table(out: Path, flights: list[tuple[str, str]]) -> str:
+    """The markdown table of ``flights`` ((tag, label) pairs) over the scenarios ``lloyd`` flew."""
+    runs = {tag: {p.stem: json.loads(p.read_text()) for p in (out / tag).glob("*.json")} for tag, _ in flights}
+    lloyd = runs["lloyd"]
+    names = sorted(lloyd)
+    head = ["scenario", "limit", *(label for _, label in flights)]
+    lines = ["| " + " | ".join(head) + " |", "| --- | " + " | ".join("---:" for _ in head[1:]) + " |"]
+    bars = {tag: 0 for tag, _ in flights}
+    shares: dict[str, list[float]] = {tag: [] for tag, _ in flights}
+    for name in names:
+        cells = [f"`{name}`", f"{100 * lloyd[name]['limit']:.0f}%"]
+        for tag, _ in flights:
+            res = runs[tag].get(name)
+            if res is None:
+                cells.append("")
+                continue
+            share = res["coverage_of_limit"]
+            shares[tag].append(share)
+            met = share >= BAR if tag in BASELINES else share >= BAR and share >= lloyd[name]["coverage_of_limit"]
+            bars[tag] += met
+            text = f"{100 * share:.1f}"
+            cells.append(text if met or tag in BASELINES else f"**{text}**")
+        lines.append("| " + " | ".join(cells) + " |")
+    last = ["bars met (mean)", ""]
+    last += [f"{bars[t]} ({100 * sum(shares[t]) / max(1, len(shares[t])):.1f}%)" for t, _ in flights]
+    lines.append("| " + " | ".join(last) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) >= 5 and argv[0] == "fly":
+        out, tag, policy, rest = Path(argv[1]), argv[2], argv[3], argv[4:]
+        actor = rest.pop(0) if rest and rest[0].endswith(".pt") else None
+        return fly(out, tag, policy, actor, rest)
+    if len(argv) >= 3 and argv[0] == "table":
+        print(table(Path(argv[1]), [tuple(a.split("=", 1)) if "=" in a else (a, a) for a in argv[2:]]))
+        return 0
+    print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
