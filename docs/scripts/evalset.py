@@ -2,6 +2,7 @@
 
 python docs/scripts/evalset.py fly DIR TAG POLICY [ACTOR] FILES...   # DIR/TAG/<file stem>.json, one per file
 python docs/scripts/evalset.py table DIR TAG=LABEL ...              # the markdown table of those flights
+python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's 50 bars over the 37 scenarios
 
 ``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
 file whose result is not there yet (so an interrupted set continues where it stopped) and writes its JSON
@@ -9,6 +10,11 @@ atomically. ``table`` prints one row per scenario (its limit, then each flight's
 last row with the bars met and the mean share. A learned flight meets a bar where it reaches 90% of the
 limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
 cells at 90%. The table needs a flight tagged ``lloyd``.
+
+``rule`` reads flights of the shipped scenarios (``fly DIR TAG POLICY [ACTOR] scenarios/paper-*.toml
+scenarios/freeform-*.toml scenarios/gen-*.toml scenarios/holdout*.toml``, ``lloyd`` among them) and prints,
+per group, the mean share, the cells at 90% and the cells at least ``lloyd``; the rule's 50 bars are both
+bars on the paper's 9, the generalisation set's 10 and held-out set 1's 6 (and the mean is of those 25).
 """
 
 from __future__ import annotations
@@ -71,6 +77,37 @@ def table(out: Path, flights: list[tuple[str, str]]) -> str:
     return "\n".join(lines)
 
 
+#: the rule's groups of shipped scenarios (file-name prefixes) and whether their bars count in the 50
+GROUPS = (
+    ("paper", ("paper-",), True),
+    ("generalisation", ("freeform-", "gen-"), True),
+    ("held out 1", ("holdout-",), True),
+    ("held out 2", ("holdout2-",), False),
+    ("held out 3", ("holdout3-",), False),
+)
+
+
+def rule(out: Path, tags: list[str]) -> str:
+    """One line per flight: each group's mean share, cells at 90% and cells at least ``lloyd``; the 50 bars."""
+    lloyd = {p.stem: json.loads(p.read_text())["coverage_of_limit"] for p in (out / "lloyd").glob("*.json")}
+    lines = []
+    for tag in tags:
+        got = {p.stem: json.loads(p.read_text())["coverage_of_limit"] for p in (out / tag).glob("*.json")}
+        parts, bars, shares = [], 0, []
+        for label, prefixes, counted in GROUPS:
+            names = sorted(n for n in lloyd if n.startswith(prefixes))
+            cells = [got[n] for n in names if n in got]
+            at90 = sum(got[n] >= BAR for n in names if n in got)
+            over = sum(got[n] >= lloyd[n] for n in names if n in got)
+            bars += (at90 + over) if counted else 0
+            shares += cells if counted else []
+            mean = 100 * sum(cells) / max(1, len(cells))
+            parts.append(f"{label} {mean:.1f}% ({at90}/{len(names)} at 90%; {over}/{len(names)} >= lloyd)")
+        mean25 = 100 * sum(shares) / max(1, len(shares))
+        lines.append(f"{tag}: {bars} of 50 bars; " + "; ".join(parts) + f"; mean of {len(shares)} {mean25:.2f}%")
+    return "\n".join(lines)
+
+
 def main(argv: list[str]) -> int:
     if len(argv) >= 5 and argv[0] == "fly":
         out, tag, policy, rest = Path(argv[1]), argv[2], argv[3], argv[4:]
@@ -78,6 +115,9 @@ def main(argv: list[str]) -> int:
         return fly(out, tag, policy, actor, rest)
     if len(argv) >= 3 and argv[0] == "table":
         print(table(Path(argv[1]), [tuple(a.split("=", 1)) if "=" in a else (a, a) for a in argv[2:]]))
+        return 0
+    if len(argv) >= 3 and argv[0] == "rule":
+        print(rule(Path(argv[1]), argv[2:]))
         return 0
     print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
     return 2
