@@ -194,8 +194,12 @@ def load_actor(path: str | os.PathLike[str], obs_layout: str = OBS_LAYOUT_ID) ->
 
 
 def is_actor_file(path: str | os.PathLike[str]) -> bool:
-    """Whether ``path`` holds an actor checkpoint (format :data:`ACTOR_FORMAT`) rather than a train state."""
-    data = safe_load(path)
+    """Whether ``path`` holds an actor checkpoint (format :data:`ACTOR_FORMAT`); a file that does not load is
+    not one (the reader the caller falls back to names what is wrong with it)."""
+    try:
+        data = safe_load(path)
+    except UserError:
+        return False
     return isinstance(data, dict) and data.get("format") == ACTOR_FORMAT
 
 
