@@ -1,0 +1,73 @@
+"""docs/scripts/evalset.py and soup.py: the bars that decide which actor is bundled, and the weight mean."""
+
+import importlib.util
+import json
+
+import torch
+
+from agents.checkpoint import actor_checkpoint, load_actor, save
+from agents.maddpg import Actor
+from sandbox.core.observation import OBS_SIZE
+from tests.helpers import ROOT
+
+
+def _script(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "docs" / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _flights(tmp_path, shares):
+    """``shares``: {tag: {scenario: share of the limit}} written as ``eval --json`` results."""
+    for tag, cells in shares.items():
+        (tmp_path / tag).mkdir()
+        for name, share in cells.items():
+            result = {"coverage_of_limit": share, "limit": 0.5}
+            (tmp_path / tag / f"{name}.json").write_text(json.dumps(result))
+
+
+def test_a_bar_is_90_percent_of_the_limit_and_at_least_lloyd_and_the_baselines_count_cells_at_90(tmp_path):
+    evalset = _script("evalset")
+    _flights(
+        tmp_path,
+        {
+            "lloyd": {"a": 0.95, "b": 0.80, "c": 0.91},
+            "new": {"a": 0.94, "b": 0.89, "c": 0.99},  # a: under lloyd; b: under 90%; c: both bars
+            "lloyd-fine": {"a": 0.99, "b": 0.90, "c": 0.5},
+        },
+    )
+    table = evalset.table(tmp_path, [("new", "New"), ("lloyd", "lloyd"), ("lloyd-fine", "fine")]).splitlines()
+    assert table[0] == "| scenario | limit | New | lloyd | fine |"
+    assert table[2] == "| `a` | 50% | **94.0** | 95.0 | 99.0 |"
+    assert table[3] == "| `b` | 50% | **89.0** | 80.0 | 90.0 |"
+    assert table[4] == "| `c` | 50% | 99.0 | 91.0 | 50.0 |"
+    assert table[-1] == "| bars met (mean) |  | 1 (94.0%) | 2 (88.7%) | 2 (79.7%) |"
+
+
+def test_the_rule_counts_both_bars_on_the_paper_generalisation_and_first_held_out_scenarios_only(tmp_path):
+    evalset = _script("evalset")
+    lloyd = {"paper-x": 0.95, "gen-y": 0.80, "holdout-z": 0.98, "holdout2-w": 0.99}
+    _flights(tmp_path, {"lloyd": lloyd, "new": {"paper-x": 0.96, "gen-y": 0.85, "holdout-z": 0.97, "holdout2-w": 0.5}})
+    line = evalset.rule(tmp_path, ["new"])
+    # paper-x: 2 bars; gen-y: over lloyd, under 90%: 1; holdout-z: at 90%, under lloyd: 1; holdout2 not counted
+    assert line.startswith("new: 4 of 50 bars; paper 96.0% (1/1 at 90%; 1/1 >= lloyd)")
+    assert "held out 2 50.0% (0/1 at 90%; 0/1 >= lloyd)" in line and line.endswith("mean of 3 92.67%")
+
+
+def test_a_soup_is_the_weight_by_weight_mean_and_names_what_it_averaged(tmp_path):
+    soup = _script("soup")
+    paths = []
+    for seed in (0, 1):
+        torch.manual_seed(seed)
+        path = tmp_path / f"a{seed}.pt"
+        save(actor_checkpoint(Actor(OBS_SIZE, (8, 8)), {"episodes": 10 * (seed + 1), "figures": {"x": 1}}), path)
+        paths.append(str(path))
+    assert soup.main([str(tmp_path / "soup.pt"), "two seeds", *paths]) == 0
+    mean, meta = load_actor(tmp_path / "soup.pt")
+    a, b = (load_actor(p)[0].state_dict() for p in paths)
+    assert all(torch.allclose(v, (a[k] + b[k]) / 2) for k, v in mean.state_dict().items())
+    assert meta["average"] == {"of": paths, "note": "two seeds"} and "figures" not in meta
+    save(actor_checkpoint(Actor(OBS_SIZE, (4, 8)), {}), tmp_path / "other.pt")
+    assert soup.main([str(tmp_path / "bad.pt"), "x", paths[0], str(tmp_path / "other.pt")]) == 2
+    assert not (tmp_path / "bad.pt").exists()
