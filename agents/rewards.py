@@ -35,6 +35,14 @@ each UAV that covers no point of the target alone, toward the nearest point
 of the target that no UAV covers. In such a swarm a redundant UAV earns no
 difference reward wherever it hovers near covered ground, so nothing tells
 it where the holes are (the tips of a star, the corners of a triangle).
+
+``meet-cell``: ``meet-gap`` plus, in the same swarms, a pull on every other
+UAV toward the nearest uncovered point of its own Voronoi cell (the points
+nearer to it than to any other UAV), 0 where its cell has none: each hole
+pulls the UAV whose cell it lies in, the part of Lloyd's centroid step that
+fills holes. Where the star's tips stay uncovered, the UAVs next to them
+cover ground of their own, so ``meet-gap`` leaves them unpulled, and the
+difference reward pays the few points they would gain too little to learn.
 """
 
 from __future__ import annotations
@@ -44,13 +52,16 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap")
+REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap", "meet-cell")
+#: the rewards with :func:`gap_potential`'s second pull (``meet-cell`` with its own-cell part)
+GAP_REWARDS = ("meet-gap", "meet-cell")
 #: the observation columns each pulling reward's potential measures the distance to
 PULL_TO = {
     "rendezvous": OBS_SLICES["target_centroid"],
     "meet": OBS_SLICES["meeting_point"],
     "meet-share": OBS_SLICES["meeting_point"],
     "meet-gap": OBS_SLICES["meeting_point"],
+    "meet-cell": OBS_SLICES["meeting_point"],
 }
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
@@ -116,11 +127,15 @@ def rendezvous_potential(obs: np.ndarray, pull: float = PULL, toward: slice = PU
     return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist
 
 
-def gap_potential(pos: np.ndarray, points: np.ndarray, radius: float, pull: float = PULL) -> np.ndarray:
+def gap_potential(
+    pos: np.ndarray, points: np.ndarray, radius: float, pull: float = PULL, cells: bool = False
+) -> np.ndarray:
     """``meet-gap``'s second potential for UAVs at ``pos`` (n, 2):
     ``Phi_i = -pull * |p_i - nearest uncovered point|`` for each UAV that covers no point of ``points``
-    alone, 0 for the others and for every UAV when no point is uncovered. The caller applies it only to
-    swarms whose limit is 1."""
+    alone, 0 for the others and for every UAV when no point is uncovered. With ``cells`` (``meet-cell``)
+    each other UAV gets ``-pull * |p_i - nearest uncovered point of its Voronoi cell|`` (the points nearer
+    to it than to any other UAV; ties to the lower index), 0 where its cell has none. The caller applies it
+    only to swarms whose limit is 1."""
     n = len(pos)
     if n == 0 or not len(points):
         return np.zeros(n)
@@ -132,4 +147,9 @@ def gap_potential(pos: np.ndarray, points: np.ndarray, radius: float, pull: floa
         return np.zeros(n)
     alone = (cover & (count == 1)[None, :]).any(1)
     nearest = np.sqrt(d2[:, holes].min(1))
-    return np.where(alone, 0.0, -pull * nearest)
+    own = np.zeros(n)
+    if cells:
+        owner = d2.argmin(0)  # (P,): the UAV whose Voronoi cell each point lies in
+        mine = (owner[None, :] == np.arange(n)[:, None]) & holes[None, :]  # (n, P): the holes of each cell
+        own = np.where(mine.any(1), -pull * np.sqrt(np.where(mine, d2, np.inf).min(1)), 0.0)
+    return np.where(alone, own, -pull * nearest)

@@ -21,6 +21,7 @@ from .links import kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
+    GAP_REWARDS,
     PULL,
     PULL_TO,
     difference_rewards,
@@ -50,7 +51,7 @@ class Episode:
         keep_links: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share`` or
-        ``meet-gap`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount
+        ``meet-gap`` or ``meet-cell`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount
         and the pull, which the shaping of every reward but ``eq9`` and ``difference`` uses; ``keep_links``: the
         thrust asked for goes through :func:`agents.links.keep_links` before the env flies it, as ``learned-links``
         flies an actor (the rule is then part of the env the learner sees; it records the actions it asked for)."""
@@ -102,7 +103,7 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        gap_before = self._gap_before() if self.reward == "meet-gap" else None  # by UAV index
+        gap_before = self._gap_before() if self.reward in GAP_REWARDS else None  # by UAV index
         if self.model is not None:
             live = self.env.live_index
             thrust[live] = kept_thrust(self.env, thrust[live], self.model)
@@ -146,7 +147,8 @@ class Episode:
         if limit_share(env) < 1.0:
             return dict.fromkeys(live.tolist(), 0.0)
         pos = env.world.state()[0][live]
-        return dict(zip(live.tolist(), gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull)))
+        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.reward == "meet-cell")
+        return dict(zip(live.tolist(), phi))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """The pull's shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""

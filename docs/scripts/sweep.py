@@ -8,6 +8,7 @@ python docs/scripts/sweep.py write-held8 DIR   # held-out set 8: 6 shapes x (3, 
 python docs/scripts/sweep.py write-held9 DIR   # held-out set 9: 6 shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 python docs/scripts/sweep.py write-held10 DIR  # held-out set 10: set 6's shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 python docs/scripts/sweep.py write-held11 DIR  # held-out set 11: set 7's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
+python docs/scripts/sweep.py write-held12 DIR  # held-out set 12: set 9's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
@@ -40,6 +41,15 @@ HELD7_SHAPES = (
     "holdout3-n3-r015-rooms",
     "holdout3-n32-r006-plus",
 )
+#: held-out set 9's six shipped shapes, which set 12 flies at other sizes
+HELD9_SHAPES = (
+    "gen-n12-l",
+    "gen-n16-square",
+    "gen-n3-triangle",
+    "gen-r015-n6",
+    "paper-exp2-1x1",
+    "holdout3-n20-r008-ring",
+)
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -58,13 +68,10 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
          "holdout2-n8-r010-dumbbell", "holdout3-n8-r010-h", "holdout3-n16-r008-c-loop"),
         [(3, 0.15), (12, 0.15), (16, 0.08), (32, 0.15)],
     ),
-    "write-held9": (
-        ("gen-n12-l", "gen-n16-square", "gen-n3-triangle",
-         "gen-r015-n6", "paper-exp2-1x1", "holdout3-n20-r008-ring"),
-        [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)],
-    ),
+    "write-held9": (HELD9_SHAPES, [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)]),
     "write-held10": (HELD1_SHAPES, [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)]),
     "write-held11": (HELD7_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
+    "write-held12": (HELD9_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
 }  # fmt: skip
 
 

@@ -110,7 +110,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         "point nearest its centroid) or meet-share (meet with the difference reward divided by the live swarm's limit, "
         "so that small swarms on large targets are paid as much as full ones) or meet-gap (meet plus, in swarms that "
         "could cover the whole target, a pull on each UAV that covers nothing alone toward the nearest uncovered "
-        "point); eval always reports Eq. 9",
+        "point) or meet-cell (meet-gap plus, in the same swarms, a pull on every other UAV toward the nearest "
+        "uncovered point of its own Voronoi cell); eval always reports Eq. 9",
     )
     g.add_argument(
         "--pull",

@@ -44,3 +44,19 @@ def test_meet_gap_pays_a_redundant_uav_for_closing_on_a_hole():
     assert gap[3] > meet[3]
     assert gap[3] > first_reward("meet-gap", 0.3, sign=-1.0)[3]  # closing on the hole pays more than leaving it
     assert np.array_equal(first_reward("meet", 0.05), first_reward("meet-gap", 0.05))  # limit under 1
+    assert np.array_equal(first_reward("meet", 0.05), first_reward("meet-cell", 0.05))
+    assert first_reward("meet-cell", 0.3)[3] > first_reward("meet-cell", 0.3, sign=-1.0)[3]
+
+
+def test_meet_cell_also_pulls_each_covering_uav_toward_the_holes_of_its_own_voronoi_cell():
+    pos = np.array([[0.1, 0.1], [0.12, 0.1], [0.5, 0.1]])  # as above: 2 alone covers the middle
+    gap, cell = gap_potential(pos, POINTS, 0.25, pull=10.0), gap_potential(pos, POINTS, 0.25, pull=10.0, cells=True)
+    assert np.array_equal(cell[:2], gap[:2])  # the redundant UAVs are pulled as under meet-gap
+    d2 = ((POINTS[None] - pos[:, None]) ** 2).sum(-1)
+    hole_of_2 = (d2.min(0) > 0.25**2) & (d2.argmin(0) == 2)  # uncovered points nearer 2 than 0 or 1
+    assert hole_of_2.any() and gap[2] == 0.0
+    assert np.isclose(cell[2], -10.0 * np.sqrt(d2[2, hole_of_2].min()))
+    # two covering UAVs, the hole (x >= 0.9) in the second's cell: only the second is pulled, by its distance
+    two = np.array([[0.25, 0.1], [0.6, 0.1]])
+    assert np.allclose(gap_potential(two, POINTS, 0.28, pull=10.0, cells=True), [0.0, -3.0])
+    assert (gap_potential(two, POINTS, 0.28, pull=10.0) == 0.0).all()
