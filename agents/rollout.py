@@ -50,11 +50,12 @@ class Episode:
         pull: float = PULL,
         keep_links: bool = False,
     ) -> None:
-        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share`` or
-        ``meet-gap`` or ``meet-cell`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the learner's discount
-        and the pull, which the shaping of every reward but ``eq9`` and ``difference`` uses; ``keep_links``: the
-        thrust asked for goes through :func:`agents.links.keep_links` before the env flies it, as ``learned-links``
-        flies an actor (the rule is then part of the env the learner sees; it records the actions it asked for)."""
+        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
+        ``meet-gap`` or ``meet-cell`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the
+        learner's discount and the pull, which the shaping of every reward but ``eq9`` and ``difference`` uses;
+        ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
+        as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
+        actions it asked for)."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.model = step_model(env.scenario.dt) if keep_links else None
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))

@@ -264,9 +264,9 @@ def train_mappo(
             write_log(out / "eval.csv", evals, EVAL_FIELDS)
         if rows:
             extra = f" + {cfg.random_mix} random targets" if cfg.random_targets > 0 else ""
-            src = Path(cfg.warm_start)
-            start = f"warm start from {src.name if warm and warm.get('actor_only') else src.parent.name}"
-            start = start if cfg.warm_start else "from scratch"
+            src, start = Path(cfg.warm_start), "from scratch"
+            if cfg.warm_start:  # an actor file by its name, a run's train state by its run's folder
+                start = f"warm start from {src.name if warm and warm.get('actor_only') else src.parent.name}"
             title = f"MAPPO {start} ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
         if episode in cfg.snapshots:  # the actor to fly, and the state a later run can --warm-start from
