@@ -148,8 +148,10 @@ def gap_potential(
     alone = (cover & (count == 1)[None, :]).any(1)
     nearest = np.sqrt(d2[:, holes].min(1))
     own = np.zeros(n)
-    if cells:
-        owner = d2.argmin(0)  # (P,): the UAV whose Voronoi cell each point lies in
-        mine = (owner[None, :] == np.arange(n)[:, None]) & holes[None, :]  # (n, P): the holes of each cell
-        own = np.where(mine.any(1), -pull * np.sqrt(np.where(mine, d2, np.inf).min(1)), 0.0)
+    if cells:  # each hole's owner is the UAV whose Voronoi cell it lies in; each UAV its nearest owned hole
+        to_holes = d2[:, holes]
+        owner = to_holes.argmin(0)
+        best = np.full(n, np.inf)
+        np.minimum.at(best, owner, to_holes[owner, np.arange(len(owner))])
+        own = np.where(np.isfinite(best), -pull * np.sqrt(best), 0.0)
     return np.where(alone, own, -pull * nearest)

@@ -5,8 +5,7 @@ python docs/scripts/evalset.py table DIR TAG=LABEL ...              # the markdo
 python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's 50 bars over the 37 scenarios
 
 ``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
-file whose result is not there yet (so an interrupted set continues where it stopped) and writes its JSON
-atomically. ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
+file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically. ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
 last row with the bars met and the mean share. A learned flight meets a bar where it reaches 90% of the
 limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
 cells at 90%. The table needs a flight tagged ``lloyd``.
@@ -48,9 +47,14 @@ def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str]) -
     return 0
 
 
+def _flight(out: Path, tag: str) -> dict[str, dict]:
+    """The ``eval --json`` results flown under ``out / tag``, by scenario file stem."""
+    return {p.stem: json.loads(p.read_text()) for p in (out / tag).glob("*.json")}
+
+
 def table(out: Path, flights: list[tuple[str, str]]) -> str:
     """The markdown table of ``flights`` ((tag, label) pairs) over the scenarios ``lloyd`` flew."""
-    runs = {tag: {p.stem: json.loads(p.read_text()) for p in (out / tag).glob("*.json")} for tag, _ in flights}
+    runs = {tag: _flight(out, tag) for tag, _ in flights}
     lloyd = runs["lloyd"]
     names = sorted(lloyd)
     head = ["scenario", "limit", *(label for _, label in flights)]
@@ -89,16 +93,17 @@ GROUPS = (
 
 def rule(out: Path, tags: list[str]) -> str:
     """One line per flight: each group's mean share, cells at 90% and cells at least ``lloyd``; the 50 bars."""
-    lloyd = {p.stem: json.loads(p.read_text())["coverage_of_limit"] for p in (out / "lloyd").glob("*.json")}
+    lloyd = {name: r["coverage_of_limit"] for name, r in _flight(out, "lloyd").items()}
     lines = []
     for tag in tags:
-        got = {p.stem: json.loads(p.read_text())["coverage_of_limit"] for p in (out / tag).glob("*.json")}
+        got = {name: r["coverage_of_limit"] for name, r in _flight(out, tag).items()}
         parts, bars, shares = [], 0, []
         for label, prefixes, counted in GROUPS:
             names = sorted(n for n in lloyd if n.startswith(prefixes))
-            cells = [got[n] for n in names if n in got]
-            at90 = sum(got[n] >= BAR for n in names if n in got)
-            over = sum(got[n] >= lloyd[n] for n in names if n in got)
+            flown = [n for n in names if n in got]
+            cells = [got[n] for n in flown]
+            at90 = sum(got[n] >= BAR for n in flown)
+            over = sum(got[n] >= lloyd[n] for n in flown)
             bars += (at90 + over) if counted else 0
             shares += cells if counted else []
             mean = 100 * sum(cells) / max(1, len(cells))
