@@ -9,9 +9,12 @@ python docs/scripts/sweep.py write-held9 DIR   # held-out set 9: 6 shapes x (3, 
 python docs/scripts/sweep.py write-held10 DIR  # held-out set 10: set 6's shapes x (3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)
 python docs/scripts/sweep.py write-held11 DIR  # held-out set 11: set 7's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held12 DIR  # held-out set 12: set 9's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
+python docs/scripts/sweep.py write-held13 DIR  # held-out set 13: 6 new shapes x (3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
-else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``.
+else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. Set 13's shapes
+(:data:`NEW_SHAPES`) are no shipped scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range
+replaced.
 """
 
 from __future__ import annotations
@@ -19,7 +22,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import shapely
+
 from sandbox.core.catalog import load
+from sandbox.core.scenario import Scenario
 from sandbox.core.scenario_toml import scenario_to_toml
 from sandbox.files import atomic_write_bytes
 
@@ -50,6 +56,26 @@ HELD9_SHAPES = (
     "paper-exp2-1x1",
     "holdout3-n20-r008-ring",
 )
+
+
+def _crescent() -> list[tuple[float, float]]:
+    """A disk of radius 0.75 less one of 0.55 whose centre is 0.3 east: two horns open to the east."""
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.75, quad_segs=8), shapely.Point(0.3, 0).buffer(0.55))
+    return [(round(x, 3), round(y, 3)) for x, y in ring.exterior.coords[:-1]]
+
+
+#: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
+NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
+             (0.7, 0.65)], [], 0.4),
+    "crescent": (_crescent(), [], 0.35),
+    "chevron": ([(-0.7, 0.7), (-0.3, 0.7), (0.5, 0.0), (-0.3, -0.7), (-0.7, -0.7), (0.1, 0.0)], [], 0.5),
+    "diamond-frame": ([(0.85, 0.0), (0.0, 0.85), (-0.85, 0.0), (0.0, -0.85)],
+                      [[(0.45, 0.0), (0.0, 0.45), (-0.45, 0.0), (0.0, -0.45)]], 0.45),
+    "hourglass": ([(-0.7, 0.75), (0.7, 0.75), (0.08, 0.0), (0.7, -0.75), (-0.7, -0.75), (-0.08, 0.0)], [], 0.3),
+    "stairs": ([(-0.8, -0.8), (0.8, -0.8), (0.8, -0.4), (0.4, -0.4), (0.4, 0.0), (0.0, 0.0), (0.0, 0.4),
+                (-0.4, 0.4), (-0.4, 0.8), (-0.8, 0.8)], [], 0.6),
+}  # fmt: skip
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -72,7 +98,19 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held10": (HELD1_SHAPES, [(3, 0.15), (12, 0.08), (16, 0.15), (32, 0.06)]),
     "write-held11": (HELD7_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
     "write-held12": (HELD9_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
+    "write-held13": (tuple(NEW_SHAPES), [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]),
 }  # fmt: skip
+
+
+def _shape(name: str) -> tuple[Scenario, str]:
+    """The scenario whose target a set takes, and the short name its files carry."""
+    if name in NEW_SHAPES:
+        outer, holes, comm = NEW_SHAPES[name]
+        base = load("holdout3-n8-r010-h").with_changes(target=tuple(outer), holes=tuple(map(tuple, holes)))
+        return base.with_changes(comm_range=comm, description=f"held-out set 13's {name}, comm range {comm}"), name
+    if name.startswith(("gen-", "paper-")):  # named by size, not by shape: keep the whole name
+        return load(name), name
+    return load(name), name.split("-", 1)[1] if name.startswith("freeform-") else name.rsplit("-", 1)[1]
 
 
 def write(shapes: tuple[str, ...], sizes: list[tuple[int, float]], out: Path) -> list[Path]:
@@ -80,11 +118,7 @@ def write(shapes: tuple[str, ...], sizes: list[tuple[int, float]], out: Path) ->
     out.mkdir(parents=True, exist_ok=True)
     files = []
     for shape in shapes:
-        shipped = load(shape)
-        if shape.startswith(("gen-", "paper-")):  # named by size, not by shape: keep the whole name
-            short = shape
-        else:
-            short = shape.split("-", 1)[1] if shape.startswith("freeform-") else shape.rsplit("-", 1)[1]
+        shipped, short = _shape(shape)
         for count, radius in sizes:
             resized = shipped.with_changes(
                 count=count, coverage_radius=radius, name=f"{shape} with {count} UAVs of r {radius}"

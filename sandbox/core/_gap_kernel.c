@@ -8,15 +8,17 @@
 
 #define GAP_SECTORS 8
 #define GAP_BANDS 4
+#define OPEN_UNIT 0.1 /* observation.OPEN_UNIT */
 
-/* The gap view of n UAVs at pos ((n, 2) rows, the target's frame) with component labels, on the m
- * target points (px, py) (float32, as numpy casts them), each standing for point_area: the 32 values
- * of UAV i, column sector * 4 + band, go to out[i * stride ...] as float32. The arithmetic is
- * numpy's: float32 offsets and squared distances against float32 thresholds, then
- * a = count * point_area / (pi r^2) and a / (1 + a) in double. Called by ddm_work_finish. Returns 0,
+/* The gap view and the open view of n UAVs at pos ((n, 2) rows, the target's frame) with component
+ * labels, on the m target points (px, py) (float32, as numpy casts them), each standing for point_area:
+ * the gap view's 32 values of UAV i, column sector * 4 + band, go to out[i * stride ...], the open view's
+ * 8, column sector, to open_out[i * stride ...], as float32. The arithmetic is numpy's: float32 offsets
+ * and squared distances against float32 thresholds, then a = count * point_area / (pi r^2) (the open
+ * view's in OPEN_UNIT disk areas) and a / (1 + a) in double. Called by ddm_work_finish. Returns 0,
  * -1 when out of memory, -3 when a label is outside 0 .. n - 1. */
 static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
-                     int64_t m, double radius, double point_area, float *out, int64_t stride)
+                     int64_t m, double radius, double point_area, float *out, float *open_out, int64_t stride)
 {
     const int64_t width = GAP_SECTORS * GAP_BANDS;
     int64_t count = 0;
@@ -27,16 +29,19 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
             count = labels[i] + 1;
     }
     if (n == 0 || m == 0) {
-        for (int64_t i = 0; i < n; i++)
+        for (int64_t i = 0; i < n; i++) {
             memset(out + i * stride, 0, sizeof(float) * (size_t)width);
+            memset(open_out + i * stride, 0, sizeof(float) * GAP_SECTORS);
+        }
         return 0;
     }
     uint8_t *per = calloc((size_t)(count * m), 1); /* coverers per (component, point), capped at 2 */
-    uint8_t *cell = malloc((size_t)m); /* one UAV's cell for each point */
+    uint8_t *cell = malloc((size_t)(2 * m)); /* one UAV's gap-view cell, then its open-view sector, per point */
     if (!per || !cell) {
         free(per), free(cell);
         return -1;
     }
+    uint8_t *open_cell = cell + m;
     const float r2 = (float)(radius * radius);
     float edge2[GAP_BANDS - 1];
     for (int b = 0; b < GAP_BANDS - 1; b++) {
@@ -45,6 +50,7 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
     }
     const float e0 = edge2[0], e1 = edge2[1], e2 = edge2[2];
     const double unit = point_area / (M_PI * (radius * radius)); /* one point's area in disk areas */
+    const double open_unit = point_area / (OPEN_UNIT * M_PI * (radius * radius));
     for (int64_t i = 0; i < n; i++) {
         const float xi = (float)pos[2 * i], yi = (float)pos[2 * i + 1];
         uint8_t *row = per + labels[i] * m;
@@ -65,6 +71,8 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
             const int32_t gap = (int32_t)row[p] == (int32_t)(d2 < r2); /* 0 where another member covers it */
             const int32_t at = sector * GAP_BANDS + band;
             cell[p] = (uint8_t)(at + (1 - gap) * ((int32_t)width - at)); /* width: not a gap */
+            const int32_t open = ((int32_t)row[p] == 0) & (d2 < e0); /* no member covers it, within 2r */
+            open_cell[p] = (uint8_t)(sector + (1 - open) * (GAP_SECTORS - sector)); /* GAP_SECTORS: not open */
         }
         int64_t hist[4][GAP_SECTORS * GAP_BANDS + 1] = {{0}}; /* four histograms: no chains of stores to one count */
         int64_t p = 0;
@@ -75,6 +83,13 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
         for (int64_t c = 0; c < width; c++) {
             const double a = (double)(hist[0][c] + hist[1][c] + hist[2][c] + hist[3][c]) * unit;
             out[i * stride + c] = (float)(a / (1.0 + a));
+        }
+        int64_t open_hist[GAP_SECTORS + 1] = {0};
+        for (int64_t q = 0; q < m; q++)
+            open_hist[open_cell[q]]++;
+        for (int64_t c = 0; c < GAP_SECTORS; c++) {
+            const double a = (double)open_hist[c] * open_unit;
+            open_out[i * stride + c] = (float)(a / (1.0 + a));
         }
     }
     free(per), free(cell);

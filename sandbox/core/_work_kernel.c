@@ -16,7 +16,7 @@
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
     /* observation rows of obs_stride values: obs_size values, the gap view's 32 on the n_gap points, the fleet
-     * share, then the caller's (the meeting point, written by sandbox.core.backend) */
+     * share, the caller's two (the meeting point, written by sandbox.core.backend), then the open view's 8 */
     int64_t obs_stride, n_gap;
     const float *gap_x, *gap_y;
     double gap_area;
@@ -65,8 +65,8 @@ int64_t ddm_work_tables(struct ddm_work *W, int64_t n)
 /* After the tables (W->labels, W->near, W->count and the collision pairs W->pairs, from
  * ddm_work_tables or written by the caller): the raster areas (when W->raster is set; else the
  * caller wrote comp, own and total), the target sensor (when W->ox is set; else the caller wrote
- * it), the agents per component, the observations with the gap view on W->gap_x, gap_y (n_gap
- * points, each standing for gap_area) and the fleet share, collisions per agent, the penalty and reward
+ * it), the agents per component, the observations with the gap view and the open view on W->gap_x,
+ * gap_y (n_gap points, each standing for gap_area) and the fleet share, collisions per agent, the penalty and reward
  * (Eqs. 7-9, as sandbox.core.reward) and the largest component (graph.component_key's order),
  * from W->pv[0 .. n). Returns 0; -1 when out of memory, -2 when n or the sizes disagree with the
  * buffers, -3 when a label, neighbour or pair index is out of range. */
@@ -74,7 +74,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
 {
     if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
         return -2;
-    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride < W->obs_size + 33 || W->n_gap < 0)
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride < W->obs_size + 43 || W->n_gap < 0)
         return -2;
     const int64_t count = W->count, k = W->k;
     for (int64_t i = 0; i < n; i++) {
@@ -111,7 +111,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
     ddm_fill_obs(W->pv, n, W->near, k, W->sensor, W->n_sensor, own_cov, group_cov, group_size, W->head, W->radius,
                  W->comm_range, W->vmax, W->obs_stride, W->obs);
     int64_t gap = ddm_gap_view(W->local, n, W->labels, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
-                               W->obs + W->obs_size, W->obs_stride);
+                               W->obs + W->obs_size, W->obs + W->obs_size + 35, W->obs_stride);
     if (gap < 0)
         return gap;
     for (int64_t i = 0; i < n; i++)

@@ -9,7 +9,8 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
   the agents per component, the target sensor
   (:func:`sandbox.core.observation.target_sensor`), the observations
   (:func:`sandbox.core.observation.build_observations`, then the gap view,
-  :func:`sandbox.core.observation.gap_view`, the fleet share and the meeting point), the penalty and reward
+  :func:`sandbox.core.observation.gap_view`, the fleet share, the meeting point and the open view,
+  :func:`sandbox.core.observation.open_view`), the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
   component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
 
@@ -37,7 +38,7 @@ from .reward import collision_penalty, coverage_reward
 from .work import F32, F64, I64, Work, checked, f64
 
 BACKENDS = ("auto", "numpy", "c")
-#: the observation columns after the ones the C kernel writes (its rows end with the fleet share)
+#: the observation columns the C kernel leaves to Python (between its fleet share and its open view)
 MEET = observation.OBS_SLICES["meeting_point"]
 
 
@@ -95,7 +96,9 @@ class NumpyBackend:
         )
         gap = observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
-        obs = np.concatenate([obs, gap, fleet, observation.meeting_offsets(pv, frame)], axis=1)
+        meet = observation.meeting_offsets(pv, frame)
+        opened = observation.open_view(local, labels, gaps[0], frame.radius, gaps[1])
+        obs = np.concatenate([obs, gap, fleet, meet, opened], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
@@ -195,7 +198,7 @@ class CBackend(NumpyBackend):
             raise ValueError(f"ddm_work_finish: {'index out of range' if code == -3 else 'sizes disagree'}")
         if raster:
             comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
-        w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values after the ones C writes
+        w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values C leaves out
         return Outcome(
             comp,
             own,
@@ -206,28 +209,6 @@ class CBackend(NumpyBackend):
             w.hits[0, :n].copy(),
             S.largest,
         )
-
-    def gap_view(
-        self, pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float
-    ) -> np.ndarray:
-        n = len(pos)
-        if n == 0 or len(points) == 0:
-            return super().gap_view(pos, labels, points, radius, point_area)
-        pts, area = observation.gap_sample(n, points, point_area)
-        if self._gap_points is None or self._gap_points[0] is not pts:  # once per target placement
-            q = checked(np.ascontiguousarray(pts, dtype=F32), F32, (len(pts), 2), "gap points")
-            self._gap_points = (pts, q, self.ffi.from_buffer("float[]", q))
-        f = self.ffi.from_buffer
-        p = f64(pos, (n, 2), "gap pos")
-        lab = checked(np.ascontiguousarray(labels, dtype=I64), I64, (n,), "gap labels")
-        out = np.empty((n, observation.GAP_SECTORS * len(observation.GAP_BANDS)), dtype=F32)
-        _, q, q_buf = self._gap_points
-        code = self.lib.ddm_gap_view(
-            f("double[]", p), n, f("int64_t[]", lab), q_buf, len(q), radius, area, f("float[]", out)
-        )
-        if code < 0:
-            raise MemoryError("ddm_gap_view: out of memory") if code == -1 else ValueError("ddm_gap_view: labels")
-        return out
 
     def _attach(self, w: Work, coverage: Any, offsets: np.ndarray, frame: Frame) -> tuple:
         """Point ``w`` at the constants of this coverage, sensor and frame; ``w.attached`` becomes

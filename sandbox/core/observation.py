@@ -12,11 +12,15 @@ broadcasts; without it a UAV cannot tell a whole swarm of 3 from 3 of 32 that
 have not met yet), and the meeting point: the target's point nearest its
 centroid (:func:`meeting_point`; the centroid itself where it lies on the
 target), a place every UAV can compute from Assumption 1 alone and which,
-unlike the centroid of a ring or a frame, lies on the target. The layout is
-:data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved actors. Each
-layout appends to the one before (v3 adds the gap view to v2, v4 the fleet
-share to v3, v5 the meeting point to v4), so an actor saved for an earlier
-one reads the first values of today's observation.
+unlike the centroid of a ring or a frame, lies on the target, and the open
+view: the target within 2r that no UAV of its group covers, itself included
+(:func:`open_view`; the gap view counts what only it covers as a gap too, so
+a tip left bare beside a UAV that covers ground of its own is lost in it).
+The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved
+actors. Each layout appends to the one before (v3 adds the gap view to v2,
+v4 the fleet share to v3, v5 the meeting point to v4, v6 the open view to
+v5), so an actor saved for an earlier one reads the first values of today's
+observation.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ GAP_BANDS = (2.0, 4.0, 8.0, math.inf)
 GAP_POINTS = 600
 #: most (UAV, point) pairs a gap view examines: larger swarms count on every k-th point (each worth k)
 GAP_PAIRS = 200_000
+#: the open view counts area in these fractions of a disk area, so that a bare tip of a few points shows
+OPEN_UNIT = 0.1
 BASE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("self_pos", 2),  # position, world centre = 0, half-extent = 1
     ("self_vel", 2),  # velocity / top speed
@@ -56,11 +62,13 @@ OBS_LAYOUT = BASE_LAYOUT + (
     ("gaps", GAP_SECTORS * len(GAP_BANDS)),  # a / (1 + a): a the gap area in disk areas
     ("fleet_share", 1),  # reachable agents / live agents
     ("meeting_point", 2),  # the target's point nearest its centroid minus own position
+    ("open_near", GAP_SECTORS),  # a / (1 + a): a the target within 2r no group member covers, in OPEN_UNITs
 )
-#: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share and the meeting point follow
+#: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share, the meeting point and the
+#: open view follow
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v6:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -196,25 +204,63 @@ def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: fl
     if n == 0 or len(points) == 0:
         return np.zeros((n, width), dtype=np.float32)
     points, point_area = gap_sample(n, points, point_area)
-    pts, p32 = points.astype(np.float32), pos.astype(np.float32)
-    dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
-    dy = pts[None, :, 1] - p32[:, 1:2]
-    dist2 = dx * dx + dy * dy
+    dist2, local = _polar(pos, points)
     cover = dist2 < radius * radius
     n_pts = len(points)
     who, where = np.nonzero(cover)  # a point lies in few disks: count coverers per (component, point)
     per_comp = np.bincount(labels[who] * n_pts + where, minlength=(int(labels.max()) + 1) * n_pts)
     capped = np.minimum(per_comp, 2).astype(np.uint8).reshape(-1, n_pts)
     gap = capped[labels] == cover  # (n, P): no other member covers the point (all coverers are i, or none)
-    key = (dy < 0).view(np.uint8) * np.uint8(4) + (dx < 0).view(np.uint8) * np.uint8(2)
-    key += (np.abs(dy) > np.abs(dx)).view(np.uint8)
-    local = _OCTANT[key]  # sector * bands + band, one byte per (UAV, point); width where no gap
-    for edge in GAP_BANDS[:-1]:
+    for edge in GAP_BANDS[:-1]:  # local: sector * bands + band, one byte per (UAV, point); width where no gap
         local += (dist2 >= (edge * radius) ** 2).view(np.uint8)
     local[~gap] = width
-    flat = local + (np.arange(n, dtype=np.int32) * (width + 1))[:, None]
+    return _squashed(local, width, point_area / (math.pi * radius**2))
+
+
+def open_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float) -> np.ndarray:
+    """(n, 8) the open view: for each UAV i, the target within 2r of i that no UAV of i's component covers.
+
+    The points and their areas are :func:`gap_view`'s (the same every-k-th
+    points past :data:`GAP_PAIRS`). A point is open for i when it lies in
+    no coverage disk of i's component, i's own included (Eq. 6's ``z_i``
+    misses it: covering it raises ``mu(z_i)``), and within the gap view's
+    first band, 2r, of i. Open points are counted per sector around i (8,
+    from east, counter-clockwise); each count becomes an area ``a`` in
+    :data:`OPEN_UNIT` disk areas, reported as ``a / (1 + a)``. Beyond 2r
+    the open ground is the gap view's: no point there lies in i's disk.
+    """
+    n = len(pos)
+    if n == 0 or len(points) == 0:
+        return np.zeros((n, GAP_SECTORS), dtype=np.float32)
+    points, point_area = gap_sample(n, points, point_area)
+    dist2, first = _polar(pos, points)
+    who, where = np.nonzero(dist2 < radius * radius)
+    covered = np.zeros((int(labels.max()) + 1, len(points)), dtype=bool)
+    covered[labels[who], where] = True
+    near = ~covered[labels] & (dist2 < (GAP_BANDS[0] * radius) ** 2)
+    sector = first // np.uint8(len(GAP_BANDS))
+    sector[~near] = GAP_SECTORS
+    return _squashed(sector, GAP_SECTORS, point_area / (OPEN_UNIT * math.pi * radius**2))
+
+
+def _polar(pos: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where each point lies from each UAV, in float32: the squared distance and the first gap-view
+    column (sector * bands) of its sector, one byte each, (n, P) both."""
+    pts, p32 = points.astype(np.float32), pos.astype(np.float32)
+    dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
+    dy = pts[None, :, 1] - p32[:, 1:2]
+    key = (dy < 0).view(np.uint8) * np.uint8(4) + (dx < 0).view(np.uint8) * np.uint8(2)
+    key += (np.abs(dy) > np.abs(dx)).view(np.uint8)
+    return dx * dx + dy * dy, _OCTANT[key]
+
+
+def _squashed(cells: np.ndarray, width: int, unit: float) -> np.ndarray:
+    """(n, width) float32 ``a / (1 + a)``, ``a`` the count of each row's ``cells`` (column indices, ``width``
+    where a point is not counted) times ``unit``."""
+    n = len(cells)
+    flat = cells + (np.arange(n, dtype=np.int32) * (width + 1))[:, None]
     counts = np.bincount(flat.ravel(), minlength=n * (width + 1)).reshape(n, width + 1)[:, :width]
-    area = counts * (point_area / (math.pi * radius**2))
+    area = counts * unit
     return (area / (1.0 + area)).astype(np.float32)
 
 

@@ -42,10 +42,11 @@ class Work:
     def __init__(self, ffi: Any, cap: int, k: int) -> None:
         m = len(observation.sensor_offsets(1.0))
         obs_size, stride = observation.BASE_OBS_SIZE, observation.OBS_SIZE
-        if obs_size != 15 + m + 5 * k or stride != obs_size + 35:
+        opened = observation.OBS_SLICES["open_near"]
+        if obs_size != 15 + m + 5 * k or stride != obs_size + 43 or opened != slice(obs_size + 35, stride):
             raise ValueError(
                 f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps, "
-                "1 fleet share, 2 meeting-point values"
+                "1 fleet share, 2 meeting-point values, then 8 open-view values"
             )
         dense = min(cap, graph.DENSE_LIMIT)
         links = max(1, dense * (dense - 1) // 2)

@@ -31,7 +31,8 @@ def _v3_id():
     """The ``obs_layout`` id of layout v3: today's fields up to the gap view."""
     from sandbox.core.observation import OBS_LAYOUT
 
-    return "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+    upto = [key for key, _ in OBS_LAYOUT].index("gaps") + 1
+    return "ddmdac-obs-v3:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:upto])
 
 
 def _v3_actor(tmp_path):
@@ -167,11 +168,14 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(_v3_actor(tmp_path))
-    assert actor.obs_size == v3_size == OBS_SIZE - 3
+    assert actor.obs_size == v3_size == OBS_SIZE - 1 - 2 - 8  # the fleet share, meeting point, open view follow
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
         wide = torch.randn(n, OBS_SIZE + 7)
         assert torch.equal(actor(wide), actor(wide[:, :v3_size].clone())), n
+    v5_size = OBS_SLICES["meeting_point"].stop  # the bundled actor's layout: all but the open view
+    actor, _ = load_actor(ROOT / "assets" / "default_actor.pt")
+    assert actor.obs_size == v5_size == OBS_SIZE - 8 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):

@@ -228,9 +228,10 @@ def _episode(scenario, path: str, which: str, seed: int = 0) -> tuple[list, list
 @needs_kernel
 def test_gap_view_matches_numpy_exactly(c):
     """Random swarms, components, radii and points, none, and a swarm past GAP_PAIRS (both count on the
-    same every-k-th points): the gap view's columns are equal to the bit."""
+    same every-k-th points): the gap view's and the open view's columns are equal to the bit."""
     rng = np.random.default_rng(8)
     cov = RasterCoverage(shapely.box(-1, -1, 1, 1), 0.1)
+    opened = 0
     for n in [*rng.integers(1, 50, 40).tolist(), 7, 500]:
         pv = np.concatenate([rng.uniform(-1, 1, (n, 2)), np.zeros((n, 2))], axis=1)
         tab = _random_tables(rng, n)
@@ -239,7 +240,10 @@ def test_gap_view_matches_numpy_exactly(c):
         if n == 500:
             pts = observation.grid_points(cov.target, 600)
         gaps = (pts, float(rng.uniform(1e-4, 1e-2)))
-        _assert_outcomes_match(*_outcomes(c, pv, tab, tab.pairs, cov, frame, gaps=gaps))
+        want, got = _outcomes(c, pv, tab, tab.pairs, cov, frame, gaps=gaps)
+        _assert_outcomes_match(want, got)
+        opened += (want.obs[:, observation.OBS_SLICES["open_near"]] > 0).sum()
+    assert opened > 1000  # the open view was not all zeros
 
 
 @needs_kernel

@@ -57,7 +57,7 @@ def test_sectors_point_where_the_target_is():
     assert north[0:2].sum() > 0.99 * north.sum() and north[1].sum() > 0  # 38-52 degrees from (0, -0.6)
 
 
-def test_env_observations_end_with_the_gap_view_of_the_live_swarm():
+def test_env_observations_follow_layout_v2_with_the_gap_view_of_the_live_swarm():
     env = CoverageEnv(load("paper-exp1-n8"))
     env.reset(seed=3)
     for _ in range(20):
@@ -68,7 +68,7 @@ def test_env_observations_end_with_the_gap_view_of_the_live_swarm():
     pos = s["positions"][s["live_index"]] - env.target_offset
     want = gap_view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
     got = np.stack([obs[a] for a in env.agents])
-    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["meeting_point"].stop
+    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["open_near"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
 
