@@ -71,3 +71,23 @@ def test_a_soup_is_the_weight_by_weight_mean_and_names_what_it_averaged(tmp_path
     save(actor_checkpoint(Actor(OBS_SIZE, (4, 8)), {}), tmp_path / "other.pt")
     assert soup.main([str(tmp_path / "bad.pt"), "x", paths[0], str(tmp_path / "other.pt")]) == 2
     assert not (tmp_path / "bad.pt").exists()
+
+
+def test_fly_passes_the_seed_to_eval_writes_each_result_and_refuses_a_bad_seed(tmp_path, monkeypatch, capsys):
+    import subprocess
+
+    evalset = _script("evalset")
+    calls = []
+
+    def run(cmd, **_):
+        calls.append(cmd)
+        return subprocess.CompletedProcess(cmd, 0, stdout=json.dumps({"coverage_of_limit": 0.5}), stderr="")
+
+    monkeypatch.setattr(evalset.subprocess, "run", run)
+    assert evalset.main(["fly", "--seed", "20", str(tmp_path), "t", "lloyd", "a.toml", "b.toml"]) == 0
+    assert [c[c.index("--seed") + 1] for c in calls] == ["20", "20"] and calls[0][3] == "a.toml"
+    assert json.loads((tmp_path / "t" / "b.json").read_text()) == {"coverage_of_limit": 0.5}
+    assert evalset.main(["fly", str(tmp_path), "u", "lloyd", "a.toml"]) == 0
+    assert calls[-1][calls[-1].index("--seed") + 1] == "0"
+    assert evalset.main(["fly", "--seed", "x1", str(tmp_path), "v", "lloyd", "a.toml"]) == 2
+    assert "--seed: 'x1' is not a whole number" in capsys.readouterr().err and len(calls) == 3

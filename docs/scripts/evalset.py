@@ -1,11 +1,12 @@
 """Fly a policy over a set of scenario files and tabulate the held-out bars of docs/training.md.
 
-python docs/scripts/evalset.py fly DIR TAG POLICY [ACTOR] FILES...   # DIR/TAG/<file stem>.json, one per file
+python docs/scripts/evalset.py fly [--seed S] DIR TAG POLICY [ACTOR] FILES...   # DIR/TAG/<file stem>.json each
 python docs/scripts/evalset.py table DIR TAG=LABEL ...              # the markdown table of those flights
 python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's 50 bars over the 37 scenarios
 
 ``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
-file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically. ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
+file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically
+(``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
 last row with the bars met and the mean share. A learned flight meets a bar where it reaches 90% of the
 limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
 cells at 90%. The table needs a flight tagged ``lloyd``.
@@ -29,14 +30,14 @@ EPISODES, SEED, BAR = 20, 0, 0.9
 BASELINES = ("lloyd", "lloyd-fine")
 
 
-def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str]) -> int:
+def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str], seed: int = SEED) -> int:
     """Evaluate ``policy`` on every file not yet flown under ``out / tag``; returns the exit status."""
     (out / tag).mkdir(parents=True, exist_ok=True)
     for f in files:
         dest = out / tag / f"{Path(f).stem}.json"
         if dest.exists():
             continue
-        cmd = [sys.executable, "main.py", "eval", f, "--episodes", str(EPISODES), "--seed", str(SEED), "--json"]
+        cmd = [sys.executable, "main.py", "eval", f, "--episodes", str(EPISODES), "--seed", str(seed), "--json"]
         cmd += ["--policy", policy] + (["--actor", actor] if actor else [])
         res = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if res.returncode != 0:
@@ -114,10 +115,16 @@ def rule(out: Path, tags: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
+    seed = SEED
+    if len(argv) >= 3 and argv[:2] == ["fly", "--seed"]:
+        if not argv[2].isdigit():
+            print(f"--seed: {argv[2]!r} is not a whole number of 0 or more", file=sys.stderr)
+            return 2
+        seed, argv = int(argv[2]), ["fly", *argv[3:]]
     if len(argv) >= 5 and argv[0] == "fly":
         out, tag, policy, rest = Path(argv[1]), argv[2], argv[3], argv[4:]
         actor = rest.pop(0) if rest and rest[0].endswith(".pt") else None
-        return fly(out, tag, policy, actor, rest)
+        return fly(out, tag, policy, actor, rest, seed)
     if len(argv) >= 3 and argv[0] == "table":
         print(table(Path(argv[1]), [tuple(a.split("=", 1)) if "=" in a else (a, a) for a in argv[2:]]))
         return 0
