@@ -23,3 +23,15 @@ def mappo_cfg(episodes, **kw):
     base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=(16, 16), envs=2, epochs=2, minibatches=2)
     base.update(failure_prob=0.5, random_targets=0.5, snapshots=())
     return TrainConfig.for_algo("mappo", **{**base, **kw})
+
+
+def view_of_live_swarm(env, view):
+    """``view`` (``gap_view`` or ``open_view``) of ``env``'s live swarm as the env holds it, and the env's
+    observations of it, one row per live agent: (want, got)."""
+    import numpy as np
+
+    obs = env.observe_all()
+    s = env.state_arrays()
+    pos = s["positions"][s["live_index"]] - env.target_offset
+    want = view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
+    return want, np.stack([obs[a] for a in env.agents])

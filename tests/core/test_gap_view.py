@@ -15,6 +15,7 @@ from sandbox.core.observation import (
     gap_view,
     grid_points,
 )
+from tests.helpers import view_of_live_swarm
 
 BIG = shapely.box(-2.0, -2.0, 2.0, 2.0)
 R = 0.1
@@ -63,11 +64,7 @@ def test_env_observations_follow_layout_v2_with_the_gap_view_of_the_live_swarm()
     for _ in range(20):
         env.step({a: 1 for a in env.agents})
     env.kill("uav_2")
-    obs = env.observe_all()
-    s = env.state_arrays()
-    pos = s["positions"][s["live_index"]] - env.target_offset
-    want = gap_view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
-    got = np.stack([obs[a] for a in env.agents])
+    want, got = view_of_live_swarm(env, gap_view)
     assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["open_near"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()

@@ -9,6 +9,7 @@ from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import GAP_BANDS, GAP_SECTORS, OBS_SIZE, OBS_SLICES, OPEN_UNIT, gap_view, grid_points
 from sandbox.core.observation import open_view as view
+from tests.helpers import view_of_live_swarm
 
 BIG = shapely.box(-2.0, -2.0, 2.0, 2.0)
 R = 0.1
@@ -72,11 +73,7 @@ def test_env_observations_end_with_the_open_view_of_the_live_swarm():
     for _ in range(3):
         env.step({a: 2 for a in env.agents})
     env.kill("uav_1")
-    obs = env.observe_all()
-    s = env.state_arrays()
-    pos = s["positions"][s["live_index"]] - env.target_offset
-    want = view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
-    got = np.stack([obs[a] for a in env.agents])
+    want, got = view_of_live_swarm(env, view)
     assert OBS_SLICES["open_near"].stop == OBS_SIZE == got.shape[1]
     assert np.array_equal(got[:, OBS_SLICES["open_near"]], want)
     assert (want > 0).any() and (want < 1).all() and env.graph.count > 1
