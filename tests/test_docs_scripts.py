@@ -91,3 +91,22 @@ def test_fly_passes_the_seed_to_eval_writes_each_result_and_refuses_a_bad_seed(t
     assert calls[-1][calls[-1].index("--seed") + 1] == "0"
     assert evalset.main(["fly", "--seed", "x1", str(tmp_path), "v", "lloyd", "a.toml"]) == 2
     assert "--seed: 'x1' is not a whole number" in capsys.readouterr().err and len(calls) == 3
+
+
+def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_refuses_bad_arguments(capsys):
+    from sandbox.core.observation import OBS_SLICES
+
+    ablate = _script("ablate")
+    small, _ = load_actor(ROOT / "assets" / "default_actor.pt")  # layout v5: no weights on the open view
+    actor = Actor(OBS_SIZE, small.hidden, small.actions, small.mode)
+    state = small.state_dict()
+    w = state["net.0.weight"]
+    state["net.0.weight"] = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)
+    actor.load_state_dict(state)
+    rows = ablate.observations(actor, "paper-exp1-n4", 0)
+    assert rows.shape == (4 * 150, OBS_SIZE)
+    found = {name: (share, change) for name, share, change in ablate.effects(actor, rows)}
+    assert found["open_near"][0] > 0 and found["open_near"][1] == 0.0  # seen, and never acted on
+    assert found["target_sensor"][0] > 0.5 and found["target_sensor"][1] > 0.01 and found["gaps"][1] > 0
+    assert OBS_SLICES["open_near"].stop == OBS_SIZE and list(found)[-1] == "open_near"
+    assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err
