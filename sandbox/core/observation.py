@@ -244,8 +244,8 @@ def open_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: f
 
 
 def _polar(pos: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where each point lies from each UAV, in float32: the squared distance and the first gap-view
-    column (sector * bands) of its sector, one byte each, (n, P) both."""
+    """Where each point lies from each UAV, (n, P) both: the squared distance in float32 (offsets taken in
+    float32) and the first gap-view column of its sector (sector * bands, one byte)."""
     pts, p32 = points.astype(np.float32), pos.astype(np.float32)
     dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
     dy = pts[None, :, 1] - p32[:, 1:2]
