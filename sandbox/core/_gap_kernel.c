@@ -36,7 +36,7 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
         return 0;
     }
     uint8_t *per = calloc((size_t)(count * m), 1); /* coverers per (component, point), capped at 2 */
-    uint8_t *cell = malloc((size_t)(2 * m)); /* one UAV's gap-view cell, then its open-view sector, per point */
+    uint8_t *cell = malloc((size_t)(2 * m)); /* one UAV's gap-view column for each point, then its open-view sector */
     if (!per || !cell) {
         free(per), free(cell);
         return -1;
@@ -74,21 +74,22 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
             const int32_t open = ((int32_t)row[p] == 0) & (d2 < e0); /* no member covers it, within 2r */
             open_cell[p] = (uint8_t)(sector + (1 - open) * (GAP_SECTORS - sector)); /* GAP_SECTORS: not open */
         }
-        int64_t hist[4][GAP_SECTORS * GAP_BANDS + 1] = {{0}}; /* four histograms: no chains of stores to one count */
+        /* four histograms of each view: no chains of stores to one count */
+        int64_t hist[4][GAP_SECTORS * GAP_BANDS + 1] = {{0}}, open_hist[4][GAP_SECTORS + 1] = {{0}};
         int64_t p = 0;
-        for (; p + 4 <= m; p += 4)
+        for (; p + 4 <= m; p += 4) {
             hist[0][cell[p]]++, hist[1][cell[p + 1]]++, hist[2][cell[p + 2]]++, hist[3][cell[p + 3]]++;
+            open_hist[0][open_cell[p]]++, open_hist[1][open_cell[p + 1]]++;
+            open_hist[2][open_cell[p + 2]]++, open_hist[3][open_cell[p + 3]]++;
+        }
         for (; p < m; p++)
-            hist[0][cell[p]]++;
+            hist[0][cell[p]]++, open_hist[0][open_cell[p]]++;
         for (int64_t c = 0; c < width; c++) {
             const double a = (double)(hist[0][c] + hist[1][c] + hist[2][c] + hist[3][c]) * unit;
             out[i * stride + c] = (float)(a / (1.0 + a));
         }
-        int64_t open_hist[GAP_SECTORS + 1] = {0};
-        for (int64_t q = 0; q < m; q++)
-            open_hist[open_cell[q]]++;
         for (int64_t c = 0; c < GAP_SECTORS; c++) {
-            const double a = (double)open_hist[c] * open_unit;
+            const double a = (double)(open_hist[0][c] + open_hist[1][c] + open_hist[2][c] + open_hist[3][c]) * open_unit;
             open_out[i * stride + c] = (float)(a / (1.0 + a));
         }
     }
