@@ -110,3 +110,23 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     assert found["target_sensor"][0] > 0.5 and found["target_sensor"][1] > 0.01 and found["gaps"][1] > 0
     assert OBS_SLICES["open_near"].stop == OBS_SIZE and list(found)[-1] == "open_near"
     assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err
+
+
+def test_held_out_set_13_is_its_six_new_shapes_at_four_sizes_and_no_shipped_target(tmp_path, capsys):
+    from sandbox.core.scenario import load_scenario
+    from tests.helpers import SCENARIOS
+
+    sweep = _script("sweep")
+    assert sweep.main(["write-held13", str(tmp_path)]) == 0 and "wrote 24 scenarios" in capsys.readouterr().out
+    shipped = {load_scenario(p).target for p in SCENARIOS}
+    seen = set()
+    for path in sorted(tmp_path.glob("*.toml")):
+        s = load_scenario(path)
+        shape = path.stem.removeprefix("sw-").rsplit("-n", 1)[0]
+        outer, holes, comm = sweep.NEW_SHAPES[shape]
+        assert s.target == tuple(outer) and len(s.holes) == len(holes) and s.comm_range == comm
+        assert (s.count, s.coverage_radius) in [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]
+        assert s.target not in shipped and s.target_polygon().is_valid and s.comm_range >= 2 * s.coverage_radius
+        seen.add((shape, s.count))
+    assert len(seen) == 24
+    assert sweep.main(["write-held14", str(tmp_path)]) == 2
