@@ -88,6 +88,7 @@ class TrainConfig:
     warm_start: str = ""
     value_warmup: int = 0  # first episodes of a run in which only the value learns (the actor and its spread held)
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
+    collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -161,6 +162,12 @@ class TrainConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise UserError(f"{opt(name)}: must be a finite number above 0, got {v}")
+        if not (math.isfinite(self.collision_discount) and 0.0 <= self.collision_discount <= 1.0):
+            raise UserError(
+                f"--collision-discount: must be in (0, 1], or 0 for each scenario's own, got {self.collision_discount}"
+            )
+        if self.collision_discount and self.algo != "mappo":
+            raise UserError("--collision-discount: a training option of MAPPO's (--algo mappo)")
         if not (math.isfinite(self.std_max) and 0.05 <= self.std_max <= STD_MAX):
             raise UserError(f"--std-max: must be in [0.05, {STD_MAX}], got {self.std_max}")
         for name in ("ent_coef", "vf_coef"):

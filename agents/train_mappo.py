@@ -28,7 +28,7 @@ import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -43,6 +43,9 @@ from .train import (
     plot_curve,
     write_log,
 )
+
+if TYPE_CHECKING:
+    from sandbox.core.scenario import Scenario
 
 #: columns of ``updates.csv``: one row per rollout
 UPDATE_FIELDS = (
@@ -191,6 +194,10 @@ def train_mappo(
     eval_set = dict(zip(labels, scenarios)) if scenarios else {"default": base}
     envs: dict[tuple[str, int], CoverageEnv] = {}
 
+    def trained(s: Scenario) -> Scenario:
+        """``s`` as the rollouts fly it: with ``--collision-discount``'s gamma_r, when one is given."""
+        return s.with_changes(collision_discount=cfg.collision_discount) if cfg.collision_discount else s
+
     def pick_env(slot: int) -> tuple[CoverageEnv, str]:
         """A scenario for the rollout's env ``slot``: a shipped one (env cached) or a fresh random target."""
         if not scenarios or rng.random() < cfg.random_targets:
@@ -198,10 +205,10 @@ def train_mappo(
                 s = random_scenario(base, rng, cfg.max_agents)
             else:
                 s = wide_scenario(base, rng, **WIDE_MIXES[cfg.random_mix])
-            return CoverageEnv(s), "random"
+            return CoverageEnv(trained(s)), "random"
         k = int(rng.integers(len(scenarios)))
         if (labels[k], slot) not in envs:
-            envs[(labels[k], slot)] = CoverageEnv(scenarios[k])
+            envs[(labels[k], slot)] = CoverageEnv(trained(scenarios[k]))
         return envs[(labels[k], slot)], labels[k]
 
     def save(episode: int) -> None:

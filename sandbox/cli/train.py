@@ -162,6 +162,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         "fresh value learns the warm-started actor's returns before its advantages move the actor (default 0)",
     )
     p.add_argument(
+        "--collision-discount",
+        type=float,
+        default=d.collision_discount,
+        metavar="GAMMA",
+        help="Eq. 8's collision discount gamma_r in every training env, in (0, 1] (the paper's 0.99 is every "
+        "shipped scenario's); evaluation and the learning curve keep each scenario's own (default 0: its own)",
+    )
+    p.add_argument(
         "--keep-links",
         action="store_true",
         default=d.keep_links,
