@@ -10,11 +10,12 @@ python docs/scripts/sweep.py write-held10 DIR  # held-out set 10: set 6's shapes
 python docs/scripts/sweep.py write-held11 DIR  # held-out set 11: set 7's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held12 DIR  # held-out set 12: set 9's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held13 DIR  # held-out set 13: 6 new shapes x (3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)
+python docs/scripts/sweep.py write-held14 DIR  # held-out set 14: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
-else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. Set 13's shapes
-(:data:`NEW_SHAPES`) are no shipped scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range
-replaced.
+else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
+sets 13 and 14 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`) are no shipped scenario's: each is
+``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
 from __future__ import annotations
@@ -64,6 +65,15 @@ def _crescent() -> list[tuple[float, float]]:
     return [(round(x, 3), round(y, 3)) for x, y in ring.exterior.coords[:-1]]
 
 
+def _horseshoe() -> list[tuple[float, float]]:
+    """The ring between radii 0.45 and 0.8 above y = -0.3: an arch whose two feet point south."""
+    ring = shapely.difference(
+        shapely.Point(0, 0).buffer(0.8, quad_segs=8), shapely.Point(0, 0).buffer(0.45, quad_segs=8)
+    )
+    arch = shapely.intersection(ring, shapely.box(-1, -0.3, 1, 1))
+    return [(round(x, 3), round(y, 3)) for x, y in arch.exterior.coords[:-1]]
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -76,6 +86,22 @@ NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, fl
     "stairs": ([(-0.8, -0.8), (0.8, -0.8), (0.8, -0.4), (0.4, -0.4), (0.4, 0.0), (0.0, 0.0), (0.0, 0.4),
                 (-0.4, 0.4), (-0.4, 0.8), (-0.8, 0.8)], [], 0.6),
 }  # fmt: skip
+#: held-out set 14's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET14_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "arrow": ([(-0.2, -0.8), (0.2, -0.8), (0.2, 0.1), (0.6, 0.1), (0.0, 0.8), (-0.6, 0.1), (-0.2, 0.1)], [], 0.35),
+    "horseshoe": (_horseshoe(), [], 0.4),
+    "kite": ([(0.0, 0.85), (0.45, 0.2), (0.0, -0.85), (-0.45, 0.2)], [], 0.3),
+    "window": ([(-0.7, -0.7), (0.7, -0.7), (0.7, 0.7), (-0.7, 0.7)],
+               [[(-0.55, -0.55), (-0.1, -0.55), (-0.1, -0.1), (-0.55, -0.1)],
+                [(0.1, -0.55), (0.55, -0.55), (0.55, -0.1), (0.1, -0.1)],
+                [(0.1, 0.1), (0.55, 0.1), (0.55, 0.55), (0.1, 0.55)],
+                [(-0.55, 0.1), (-0.1, 0.1), (-0.1, 0.55), (-0.55, 0.55)]], 0.5),
+    "trapezoid": ([(-0.8, -0.6), (0.8, -0.6), (0.3, 0.6), (-0.3, 0.6)], [], 0.45),
+    "zed": ([(-0.8, 0.2), (-0.8, 0.8), (0.2, 0.8), (0.2, -0.2), (0.8, -0.2), (0.8, -0.8), (-0.2, -0.8), (-0.2, 0.2)],
+            [], 0.6),
+}  # fmt: skip
+#: the drawn shapes of each held-out set that has them
+DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES}
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -99,15 +125,18 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held11": (HELD7_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
     "write-held12": (HELD9_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
     "write-held13": (tuple(NEW_SHAPES), [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]),
+    "write-held14": (tuple(SET14_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)]),
 }  # fmt: skip
 
 
 def _shape(name: str) -> tuple[Scenario, str]:
     """The scenario whose target a set takes, and the short name its files carry."""
-    if name in NEW_SHAPES:
-        outer, holes, comm = NEW_SHAPES[name]
-        base = load("holdout3-n8-r010-h").with_changes(target=tuple(outer), holes=tuple(map(tuple, holes)))
-        return base.with_changes(comm_range=comm, description=f"held-out set 13's {name}, comm range {comm}"), name
+    for number, shapes in DRAWN.items():
+        if name in shapes:
+            outer, holes, comm = shapes[name]
+            base = load("holdout3-n8-r010-h").with_changes(target=tuple(outer), holes=tuple(map(tuple, holes)))
+            about = f"held-out set {number}'s {name}, comm range {comm}"
+            return base.with_changes(comm_range=comm, description=about), name
     if name.startswith(("gen-", "paper-")):  # named by size, not by shape: keep the whole name
         return load(name), name
     return load(name), name.split("-", 1)[1] if name.startswith("freeform-") else name.rsplit("-", 1)[1]
