@@ -3,6 +3,7 @@
 import importlib.util
 import json
 
+import pytest
 import torch
 
 from agents.checkpoint import actor_checkpoint, load_actor, save
@@ -112,21 +113,28 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err
 
 
-def test_held_out_set_13_is_its_six_new_shapes_at_four_sizes_and_no_shipped_target(tmp_path, capsys):
+@pytest.mark.parametrize(
+    "number, sizes",
+    [(13, [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]), (14, [(3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)])],
+)
+def test_held_out_sets_13_and_14_are_their_six_drawn_shapes_at_four_sizes_and_no_shipped_target(
+    tmp_path, capsys, number, sizes
+):
     from sandbox.core.scenario import load_scenario
     from tests.helpers import SCENARIOS
 
     sweep = _script("sweep")
-    assert sweep.main(["write-held13", str(tmp_path)]) == 0 and "wrote 24 scenarios" in capsys.readouterr().out
+    assert sweep.main([f"write-held{number}", str(tmp_path)]) == 0
+    assert "wrote 24 scenarios" in capsys.readouterr().out
     shipped = {load_scenario(p).target for p in SCENARIOS}
     seen = set()
     for path in sorted(tmp_path.glob("*.toml")):
         s = load_scenario(path)
         shape = path.stem.removeprefix("sw-").rsplit("-n", 1)[0]
-        outer, holes, comm = sweep.NEW_SHAPES[shape]
+        outer, holes, comm = sweep.DRAWN[number][shape]
         assert s.target == tuple(outer) and len(s.holes) == len(holes) and s.comm_range == comm
-        assert (s.count, s.coverage_radius) in [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]
+        assert (s.count, s.coverage_radius) in sizes and f"held-out set {number}'s {shape}" in s.description
         assert s.target not in shipped and s.target_polygon().is_valid and s.comm_range >= 2 * s.coverage_radius
         seen.add((shape, s.count))
     assert len(seen) == 24
-    assert sweep.main(["write-held14", str(tmp_path)]) == 2
+    assert sweep.main(["write-held15", str(tmp_path)]) == 2
