@@ -98,11 +98,13 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     from sandbox.core.observation import OBS_SLICES
 
     ablate = _script("ablate")
-    small, _ = load_actor(ROOT / "assets" / "default_actor.pt")  # layout v5: no weights on the open view
-    actor = Actor(OBS_SIZE, small.hidden, small.actions, small.mode)
-    state = small.state_dict()
+    bundled, _ = load_actor(ROOT / "assets" / "default_actor.pt")
+    actor = Actor(OBS_SIZE, bundled.hidden, bundled.actions, bundled.mode)
+    state = bundled.state_dict()
     w = state["net.0.weight"]
-    state["net.0.weight"] = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)
+    w = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)  # an earlier layout: zeros after it
+    w[:, OBS_SLICES["open_near"]] = 0.0  # the bundled actor, blind to the open view
+    state["net.0.weight"] = w
     actor.load_state_dict(state)
     rows = ablate.observations(actor, "paper-exp1-n4", 0)
     assert rows.shape == (4 * 150, OBS_SIZE)

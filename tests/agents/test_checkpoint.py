@@ -153,7 +153,7 @@ def test_cli_reports_bad_checkpoint_in_one_line(tmp_path, capsys):
 
 def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_first_values(tmp_path):
     from agents.checkpoint import layout_fits
-    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT_ID, OBS_SLICES
+    from sandbox.core.observation import BASE_LAYOUT, BASE_OBS_SIZE, OBS_LAYOUT, OBS_LAYOUT_ID, OBS_SLICES
 
     v2 = "ddmdac-obs-v2:" + ",".join(f"{k}={n}" for k, n in BASE_LAYOUT)
     assert layout_fits(v2, OBS_LAYOUT_ID) and layout_fits(OBS_LAYOUT_ID, OBS_LAYOUT_ID)
@@ -173,9 +173,13 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
         wide = torch.randn(n, OBS_SIZE + 7)
         assert torch.equal(actor(wide), actor(wide[:, :v3_size].clone())), n
-    v5_size = OBS_SLICES["meeting_point"].stop  # the bundled actor's layout: all but the open view
-    actor, _ = load_actor(ROOT / "assets" / "default_actor.pt")
+    v5_size = OBS_SLICES["meeting_point"].stop  # layout v5: all but the open view
+    ck = actor_checkpoint(Actor(v5_size, (16,)), {})
+    ck["obs_layout"] = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-1])
+    save(ck, tmp_path / "v5.pt")
+    actor, _ = load_actor(tmp_path / "v5.pt")
     assert actor.obs_size == v5_size == OBS_SIZE - 8 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
+    assert load_actor(ROOT / "assets" / "default_actor.pt")[0].obs_size == OBS_SIZE  # the bundled actor: v6
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):
