@@ -146,10 +146,10 @@ def gap_potential(
     if not holes.any():
         return np.zeros(n)
     alone = (cover & (count == 1)[None, :]).any(1)
-    nearest = np.sqrt(d2[:, holes].min(1))
+    to_holes = d2[:, holes]
+    nearest = np.sqrt(to_holes.min(1))
     own = np.zeros(n)
     if cells:  # each hole's owner is the UAV whose Voronoi cell it lies in; each UAV its nearest owned hole
-        to_holes = d2[:, holes]
         owner = to_holes.argmin(0)
         best = np.full(n, np.inf)
         np.minimum.at(best, owner, to_holes[owner, np.arange(len(owner))])

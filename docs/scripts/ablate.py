@@ -17,6 +17,7 @@ import numpy as np
 import torch
 
 from agents.checkpoint import load_actor
+from agents.learned import LearnedPolicy
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_LAYOUT, OBS_SLICES
@@ -24,16 +25,12 @@ from sandbox.core.observation import OBS_LAYOUT, OBS_SLICES
 
 def observations(actor, scenario: str, seed: int) -> np.ndarray:
     """(rows, OBS_SIZE) every live UAV's observation at every step of one episode flown by ``actor``."""
-    env = CoverageEnv(load(scenario), reward_path="exact")
+    env, policy = CoverageEnv(load(scenario), reward_path="exact"), LearnedPolicy(actor)
     obs, _ = env.reset(seed=seed)
     rows = []
-    with torch.no_grad():
-        while env.agents:
-            names = list(env.agents)
-            o = np.stack([obs[a] for a in names]).astype(np.float32)
-            rows.append(o)
-            thrust = actor.thrust(torch.from_numpy(o)).numpy()
-            obs, *_ = env.step({a: thrust[k] for k, a in enumerate(names)})
+    while env.agents:
+        rows.append(np.stack([obs[a] for a in env.agents]).astype(np.float32))
+        obs, *_ = env.step(policy.act(env, obs))
     return np.concatenate(rows)
 
 

@@ -6,8 +6,9 @@ python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's
 
 ``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
 file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically
-(``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per scenario (its limit, then each flight's share of the limit) and a
-last row with the bars met and the mean share. A learned flight meets a bar where it reaches 90% of the
+(``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per
+scenario (its limit, then each flight's share of the limit) and a last row with the bars met and the mean
+share. A learned flight meets a bar where it reaches 90% of the
 limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
 cells at 90%. The table needs a flight tagged ``lloyd``.
 

@@ -59,19 +59,26 @@ HELD9_SHAPES = (
 )
 
 
+def _outline(shape: shapely.Polygon) -> list[tuple[float, float]]:
+    """The outer ring of ``shape``, its points rounded to 3 decimals, without the closing repeat."""
+    return [(round(x, 3), round(y, 3)) for x, y in shape.exterior.coords[:-1]]
+
+
 def _crescent() -> list[tuple[float, float]]:
     """A disk of radius 0.75 less one of 0.55 whose centre is 0.3 east: two horns open to the east."""
-    ring = shapely.difference(shapely.Point(0, 0).buffer(0.75, quad_segs=8), shapely.Point(0.3, 0).buffer(0.55))
-    return [(round(x, 3), round(y, 3)) for x, y in ring.exterior.coords[:-1]]
+    return _outline(
+        shapely.difference(shapely.Point(0, 0).buffer(0.75, quad_segs=8), shapely.Point(0.3, 0).buffer(0.55))
+    )
 
 
 def _horseshoe() -> list[tuple[float, float]]:
     """The ring between radii 0.45 and 0.8 above y = -0.3: an arch whose two feet point south."""
-    ring = shapely.difference(
-        shapely.Point(0, 0).buffer(0.8, quad_segs=8), shapely.Point(0, 0).buffer(0.45, quad_segs=8)
+    disk = shapely.Point(0, 0).buffer
+    return _outline(
+        shapely.intersection(
+            shapely.difference(disk(0.8, quad_segs=8), disk(0.45, quad_segs=8)), shapely.box(-1, -0.3, 1, 1)
+        )
     )
-    arch = shapely.intersection(ring, shapely.box(-1, -0.3, 1, 1))
-    return [(round(x, 3), round(y, 3)) for x, y in arch.exterior.coords[:-1]]
 
 
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2

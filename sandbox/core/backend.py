@@ -10,7 +10,8 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
   (:func:`sandbox.core.observation.target_sensor`), the observations
   (:func:`sandbox.core.observation.build_observations`, then the gap view,
   :func:`sandbox.core.observation.gap_view`, the fleet share, the meeting point and the open view,
-  :func:`sandbox.core.observation.open_view`), the penalty and reward
+  :func:`sandbox.core.observation.open_view`, both from :func:`sandbox.core.observation.coverage_views`),
+  the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
   component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
 
@@ -94,10 +95,9 @@ class NumpyBackend:
         obs = observation.build_observations(
             pv, tab.near, sensor, own / disk_area, group / target_area, (sizes[labels] - 1) / k, frame
         )
-        gap = observation.gap_view(local, labels, gaps[0], frame.radius, gaps[1])
+        gap, opened = observation.coverage_views(local, labels, gaps[0], frame.radius, gaps[1])
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
         meet = observation.meeting_offsets(pv, frame)
-        opened = observation.open_view(local, labels, gaps[0], frame.radius, gaps[1])
         obs = np.concatenate([obs, gap, fleet, meet, opened], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9

@@ -200,21 +200,7 @@ def gap_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: fl
     than 333 UAVs on 600 points) every k-th point is counted, worth k, so
     that the cost stays linear in the swarm.
     """
-    n, width = len(pos), GAP_SECTORS * len(GAP_BANDS)
-    if n == 0 or len(points) == 0:
-        return np.zeros((n, width), dtype=np.float32)
-    points, point_area = gap_sample(n, points, point_area)
-    dist2, local = _polar(pos, points)
-    cover = dist2 < radius * radius
-    n_pts = len(points)
-    who, where = np.nonzero(cover)  # a point lies in few disks: count coverers per (component, point)
-    per_comp = np.bincount(labels[who] * n_pts + where, minlength=(int(labels.max()) + 1) * n_pts)
-    capped = np.minimum(per_comp, 2).astype(np.uint8).reshape(-1, n_pts)
-    gap = capped[labels] == cover  # (n, P): no other member covers the point (all coverers are i, or none)
-    for edge in GAP_BANDS[:-1]:  # local: sector * bands + band, one byte per (UAV, point); width where no gap
-        local += (dist2 >= (edge * radius) ** 2).view(np.uint8)
-    local[~gap] = width
-    return _squashed(local, width, point_area / (math.pi * radius**2))
+    return coverage_views(pos, labels, points, radius, point_area)[0]
 
 
 def open_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float) -> np.ndarray:
@@ -229,18 +215,31 @@ def open_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: f
     :data:`OPEN_UNIT` disk areas, reported as ``a / (1 + a)``. Beyond 2r
     the open ground is the gap view's: no point there lies in i's disk.
     """
-    n = len(pos)
+    return coverage_views(pos, labels, points, radius, point_area)[1]
+
+
+def coverage_views(
+    pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`gap_view`, :func:`open_view`) of the same UAVs, from one pass over the (UAV, point) pairs and
+    one count of coverers per (component, point): what the backends write into every observation."""
+    n, width = len(pos), GAP_SECTORS * len(GAP_BANDS)
     if n == 0 or len(points) == 0:
-        return np.zeros((n, GAP_SECTORS), dtype=np.float32)
+        return np.zeros((n, width), dtype=np.float32), np.zeros((n, GAP_SECTORS), dtype=np.float32)
     points, point_area = gap_sample(n, points, point_area)
-    dist2, first = _polar(pos, points)
-    who, where = np.nonzero(dist2 < radius * radius)
-    covered = np.zeros((int(labels.max()) + 1, len(points)), dtype=bool)
-    covered[labels[who], where] = True
-    near = ~covered[labels] & (dist2 < (GAP_BANDS[0] * radius) ** 2)
-    sector = first // np.uint8(len(GAP_BANDS))
-    sector[~near] = GAP_SECTORS
-    return _squashed(sector, GAP_SECTORS, point_area / (OPEN_UNIT * math.pi * radius**2))
+    dist2, local = _polar(pos, points)
+    cover = dist2 < radius * radius
+    n_pts = len(points)
+    who, where = np.nonzero(cover)  # a point lies in few disks: count coverers per (component, point)
+    per_comp = np.bincount(labels[who] * n_pts + where, minlength=(int(labels.max()) + 1) * n_pts)
+    mine = np.minimum(per_comp, 2).astype(np.uint8).reshape(-1, n_pts)[labels]  # (n, P): i's group's, capped
+    sector = local // np.uint8(len(GAP_BANDS))  # the open view's column; GAP_SECTORS where not open
+    sector[~((mine == 0) & (dist2 < (GAP_BANDS[0] * radius) ** 2))] = GAP_SECTORS  # no member covers it, in 2r
+    for edge in GAP_BANDS[:-1]:  # local: sector * bands + band, one byte per (UAV, point); width where no gap
+        local += (dist2 >= (edge * radius) ** 2).view(np.uint8)
+    local[mine != cover] = width  # a gap: no other member covers the point (all coverers are i, or none)
+    gap = _squashed(local, width, point_area / (math.pi * radius**2))
+    return gap, _squashed(sector, GAP_SECTORS, point_area / (OPEN_UNIT * math.pi * radius**2))
 
 
 def _polar(pos: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
