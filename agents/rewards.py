@@ -43,6 +43,18 @@ pulls the UAV whose cell it lies in, the part of Lloyd's centroid step that
 fills holes. Where the star's tips stay uncovered, the UAVs next to them
 cover ground of their own, so ``meet-gap`` leaves them unpulled, and the
 difference reward pays the few points they would gain too little to learn.
+
+``meet-fill``: ``meet-cell`` with the difference reward counted on disks
+shrunk, in a swarm whose disks could cover the target more than once, to
+the radius at which they could just cover it once (:func:`fill_radius`,
+``sqrt(mu(T) / (n pi))``). Where the disks overlap two or three times
+over, the union of the true disks is nearly the whole target wherever
+the swarm hovers, so a clump and an even spread are paid almost alike;
+the union of the shrunk disks is not (32 UAVs of r 0.15 on held-out set
+14's arrow: 62% for the bundled actor's clump, 77% for ``lloyd``, 89% for
+``lloyd-fine``, against 98.1, 99.7 and 100% with the true disks).
+Swarms that cannot cover the target more than once are paid as under
+``meet-cell``.
 """
 
 from __future__ import annotations
@@ -52,9 +64,11 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap", "meet-cell")
-#: the rewards with :func:`gap_potential`'s second pull (``meet-cell`` with its own-cell part)
-GAP_REWARDS = ("meet-gap", "meet-cell")
+REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap", "meet-cell", "meet-fill")
+#: the rewards with :func:`gap_potential`'s second pull
+GAP_REWARDS = ("meet-gap", "meet-cell", "meet-fill")
+#: the rewards whose second pull has its own-cell part (``cells``)
+CELL_REWARDS = ("meet-cell", "meet-fill")
 #: the observation columns each pulling reward's potential measures the distance to
 PULL_TO = {
     "rendezvous": OBS_SLICES["target_centroid"],
@@ -62,6 +76,7 @@ PULL_TO = {
     "meet-share": OBS_SLICES["meeting_point"],
     "meet-gap": OBS_SLICES["meeting_point"],
     "meet-cell": OBS_SLICES["meeting_point"],
+    "meet-fill": OBS_SLICES["meeting_point"],
 }
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
@@ -81,6 +96,13 @@ def limit_share(env: CoverageEnv) -> float:
     return max(coverage_limit(len(env.live_index), env.scenario.coverage_radius, env.target_area), 1e-6)
 
 
+def fill_radius(env: CoverageEnv) -> float:
+    """``meet-fill``'s disk radius: ``min(r, sqrt(mu(T) / (n pi)))`` for the ``n`` live UAVs, the radius at
+    which their disks could just cover the target once (``r`` itself where they could not cover it more)."""
+    n, r = len(env.live_index), env.scenario.coverage_radius
+    return min(r, float(np.sqrt(env.target_area / (n * np.pi)))) if n else r
+
+
 def _components(adj: np.ndarray) -> np.ndarray:
     """Connected-component labels of a batch of graphs: ``adj`` (B, N, N) bool -> (B, N), each node labelled
     with the lowest index in its component (label propagation; N rounds at most)."""
@@ -94,8 +116,11 @@ def _components(adj: np.ndarray) -> np.ndarray:
         labels = new
 
 
-def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray) -> np.ndarray:
+def difference_rewards(
+    env: CoverageEnv, points: np.ndarray, penalty: np.ndarray, radius: float | None = None
+) -> np.ndarray:
     """``100 * p_i * D_i / P`` for the live UAVs in ``env.live_index`` order; ``penalty`` is Eq. 7's ``p_i``.
+    Coverage is counted on disks of ``radius`` (the scenario's coverage radius unless given).
 
     All N graphs "the swarm without UAV i" and the full swarm are labelled in
     one batch; each graph's best component is the one covering most points.
@@ -110,7 +135,8 @@ def difference_rewards(env: CoverageEnv, points: np.ndarray, penalty: np.ndarray
     px, py = points[:, 0].astype(np.float32), points[:, 1].astype(np.float32)
     p32 = pos.astype(np.float32)
     dx, dy = px[None, :] - p32[:, 0:1], py[None, :] - p32[:, 1:2]
-    cover = (dx * dx + dy * dy <= np.float32(s["coverage_radius"] ** 2)).astype(np.float32)  # (N, P)
+    r = s["coverage_radius"] if radius is None else radius
+    cover = (dx * dx + dy * dy <= np.float32(r**2)).astype(np.float32)  # (N, P)
     keep = ~np.eye(n + 1, n, k=-1, dtype=bool)  # row 0: everyone; row i + 1: all but UAV i
     graphs = adj[None] & keep[:, :, None] & keep[:, None, :]
     labels = _components(graphs)  # (N + 1, N)

@@ -21,10 +21,12 @@ from .links import kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
+    CELL_REWARDS,
     GAP_REWARDS,
     PULL,
     PULL_TO,
     difference_rewards,
+    fill_radius,
     gap_potential,
     limit_share,
     rendezvous_potential,
@@ -51,7 +53,7 @@ class Episode:
         keep_links: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
-        ``meet-gap`` or ``meet-cell`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the
+        ``meet-gap``, ``meet-cell`` or ``meet-fill`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the
         learner's discount and the pull, which the shaping of every reward but ``eq9`` and ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
         as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
@@ -148,7 +150,7 @@ class Episode:
         if limit_share(env) < 1.0:
             return dict.fromkeys(live.tolist(), 0.0)
         pos = env.world.state()[0][live]
-        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.reward == "meet-cell")
+        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.reward in CELL_REWARDS)
         return dict(zip(live.tolist(), phi))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
@@ -170,7 +172,8 @@ class Episode:
             cov = infos.get(a, {}).get("coverage", 0.0)
             if cov > 0 and a in rew_d:
                 pen[k] = min(1.0, rew_d[a] / (100.0 * cov))
-        diff = dict(zip(live, difference_rewards(env, self.points, pen)))
+        radius = fill_radius(env) if self.reward == "meet-fill" else None
+        diff = dict(zip(live, difference_rewards(env, self.points, pen, radius)))
         return np.array([diff.get(i, 0.0) for i in self.idx.tolist()], dtype=np.float32)
 
     def summary(self) -> dict[str, Any]:

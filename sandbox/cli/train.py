@@ -111,7 +111,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         "so that small swarms on large targets are paid as much as full ones) or meet-gap (meet plus, in swarms that "
         "could cover the whole target, a pull on each UAV that covers nothing alone toward the nearest uncovered "
         "point) or meet-cell (meet-gap plus, in the same swarms, a pull on every other UAV toward the nearest "
-        "uncovered point of its own Voronoi cell); eval always reports Eq. 9",
+        "uncovered point of its own Voronoi cell) or meet-fill (meet-cell with the difference reward counted, in "
+        "swarms that could cover the target more than once, on disks shrunk to just cover it once); eval always "
+        "reports Eq. 9",
     )
     g.add_argument(
         "--pull",

@@ -1,8 +1,9 @@
-"""Training rewards (agents/rewards.py): ``meet-gap``'s pull toward the holes of a swarm that could fill its target."""
+"""Training rewards (agents/rewards.py): ``meet-gap``'s pull toward the holes of a swarm that could fill its target,
+and ``meet-fill``'s shrunk disks."""
 
 import numpy as np
 
-from agents.rewards import gap_potential
+from agents.rewards import difference_rewards, fill_radius, gap_potential, target_points
 from agents.rollout import Episode, thrust_to_weights
 from sandbox import CoverageEnv, load_scenario
 from tests.helpers import ROOT
@@ -60,3 +61,38 @@ def test_meet_cell_also_pulls_each_covering_uav_toward_the_holes_of_its_own_voro
     two = np.array([[0.25, 0.1], [0.6, 0.1]])
     assert np.allclose(gap_potential(two, POINTS, 0.28, pull=10.0, cells=True), [0.0, -3.0])
     assert (gap_potential(two, POINTS, 0.28, pull=10.0) == 0.0).all()
+
+
+def test_meet_fill_pays_an_even_spread_that_the_true_disks_pay_nothing():
+    """8 UAVs of r 0.5 on paper-exp1-n8's 1 x 0.5 target (4.7 times over) in an even 4 x 2 grid: every point
+    lies in two disks or more, so no UAV's difference reward is above 0; on the disks of fill_radius,
+    which could just cover the target once, every UAV covers ground of its own."""
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml")
+    grid = tuple((x, y) for x in (-0.375, -0.125, 0.125, 0.375) for y in (-0.125, 0.125))
+    env = CoverageEnv(base.with_changes(spawn=grid, placement="fixed", coverage_radius=0.5, comm_range=1.0))
+    env.reset(seed=0)
+    points, ones = target_points(env), np.ones(8)
+    assert np.isclose(fill_radius(env), np.sqrt(0.5 / (8 * np.pi)))
+    assert (difference_rewards(env, points, ones) == 0).all()
+    assert (difference_rewards(env, points, ones, fill_radius(env)) > 0).all()
+    env.kill_agents([f"uav_{i}" for i in range(7)])  # the radius is the live swarm's
+    assert np.isclose(fill_radius(env), np.sqrt(0.5 / np.pi))
+    env = CoverageEnv(base.with_changes(coverage_radius=0.1))  # 8 disks of r 0.1 cover 63% of it at most
+    env.reset(seed=0)
+    assert fill_radius(env) == 0.1
+
+
+def test_meet_fill_is_meet_cell_where_the_swarm_cannot_cover_the_target_more_than_once():
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml")
+
+    def rewards(reward, radius):
+        env = CoverageEnv(base.with_changes(coverage_radius=radius))
+        ep = Episode(env, np.random.default_rng(0), 8, 0.0, reward)
+        out = []
+        for _ in range(5):
+            ep.observe()
+            out.append(ep.step(thrust_to_weights(np.tile([[0.5, 0.2]], (8, 1))))[0])
+        return np.array(out)
+
+    assert np.array_equal(rewards("meet-fill", 0.1), rewards("meet-cell", 0.1))  # 8 disks of r 0.1: 63%
+    assert not np.array_equal(rewards("meet-fill", 0.3), rewards("meet-cell", 0.3))  # 4.5 times over
