@@ -11,10 +11,11 @@ python docs/scripts/sweep.py write-held11 DIR  # held-out set 11: set 7's shapes
 python docs/scripts/sweep.py write-held12 DIR  # held-out set 12: set 9's shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held13 DIR  # held-out set 13: 6 new shapes x (3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held14 DIR  # held-out set 14: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)
+python docs/scripts/sweep.py write-held15 DIR  # held-out set 15: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 and 14 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`) are no shipped scenario's: each is
+sets 13, 14 and 15 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`) are no shipped scenario's: each is
 ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -24,6 +25,7 @@ import sys
 from pathlib import Path
 
 import shapely
+import shapely.affinity
 
 from sandbox.core.catalog import load
 from sandbox.core.scenario import Scenario
@@ -81,6 +83,26 @@ def _horseshoe() -> list[tuple[float, float]]:
     )
 
 
+def _ellipse() -> list[tuple[float, float]]:
+    """An ellipse of semi-axes 0.85 and 0.45, its long axis turned 30 degrees from east: convex and smooth."""
+    unit = shapely.Point(0, 0).buffer(1, quad_segs=8)
+    return _outline(shapely.affinity.rotate(shapely.affinity.scale(unit, 0.85, 0.45), 30))
+
+
+def _heart() -> list[tuple[float, float]]:
+    """Two lobes of radius 0.38 on a triangle that points south to (0, -0.8): a notch between the lobes."""
+    lobe = lambda x: shapely.Point(x, 0.3).buffer(0.38, quad_segs=6)  # noqa: E731
+    return _outline(
+        shapely.union_all([lobe(-0.32), lobe(0.32), shapely.Polygon([(-0.66, 0.12), (0.66, 0.12), (0, -0.8)])])
+    )
+
+
+def _pacman() -> list[tuple[float, float]]:
+    """A disk of radius 0.78 less a wedge opening east (a mouth of about 62 degrees), its tip at the centre."""
+    wedge = shapely.Polygon([(0, 0), (1, 0.6), (1, -0.6)])
+    return _outline(shapely.difference(shapely.Point(0, 0).buffer(0.78, quad_segs=8), wedge))
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -107,8 +129,19 @@ SET14_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "zed": ([(-0.8, 0.2), (-0.8, 0.8), (0.2, 0.8), (0.2, -0.2), (0.8, -0.2), (0.8, -0.8), (-0.2, -0.8), (-0.2, 0.2)],
             [], 0.6),
 }  # fmt: skip
+#: held-out set 15's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET15_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "bolt": ([(-0.3, 0.85), (0.35, 0.85), (0.05, 0.2), (0.45, 0.2), (-0.25, -0.85), (-0.05, -0.1), (-0.45, -0.1)],
+             [], 0.35),
+    "boomerang": ([(-0.8, 0.6), (-0.5, 0.8), (0.0, 0.15), (0.5, 0.8), (0.8, 0.6), (0.0, -0.6)], [], 0.4),
+    "ellipse": (_ellipse(), [], 0.3),
+    "heart": (_heart(), [], 0.5),
+    "pacman": (_pacman(), [], 0.45),
+    "house": ([(-0.7, -0.75), (0.7, -0.75), (0.7, 0.2), (0.0, 0.85), (-0.7, 0.2)],
+              [[(-0.45, -0.35), (-0.1, -0.35), (-0.1, 0.0), (-0.45, 0.0)]], 0.6),
+}  # fmt: skip
 #: the drawn shapes of each held-out set that has them
-DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES}
+DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES}
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -133,6 +166,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held12": (HELD9_SHAPES, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.08)]),
     "write-held13": (tuple(NEW_SHAPES), [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]),
     "write-held14": (tuple(SET14_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)]),
+    "write-held15": (tuple(SET15_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)]),
 }  # fmt: skip
 
 
