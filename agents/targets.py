@@ -158,7 +158,8 @@ _SPARSE = {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True}
 #: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0); ``fragments`` is
 #: ``sparse`` with half its targets thin and comm ranges of 2r-6r, where a swarm spawned at random over
 #: the world starts in pieces that must find each other before they can cover as one; ``+small``,
-#: ``+few``, ``+dense`` and ``+close`` add the draws of the :func:`wide_scenario` options of those names
+#: ``+few``, ``+dense`` and ``+close`` add the draws of the :func:`wide_scenario` options of those names;
+#: ``dense`` is those draws alone (full swarms only: a mix to learn them in, not a generalisation mix)
 WIDE_MIXES: dict[str, dict[str, Any]] = {
     "wide": {},
     "rooms": {"thin": THIN_SHARE},
@@ -170,6 +171,7 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "sparse+small+few": {**_SPARSE, "small": 0.25, "few": 0.2},
     "sparse+small+few+dense": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25},
     "sparse+small+few+dense+close": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25, "close": 0.2},
+    "dense": {"dense": 1.0},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
 #: target, where how precisely each one is placed decides the coverage
