@@ -33,9 +33,10 @@ def test_a_bar_is_90_percent_of_the_limit_and_at_least_lloyd_and_the_baselines_c
     _flights(
         tmp_path,
         {
-            "lloyd": {"a": 0.95, "b": 0.80, "c": 0.91},
-            "new": {"a": 0.94, "b": 0.89, "c": 0.99},  # a: under lloyd; b: under 90%; c: both bars
-            "lloyd-fine": {"a": 0.99, "b": 0.90, "c": 0.5},
+            "lloyd": {"a": 0.95, "b": 0.80, "c": 0.91, "d": 0.99839},
+            # a: under lloyd; b: under 90%; c: both bars; d: level with lloyd but for the float rounding of a sum
+            "new": {"a": 0.94, "b": 0.89, "c": 0.99, "d": 0.99839 - 2e-16},
+            "lloyd-fine": {"a": 0.99, "b": 0.90, "c": 0.5, "d": 0.99839},
         },
     )
     table = evalset.table(tmp_path, [("new", "New"), ("lloyd", "lloyd"), ("lloyd-fine", "fine")]).splitlines()
@@ -43,7 +44,8 @@ def test_a_bar_is_90_percent_of_the_limit_and_at_least_lloyd_and_the_baselines_c
     assert table[2] == "| `a` | 50% | **94.0** | 95.0 | 99.0 |"
     assert table[3] == "| `b` | 50% | **89.0** | 80.0 | 90.0 |"
     assert table[4] == "| `c` | 50% | 99.0 | 91.0 | 50.0 |"
-    assert table[-1] == "| bars met (mean) |  | 1 (94.0%) | 2 (88.7%) | 2 (79.7%) |"
+    assert table[5] == "| `d` | 50% | 99.8 | 99.8 | 99.8 |"
+    assert table[-1] == "| bars met (mean) |  | 2 (95.5%) | 3 (91.5%) | 3 (84.7%) |"
 
 
 def test_the_rule_counts_both_bars_on_the_paper_generalisation_and_first_held_out_scenarios_only(tmp_path):

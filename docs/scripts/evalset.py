@@ -9,7 +9,7 @@ file without a result in ``DIR/TAG`` (files already flown are skipped) and write
 (``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per
 scenario (its limit, then each flight's share of the limit) and a last row with the bars met and the mean
 share. A learned flight meets a bar where it reaches 90% of the
-limit and at least ``lloyd`` (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
+limit and at least ``lloyd``, ties to ``TIE`` included (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
 cells at 90%. The table needs a flight tagged ``lloyd``.
 
 ``rule`` reads flights of the shipped scenarios (``fly DIR TAG POLICY [ACTOR] scenarios/paper-*.toml
@@ -28,6 +28,9 @@ from pathlib import Path
 from sandbox.files import atomic_write_bytes
 
 EPISODES, SEED, BAR = 20, 0, 0.9
+#: shares this close count as equal: two swarms whose disks all lie inside the target cover the same area,
+#: summed in another order (1e-16 apart), and a learned flight level with ``lloyd`` there meets its bar
+TIE = 1e-12
 BASELINES = ("lloyd", "lloyd-fine")
 
 
@@ -72,7 +75,7 @@ def table(out: Path, flights: list[tuple[str, str]]) -> str:
                 continue
             share = res["coverage_of_limit"]
             shares[tag].append(share)
-            met = share >= BAR if tag in BASELINES else share >= BAR and share >= lloyd[name]["coverage_of_limit"]
+            met = share >= BAR - TIE and (tag in BASELINES or share >= lloyd[name]["coverage_of_limit"] - TIE)
             bars[tag] += met
             text = f"{100 * share:.1f}"
             cells.append(text if met or tag in BASELINES else f"**{text}**")
@@ -104,8 +107,8 @@ def rule(out: Path, tags: list[str]) -> str:
             names = sorted(n for n in lloyd if n.startswith(prefixes))
             flown = [n for n in names if n in got]
             cells = [got[n] for n in flown]
-            at90 = sum(got[n] >= BAR for n in flown)
-            over = sum(got[n] >= lloyd[n] for n in flown)
+            at90 = sum(got[n] >= BAR - TIE for n in flown)
+            over = sum(got[n] >= lloyd[n] - TIE for n in flown)
             bars += (at90 + over) if counted else 0
             shares += cells if counted else []
             mean = 100 * sum(cells) / max(1, len(cells))
