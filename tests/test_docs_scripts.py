@@ -146,3 +146,28 @@ def test_held_out_sets_13_to_15_are_their_six_drawn_shapes_at_four_sizes_and_no_
         seen.add((shape, s.count))
     assert len(seen) == 24
     assert sweep.main(["write-held16", str(tmp_path)]) == 2
+
+
+def test_full_swarms_tabulates_the_cells_of_limit_100_and_counts_coverage_on_shrunk_disks(tmp_path):
+    full_swarms = _script("full_swarms")
+    for st, cells in (("sweep13", ("a-n32-r0.15", "b-n12-r0.08")), ("sweep14", ("c-n16-r0.15",)), ("sweep", ())):
+        for tag, shares in (("lloyd", (0.98, 0.9, 0.8)), ("new", (0.97, 0.99, 0.85)), ("ZV1000links", (0, 0, 0))):
+            (tmp_path / st / "evals" / tag).mkdir(parents=True)
+            for cell in cells:
+                share = shares["abc".index(cell[0])]
+                limit = 0.4 if "n12" in cell else 1.0  # b is not a full swarm: left out
+                result = {"coverage_of_limit": share, "limit": limit, "collisions_mean": 3.0 if tag == "new" else 0.0}
+                (tmp_path / st / "evals" / tag / f"{cell}.json").write_text(json.dumps(result))
+    lines = full_swarms.table(tmp_path, ["new"]).splitlines()
+    assert lines[2] == "| lloyd | 2 | 89.0% | 1 | 98.0 / 80.0 / - | 98.0% (1) | 0.00 |"
+    assert lines[3] == "| new | 2 | 91.0% | 0 | 97.0 / 85.0 / - | 97.0% (1) | 3.00 |"  # a under lloyd, c under 90%
+    from sandbox.core.scenario import load_scenario
+    from sandbox.core.scenario_toml import scenario_to_toml
+
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml").with_changes(max_steps=3)
+    for radius, same in ((0.1, True), (0.3, False)):  # 8 disks of r 0.1 cover 63% of the target at most
+        path = tmp_path / f"r{radius}.toml"
+        path.write_text(scenario_to_toml(base.with_changes(coverage_radius=radius)))
+        line = full_swarms.fill(str(path), "idle")
+        true, shrunk = (float(part.split("% on")[0].rsplit(" ", 1)[-1]) for part in line.split(", "))
+        assert (true == shrunk) == same and true >= shrunk

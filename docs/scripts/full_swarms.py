@@ -1,0 +1,169 @@
+"""What a full swarm does: the figures of docs/training.md's section on ``--reward meet-fill`` (run ZU).
+
+python docs/scripts/full_swarms.py table RUNS TAG ...              # each flight over the cells of limit 100%
+python docs/scripts/full_swarms.py fill SCENARIO POLICY[=ACTOR] ...  # coverage on the true and the shrunk disks
+python docs/scripts/full_swarms.py hover SCENARIO POLICY[=ACTOR]     # how the UAVs hold still, steps 100-150
+python docs/scripts/full_swarms.py collide SCENARIO POLICY[=ACTOR]   # the difference reward of colliding UAVs
+
+``table`` reads the flights of ``evalset.py fly`` under ``RUNS/sweep13``, ``RUNS/sweep14`` and ``RUNS/sweep``
+(held-out sets 13 and 14 and the sweep set): the cells whose limit is 100% (on the sweep set, the 14 that
+``ZV1000links`` flew), and prints per flight the mean share of the limit, the bars (90% of the limit and at
+least ``lloyd``), the mean per set, the mean over the 32-UAV cells of r 0.15 and their collisions a step.
+The other commands fly one episode (seed 0, 150 steps, the exact reward path) and print what they measure.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+SETS = ("sweep13", "sweep14", "sweep")
+BAR, TIE = 0.9, 1e-12
+
+
+def _cells(runs: Path, tag: str) -> list[tuple[str, str, float, bool, float]]:
+    """(set, scenario, share, bars met, collisions a step) of ``tag``'s flights over the cells of limit 100%."""
+    out = []
+    for name in SETS:
+        evals = runs / name / "evals"
+        lloyd = {p.stem: json.loads(p.read_text()) for p in (evals / "lloyd").glob("*.json")}
+        if name == "sweep":
+            full = sorted(p.stem for p in (evals / "ZV1000links").glob("*.json"))
+        else:
+            full = sorted(k for k, r in lloyd.items() if r["limit"] >= 0.999)
+        for cell in full:
+            path = evals / tag / f"{cell}.json"
+            if not path.exists():
+                continue
+            r = json.loads(path.read_text())
+            share = r["coverage_of_limit"]
+            met = share >= BAR - TIE and (tag == "lloyd" or share >= lloyd[cell]["coverage_of_limit"] - TIE)
+            out.append((name, cell, share, met, r["collisions_mean"]))
+    return out
+
+
+def table(runs: Path, tags: list[str]) -> str:
+    """The markdown table of ``tags`` (``lloyd`` first) over the cells of limit 100%."""
+    lines = [
+        "| flight | cells | mean | bars | sets 13 / 14 / sweep | 32 UAVs of r 0.15 | their collisions a step |",
+        "| --- | ---: | ---: | ---: | --- | ---: | ---: |",
+    ]
+    for tag in ["lloyd", *[t for t in tags if t != "lloyd"]]:
+        rows = _cells(runs, tag)
+        if not rows:
+            lines.append(f"| {tag} | 0 | | | | | |")
+            continue
+        by_set = [[r[2] for r in rows if r[0] == name] for name in SETS]
+        big = [r for r in rows if "-n32-r0.15" in r[1]]
+        sets = " / ".join(f"{100 * np.mean(v):.1f}" if v else "-" for v in by_set)
+        big_share = f"{100 * np.mean([r[2] for r in big]):.1f}% ({len(big)})" if big else "-"
+        big_hits = f"{np.mean([r[4] for r in big]):.2f}" if big else "-"
+        mean = 100 * np.mean([r[2] for r in rows])
+        lines.append(
+            f"| {tag} | {len(rows)} | {mean:.1f}% | {sum(r[3] for r in rows)} | {sets} | {big_share} | {big_hits} |"
+        )
+    return "\n".join(lines)
+
+
+def _fly(scenario: str, policy: str, record):
+    """Fly ``policy`` (``NAME`` or ``NAME=ACTOR``) one episode of ``scenario``; ``record(t, env, actions, infos)``
+    sees each step once it is flown (``env`` after it). Returns the env after the last step."""
+    from agents.policies import make_policy
+    from sandbox.core.catalog import load
+    from sandbox.core.env import CoverageEnv
+
+    s = load(scenario)
+    name, _, actor = policy.partition("=")
+    env = CoverageEnv(s, reward_path="exact")
+    pol = make_policy(name, env, actor or None, seed=0)
+    obs, _ = env.reset(seed=0)
+    pol.reset(env, seed=0)
+    for t in range(s.max_steps):
+        actions = pol.act(env, obs)
+        obs, _, _, _, infos = env.step(actions)
+        record(t, env, actions, infos)
+    return env
+
+
+def fill(scenario: str, policy: str) -> str:
+    """The final coverage of the target by the true disks and by disks of ``fill_radius``."""
+    import shapely
+
+    from agents.rewards import fill_radius
+
+    env = _fly(scenario, policy, lambda *a: None)
+    pos = env.world.state()[0][env.live_index]
+
+    def covered(r: float) -> float:
+        disks = shapely.union_all(shapely.buffer(shapely.points(pos), r, quad_segs=32))
+        return 100 * disks.intersection(env.target).area / env.target_area
+
+    r, rf = env.scenario.coverage_radius, fill_radius(env)
+    return f"{policy}: {covered(r):.1f}% on disks of r {r}, {covered(rf):.1f}% on disks of the fill radius {rf:.3f}"
+
+
+def hover(scenario: str, policy: str) -> str:
+    """Path length against net displacement over steps 100-150, and how often a UAV's thrust reverses."""
+    pos, thrust = [], []
+
+    def record(t, env, actions, infos):
+        if t >= 100:
+            live = env.live_index
+            pos.append(env.world.state()[0][live].copy())
+            thrust.append(np.array([np.asarray(actions[f"uav_{i}"], dtype=float).reshape(-1)[:2] for i in live]))
+
+    _fly(scenario, policy, record)
+    p, th = np.array(pos), np.array(thrust)
+    path = np.linalg.norm(np.diff(p, axis=0), axis=2).sum(0).mean()
+    net = np.linalg.norm(p[-1] - p[0], axis=1).mean()
+    norms = np.linalg.norm(th, axis=2)
+    cos = (th[1:] * th[:-1]).sum(2) / np.maximum(norms[1:] * norms[:-1], 1e-9)
+    return (
+        f"{policy}: over steps 100-150 a UAV flies {path:.3f} and ends {net:.3f} from where it was; "
+        f"|thrust| {norms.mean():.2f}, consecutive thrusts' cosine {cos.mean():+.2f}, reversed (< -0.5) {(cos < -0.5).mean():.0%}"
+    )
+
+
+def collide(scenario: str, policy: str) -> str:
+    """Over steps 50-150: the UAV-steps in a collision, how many of them earn no difference reward, and the
+    mean difference reward of colliding and free UAVs (Eq. 7's factor multiplies it)."""
+    from agents.rewards import difference_rewards, target_points
+
+    hit, free = [], []
+
+    def record(t, env, actions, infos):
+        if t < 50:
+            return
+        live = env.live_index.tolist()
+        d = difference_rewards(env, target_points(env), np.ones(len(live)))
+        hits = np.array([infos[f"uav_{i}"]["collisions"] for i in live])
+        hit.extend(d[hits > 0].tolist())
+        free.extend(d[hits == 0].tolist())
+
+    _fly(scenario, policy, record)
+    hit_a, free_a = np.array(hit), np.array(free)
+    return (
+        f"{policy}: {len(hit_a)} UAV-steps in a collision, {np.mean(hit_a == 0):.0%} of them with no difference "
+        f"reward (mean {hit_a.mean():.3f}); {len(free_a)} free, {np.mean(free_a == 0):.0%} with none (mean {free_a.mean():.3f})"
+    )
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) >= 3 and argv[0] == "table":
+        print(table(Path(argv[1]), argv[2:]))
+        return 0
+    if len(argv) >= 3 and argv[0] == "fill":
+        print("\n".join(fill(argv[1], p) for p in argv[2:]))
+        return 0
+    if len(argv) == 3 and argv[0] in ("hover", "collide"):
+        print((hover if argv[0] == "hover" else collide)(argv[1], argv[2]))
+        return 0
+    print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
