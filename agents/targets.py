@@ -170,6 +170,7 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "sparse+small+narrow": {**_SPARSE, "small": 0.25, "thin_ranges": "narrow"},
     "sparse+small+few": {**_SPARSE, "small": 0.25, "few": 0.2},
     "sparse+small+few+dense": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25},
+    "sparse+small+few+dense-half": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.5},
     "sparse+small+few+dense+close": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25, "close": 0.2},
     "dense": {"dense": 1.0},
 }

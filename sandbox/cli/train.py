@@ -191,7 +191,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         "sparse+small+narrow (sparse+small, its corridors and passages down to one radius wide, passages longer) or "
         "sparse+small+few (sparse+small, a fifth of the rest 2-5 UAVs on targets they could cover 4-60%% of) or "
         "sparse+small+few+dense (sparse+small+few, a quarter of the rest 8-32 UAVs whose disks could cover the "
-        "target 1.6-5 times over) or sparse+small+few+dense+close (the same, a fifth of it with comm ranges of "
+        "target 1.6-5 times over) or sparse+small+few+dense-half (the same, half of the rest) or "
+        "sparse+small+few+dense+close (the same, a fifth of it with comm ranges of "
         "1.2r-2r) or dense (those 8-32 UAVs alone)",
     )
     p.add_argument(

@@ -127,6 +127,8 @@ def test_the_dense_mix_adds_many_disks_that_could_cover_the_target_several_times
     (plain, plain_few), (more, few) = dense("sparse+small+few"), dense("sparse+small+few+dense")
     assert plain <= 0.02 and more >= 0.08  # about 0.75 * 0.8 * 0.25 of the draws, most of them inside the world
     assert few >= 0.04 and plain_few >= 0.04  # the few draws stay
+    half, half_few = dense("sparse+small+few+dense-half")
+    assert half >= 1.6 * more and half_few >= 0.04  # the dense draws half the rest instead of a quarter
     only, none_few = dense("dense")
     assert only >= 0.9 and none_few == 0  # the dense draws alone (a few capped by the world's size)
 
