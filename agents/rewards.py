@@ -54,7 +54,8 @@ the union of the shrunk disks is not (32 UAVs of r 0.15 on held-out set
 14's arrow: 62% for the bundled actor's clump, 77% for ``lloyd``, 89% for
 ``lloyd-fine``, against 98.1, 99.7 and 100% with the true disks).
 Swarms that cannot cover the target more than once are paid as under
-``meet-cell``.
+``meet-cell``. Measured, it did not lift the full swarms (docs/training.md,
+run ZU).
 """
 
 from __future__ import annotations

@@ -53,8 +53,9 @@ class Episode:
         keep_links: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
-        ``meet-gap``, ``meet-cell`` or ``meet-fill`` (:mod:`agents.rewards`) as the training reward; ``gamma`` and ``pull``: the
-        learner's discount and the pull, which the shaping of every reward but ``eq9`` and ``difference`` uses;
+        ``meet-gap``, ``meet-cell`` or ``meet-fill`` (:mod:`agents.rewards`) as the training reward; ``gamma``
+        and ``pull``: the learner's discount and the pull, which the shaping of every reward but ``eq9`` and
+        ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
         as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
         actions it asked for)."""
