@@ -133,7 +133,10 @@ def batched_rollout_steps_per_s(batch: int, scenario_name: str = "paper-exp1-n8"
     """Env-steps/s of :func:`agents.vec_rollout.collect` over ``batch`` lockstep episodes, random actions.
 
     One rollout flies every episode to its end (``max_steps`` steps, or ``steps``
-    when given); env-steps are ``batch * steps``.
+    when given); env-steps are ``batch * steps``. The envs are built and reset
+    before the clock starts, as :func:`vmas_steps_per_s` makes and resets
+    VMAS's: the first reset of an env rasterises its target (about 10 ms
+    for ``paper-exp1-n8``), once per env, not per step.
     """
     from sandbox.core.catalog import load
     from sandbox.core.env import CoverageEnv
@@ -145,9 +148,9 @@ def batched_rollout_steps_per_s(batch: int, scenario_name: str = "paper-exp1-n8"
     if steps is not None:
         scenario = scenario.with_changes(max_steps=steps)
     rng = np.random.default_rng(0)
-    envs = [CoverageEnv(scenario) for _ in range(batch)]
+    episodes = [Episode(CoverageEnv(scenario), rng, scenario.count, 0.0) for _ in range(batch)]
     t0 = time.perf_counter()
-    collect([Episode(env, rng, scenario.count, 0.0) for env in envs], random_discrete_act, rng)
+    collect(episodes, random_discrete_act, rng)
     return batch * scenario.max_steps / (time.perf_counter() - t0)
 
 
