@@ -8,9 +8,9 @@ python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's
 file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically
 (``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per
 scenario (its limit, then each flight's share of the limit) and a last row with the bars met and the mean
-share. A learned flight meets a bar where it reaches 90% of the
-limit and at least ``lloyd``, ties to ``TIE`` included (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the
-cells at 90%. The table needs a flight tagged ``lloyd``.
+share. A learned flight meets a bar where it reaches 90% of the limit and at least ``lloyd``, ties within
+``TIE`` included (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the cells at 90%.
+The table needs a flight tagged ``lloyd``.
 
 ``rule`` reads flights of the shipped scenarios (``fly DIR TAG POLICY [ACTOR] scenarios/paper-*.toml
 scenarios/freeform-*.toml scenarios/gen-*.toml scenarios/holdout*.toml``, ``lloyd`` among them) and prints,

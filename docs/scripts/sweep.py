@@ -15,8 +15,8 @@ python docs/scripts/sweep.py write-held15 DIR  # held-out set 15: 6 new shapes x
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13, 14 and 15 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`) are no shipped scenario's: each is
-``holdout3-n8-r010-h`` with its target and comm range replaced.
+sets 13, 14 and 15 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`) are no shipped
+scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
 from __future__ import annotations
@@ -91,10 +91,8 @@ def _ellipse() -> list[tuple[float, float]]:
 
 def _heart() -> list[tuple[float, float]]:
     """Two lobes of radius 0.38 on a triangle that points south to (0, -0.8): a notch between the lobes."""
-    lobe = lambda x: shapely.Point(x, 0.3).buffer(0.38, quad_segs=6)  # noqa: E731
-    return _outline(
-        shapely.union_all([lobe(-0.32), lobe(0.32), shapely.Polygon([(-0.66, 0.12), (0.66, 0.12), (0, -0.8)])])
-    )
+    lobes = [shapely.Point(x, 0.3).buffer(0.38, quad_segs=6) for x in (-0.32, 0.32)]
+    return _outline(shapely.union_all([*lobes, shapely.Polygon([(-0.66, 0.12), (0.66, 0.12), (0, -0.8)])]))
 
 
 def _pacman() -> list[tuple[float, float]]:
