@@ -107,13 +107,15 @@ def fill(scenario: str, policy: str) -> str:
 
 def hover(scenario: str, policy: str) -> str:
     """Path length against net displacement over steps 100-150, and how often a UAV's thrust reverses."""
+    from sandbox.core.inputs import action_thrust
+
     pos, thrust = [], []
 
     def record(t, env, actions, infos):
         if t >= 100:
             live = env.live_index
             pos.append(env.world.state()[0][live].copy())
-            thrust.append(np.array([np.asarray(actions[f"uav_{i}"], dtype=float).reshape(-1)[:2] for i in live]))
+            thrust.append(np.array([action_thrust(actions[f"uav_{i}"], env.continuous) for i in live]))
 
     _fly(scenario, policy, record)
     p, th = np.array(pos), np.array(thrust)
