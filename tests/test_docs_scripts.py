@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import sys
 
 import pytest
 import torch
@@ -13,6 +14,9 @@ from tests.helpers import ROOT
 
 
 def _script(name):
+    scripts = str(ROOT / "docs" / "scripts")
+    if scripts not in sys.path:  # as when run from there: a script imports its neighbours (full_swarms: evalset)
+        sys.path.insert(0, scripts)
     spec = importlib.util.spec_from_file_location(name, ROOT / "docs" / "scripts" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

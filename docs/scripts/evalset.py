@@ -34,6 +34,12 @@ TIE = 1e-12
 BASELINES = ("lloyd", "lloyd-fine")
 
 
+def meets(share: float, lloyd: float | None = None) -> bool:
+    """Whether ``share`` of the limit meets its bars: 90% of the limit, and at least ``lloyd``'s share unless
+    ``lloyd`` is None (a baseline's count is of the cells at 90%); ties within :data:`TIE` meet them."""
+    return share >= BAR - TIE and (lloyd is None or share >= lloyd - TIE)
+
+
 def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str], seed: int = SEED) -> int:
     """Evaluate ``policy`` on every file not yet flown under ``out / tag``; returns the exit status."""
     (out / tag).mkdir(parents=True, exist_ok=True)
@@ -52,14 +58,14 @@ def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str], s
     return 0
 
 
-def _flight(out: Path, tag: str) -> dict[str, dict]:
+def flight(out: Path, tag: str) -> dict[str, dict]:
     """The ``eval --json`` results flown under ``out / tag``, by scenario file stem."""
     return {p.stem: json.loads(p.read_text()) for p in (out / tag).glob("*.json")}
 
 
 def table(out: Path, flights: list[tuple[str, str]]) -> str:
     """The markdown table of ``flights`` ((tag, label) pairs) over the scenarios ``lloyd`` flew."""
-    runs = {tag: _flight(out, tag) for tag, _ in flights}
+    runs = {tag: flight(out, tag) for tag, _ in flights}
     lloyd = runs["lloyd"]
     names = sorted(lloyd)
     head = ["scenario", "limit", *(label for _, label in flights)]
@@ -75,7 +81,7 @@ def table(out: Path, flights: list[tuple[str, str]]) -> str:
                 continue
             share = res["coverage_of_limit"]
             shares[tag].append(share)
-            met = share >= BAR - TIE and (tag in BASELINES or share >= lloyd[name]["coverage_of_limit"] - TIE)
+            met = meets(share, None if tag in BASELINES else lloyd[name]["coverage_of_limit"])
             bars[tag] += met
             text = f"{100 * share:.1f}"
             cells.append(text if met or tag in BASELINES else f"**{text}**")
@@ -98,16 +104,16 @@ GROUPS = (
 
 def rule(out: Path, tags: list[str]) -> str:
     """One line per flight: each group's mean share, cells at 90% and cells at least ``lloyd``; the 50 bars."""
-    lloyd = {name: r["coverage_of_limit"] for name, r in _flight(out, "lloyd").items()}
+    lloyd = {name: r["coverage_of_limit"] for name, r in flight(out, "lloyd").items()}
     lines = []
     for tag in tags:
-        got = {name: r["coverage_of_limit"] for name, r in _flight(out, tag).items()}
+        got = {name: r["coverage_of_limit"] for name, r in flight(out, tag).items()}
         parts, bars, shares = [], 0, []
         for label, prefixes, counted in GROUPS:
             names = sorted(n for n in lloyd if n.startswith(prefixes))
             flown = [n for n in names if n in got]
             cells = [got[n] for n in flown]
-            at90 = sum(got[n] >= BAR - TIE for n in flown)
+            at90 = sum(meets(got[n]) for n in flown)
             over = sum(got[n] >= lloyd[n] - TIE for n in flown)
             bars += (at90 + over) if counted else 0
             shares += cells if counted else []

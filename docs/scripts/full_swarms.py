@@ -14,14 +14,13 @@ The other commands fly one episode (seed 0, 150 steps, the exact reward path) an
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
+from evalset import flight, meets
 
 SETS = ("sweep13", "sweep14", "sweep")
-BAR, TIE = 0.9, 1e-12
 
 
 def _cells(runs: Path, tag: str) -> list[tuple[str, str, float, bool, float]]:
@@ -29,19 +28,15 @@ def _cells(runs: Path, tag: str) -> list[tuple[str, str, float, bool, float]]:
     out = []
     for name in SETS:
         evals = runs / name / "evals"
-        lloyd = {p.stem: json.loads(p.read_text()) for p in (evals / "lloyd").glob("*.json")}
+        lloyd, flown = flight(evals, "lloyd"), flight(evals, tag)
         if name == "sweep":
-            full = sorted(p.stem for p in (evals / "ZV1000links").glob("*.json"))
+            full = sorted(flight(evals, "ZV1000links"))
         else:
             full = sorted(k for k, r in lloyd.items() if r["limit"] >= 0.999)
-        for cell in full:
-            path = evals / tag / f"{cell}.json"
-            if not path.exists():
-                continue
-            r = json.loads(path.read_text())
-            share = r["coverage_of_limit"]
-            met = share >= BAR - TIE and (tag == "lloyd" or share >= lloyd[cell]["coverage_of_limit"] - TIE)
-            out.append((name, cell, share, met, r["collisions_mean"]))
+        for cell in (c for c in full if c in flown):
+            share = flown[cell]["coverage_of_limit"]
+            met = meets(share, None if tag == "lloyd" else lloyd[cell]["coverage_of_limit"])
+            out.append((name, cell, share, met, flown[cell]["collisions_mean"]))
     return out
 
 
@@ -90,16 +85,14 @@ def _fly(scenario: str, policy: str, record):
 
 def fill(scenario: str, policy: str) -> str:
     """The final coverage of the target by the true disks and by disks of ``fill_radius``."""
-    import shapely
-
     from agents.rewards import fill_radius
+    from sandbox.core.coverage import ExactCoverage
 
     env = _fly(scenario, policy, lambda *a: None)
     pos = env.world.state()[0][env.live_index]
 
-    def covered(r: float) -> float:
-        disks = shapely.union_all(shapely.buffer(shapely.points(pos), r, quad_segs=32))
-        return 100 * disks.intersection(env.target).area / env.target_area
+    def covered(r: float) -> float:  # Eqs. 3-6 on the exact path, every UAV in one component
+        return 100 * ExactCoverage(env.target, r).areas(pos, np.zeros(len(pos), dtype=np.int64), 1)[2] / env.target_area
 
     r, rf = env.scenario.coverage_radius, fill_radius(env)
     return f"{policy}: {covered(r):.1f}% on disks of r {r}, {covered(rf):.1f}% on disks of the fill radius {rf:.3f}"
@@ -134,13 +127,15 @@ def collide(scenario: str, policy: str) -> str:
     mean difference reward of colliding and free UAVs (Eq. 7's factor multiplies it)."""
     from agents.rewards import difference_rewards, target_points
 
-    hit, free = [], []
+    hit, free, points = [], [], []
 
     def record(t, env, actions, infos):
         if t < 50:
             return
+        if not points:  # the target stays put within the episode: sample it once
+            points.append(target_points(env))
         live = env.live_index.tolist()
-        d = difference_rewards(env, target_points(env), np.ones(len(live)))
+        d = difference_rewards(env, points[0], np.ones(len(live)))
         hits = np.array([infos[f"uav_{i}"]["collisions"] for i in live])
         hit.extend(d[hits > 0].tolist())
         free.extend(d[hits == 0].tolist())
