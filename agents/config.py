@@ -89,6 +89,7 @@ class TrainConfig:
     value_warmup: int = 0  # first episodes of a run in which only the value learns (the actor and its spread held)
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
+    collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -168,6 +169,10 @@ class TrainConfig:
             )
         if self.collision_discount and self.algo != "mappo":
             raise UserError("--collision-discount: a training option of MAPPO's (--algo mappo)")
+        if not (math.isfinite(self.collision_cost) and 0.0 <= self.collision_cost <= 100.0):
+            raise UserError(f"--collision-cost: must be in [0, 100], got {self.collision_cost}")
+        if self.collision_cost and self.algo != "mappo":
+            raise UserError("--collision-cost: a training option of MAPPO's (--algo mappo)")
         if not (math.isfinite(self.std_max) and 0.05 <= self.std_max <= STD_MAX):
             raise UserError(f"--std-max: must be in [0.05, {STD_MAX}], got {self.std_max}")
         for name in ("ent_coef", "vf_coef"):

@@ -51,6 +51,7 @@ class Episode:
         gamma: float = 0.99,
         pull: float = PULL,
         keep_links: bool = False,
+        collision_cost: float = 0.0,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
         ``meet-gap``, ``meet-cell`` or ``meet-fill`` (:mod:`agents.rewards`) as the training reward; ``gamma``
@@ -58,8 +59,12 @@ class Episode:
         ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
         as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
-        actions it asked for)."""
+        actions it asked for);
+        ``collision_cost``: subtracted from a UAV's training reward for each collision pair it is in after the
+        step (``train --collision-cost``), whatever the UAV covers: Eq. 7's factor costs a UAV that adds no
+        coverage nothing."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
+        self.collision_cost = collision_cost
         self.model = step_model(env.scenario.dt) if keep_links else None
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
@@ -133,6 +138,9 @@ class Episode:
             for i in self.idx.tolist():
                 if next_alive[i] and i in after and i in gap_before:
                     rew[i] += self.gamma * after[i] - gap_before[i]
+        if self.collision_cost:
+            for i, a in zip(self.idx.tolist(), self.names):
+                rew[i] -= self.collision_cost * info_d.get(a, {}).get("collisions", 0)
         self.collisions += self.env.metrics()["collisions"]
         self.obs_d = next_d
         self.t += 1

@@ -294,7 +294,18 @@ def train_mappo(
             picked = [pick_env(e) for e in range(k)]
             m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
             episodes = [
-                Episode(env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma, cfg.pull, cfg.keep_links)
+                Episode(
+                    env,
+                    rng,
+                    m,
+                    cfg.failure_prob,
+                    cfg.reward,
+                    cfg.add_prob,
+                    cfg.gamma,
+                    cfg.pull,
+                    cfg.keep_links,
+                    cfg.collision_cost,
+                )
                 for env, _ in picked
             ]
             roll = collect(episodes, algo.act, rng)

@@ -172,6 +172,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         "shipped scenario's); evaluation and the learning curve keep each scenario's own (default 0: its own)",
     )
     p.add_argument(
+        "--collision-cost",
+        type=float,
+        default=d.collision_cost,
+        metavar="COST",
+        help="subtracted from a UAV's training reward for each collision pair it is in after a step, whatever it "
+        "covers (Eq. 9's scale: 100 is the whole target), in [0, 100]; evaluation keeps Eq. 9 (default 0: none)",
+    )
+    p.add_argument(
         "--keep-links",
         action="store_true",
         default=d.keep_links,
