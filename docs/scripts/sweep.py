@@ -12,10 +12,11 @@ python docs/scripts/sweep.py write-held12 DIR  # held-out set 12: set 9's shapes
 python docs/scripts/sweep.py write-held13 DIR  # held-out set 13: 6 new shapes x (3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held14 DIR  # held-out set 14: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)
 python docs/scripts/sweep.py write-held15 DIR  # held-out set 15: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
+python docs/scripts/sweep.py write-held16 DIR  # held-out set 16: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13, 14 and 15 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`) are no shipped
+sets 13 to 16 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`, :data:`SET16_SHAPES`) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -101,6 +102,61 @@ def _pacman() -> list[tuple[float, float]]:
     return _outline(shapely.difference(shapely.Point(0, 0).buffer(0.78, quad_segs=8), wedge))
 
 
+def _rings(shape: shapely.Polygon) -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """The outer ring and the holes of ``shape``, rounded as :func:`_outline` rounds."""
+    holes = [[(round(x, 3), round(y, 3)) for x, y in ring.coords[:-1]] for ring in shape.interiors]
+    return _outline(shape), holes
+
+
+def _fish() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An elliptic body (semi-axes 0.5 and 0.32, centred 0.2 west) and a forked tail to the east."""
+    body = shapely.affinity.scale(shapely.Point(0, 0).buffer(1, quad_segs=8), 0.5, 0.32)
+    tail = shapely.Polygon([(0.2, 0.0), (0.8, 0.42), (0.62, 0.0), (0.8, -0.42)])
+    return _rings(shapely.union(shapely.affinity.translate(body, -0.2, 0), tail))
+
+
+def _key() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A key: a round bow (radius 0.33) with a hole (0.14) in the west, a shaft 0.16 wide and two teeth."""
+    bow = shapely.difference(shapely.Point(-0.5, 0).buffer(0.33, quad_segs=8), shapely.Point(-0.5, 0).buffer(0.14))
+    parts = [
+        bow,
+        shapely.box(-0.2, -0.08, 0.8, 0.08),
+        shapely.box(0.45, -0.32, 0.57, 0),
+        shapely.box(0.68, -0.32, 0.8, 0),
+    ]
+    return _rings(shapely.union_all(parts))
+
+
+def _spiral() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A square spiral corridor 0.2 wide, turning inward twice: long, thin and folded."""
+    path = [(-0.75, -0.75), (0.75, -0.75), (0.75, 0.75), (-0.45, 0.75), (-0.45, -0.35), (0.35, -0.35), (0.35, 0.3)]
+    return _rings(shapely.LineString(path).buffer(0.1, cap_style="flat", join_style="mitre"))
+
+
+def _cog() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A cog: a disk of radius 0.5 with eight teeth out to 0.72 and an axle hole of radius 0.18."""
+    tooth = shapely.box(0.45, -0.09, 0.72, 0.09)
+    teeth = [shapely.affinity.rotate(tooth, 45 * k, origin=(0, 0)) for k in range(8)]
+    wheel = shapely.union_all([shapely.Point(0, 0).buffer(0.5, quad_segs=8), *teeth])
+    return _rings(shapely.difference(wheel, shapely.Point(0, 0).buffer(0.18, quad_segs=8)))
+
+
+def _spinner() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """Three rooms (disks of radius 0.28) 0.6 from the centre, joined to it by arms 0.12 wide."""
+    rooms, arms = [], []
+    for k in range(3):
+        rooms.append(shapely.affinity.rotate(shapely.Point(0.6, 0).buffer(0.28, quad_segs=8), 90 + 120 * k, (0, 0)))
+        arms.append(shapely.affinity.rotate(shapely.box(0, -0.06, 0.6, 0.06), 90 + 120 * k, origin=(0, 0)))
+    return _rings(shapely.union_all([*rooms, *arms]))
+
+
+def _hash() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A hash sign: two bars across and two down, 0.2 wide, 0.3 either side of the centre; a square hole."""
+    bars = [shapely.box(-0.8, c - 0.1, 0.8, c + 0.1) for c in (-0.3, 0.3)]
+    bars += [shapely.box(c - 0.1, -0.8, c + 0.1, 0.8) for c in (-0.3, 0.3)]
+    return _rings(shapely.union_all(bars))
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -138,8 +194,17 @@ SET15_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "house": ([(-0.7, -0.75), (0.7, -0.75), (0.7, 0.2), (0.0, 0.85), (-0.7, 0.2)],
               [[(-0.45, -0.35), (-0.1, -0.35), (-0.1, 0.0), (-0.45, 0.0)]], 0.6),
 }  # fmt: skip
+#: held-out set 16's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET16_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "fish": (*_fish(), 0.4),
+    "key": (*_key(), 0.35),
+    "spiral": (*_spiral(), 0.3),
+    "cog": (*_cog(), 0.5),
+    "spinner": (*_spinner(), 0.45),
+    "hash": (*_hash(), 0.6),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES}
+DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES, 16: SET16_SHAPES}
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -165,6 +230,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held13": (tuple(NEW_SHAPES), [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.15)]),
     "write-held14": (tuple(SET14_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)]),
     "write-held15": (tuple(SET15_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)]),
+    "write-held16": (tuple(SET16_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
 }  # fmt: skip
 
 
