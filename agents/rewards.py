@@ -60,25 +60,38 @@ run ZU).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES, grid_points
 
-REWARDS = ("eq9", "difference", "rendezvous", "meet", "meet-share", "meet-gap", "meet-cell", "meet-fill")
-#: the rewards with :func:`gap_potential`'s second pull
-GAP_REWARDS = ("meet-gap", "meet-cell", "meet-fill")
-#: the rewards whose second pull has its own-cell part (``cells``)
-CELL_REWARDS = ("meet-cell", "meet-fill")
-#: the observation columns each pulling reward's potential measures the distance to
-PULL_TO = {
-    "rendezvous": OBS_SLICES["target_centroid"],
-    "meet": OBS_SLICES["meeting_point"],
-    "meet-share": OBS_SLICES["meeting_point"],
-    "meet-gap": OBS_SLICES["meeting_point"],
-    "meet-cell": OBS_SLICES["meeting_point"],
-    "meet-fill": OBS_SLICES["meeting_point"],
+
+@dataclass(frozen=True)
+class RewardOption:
+    """What a reward option pays in place of Eq. 9, part by part (the module docstring says why)."""
+
+    difference: bool = True  #: the difference reward ``D_i`` in place of Eq. 9's ``r_i``
+    pull_to: str | None = None  #: :data:`OBS_SLICES` name of the place :func:`rendezvous_potential` pulls toward
+    share: bool = False  #: ``D_i`` divided by the live swarm's limit (:func:`limit_share`)
+    gap: bool = False  #: :func:`gap_potential`'s second pull, in swarms whose limit is 1
+    cells: bool = False  #: that pull's own-cell part for the UAVs that cover ground alone
+    fill: bool = False  #: ``D_i`` counted on disks of :func:`fill_radius`
+
+
+#: every ``train --reward`` option
+OPTIONS: dict[str, RewardOption] = {
+    "eq9": RewardOption(difference=False),
+    "difference": RewardOption(),
+    "rendezvous": RewardOption(pull_to="target_centroid"),
+    "meet": RewardOption(pull_to="meeting_point"),
+    "meet-share": RewardOption(pull_to="meeting_point", share=True),
+    "meet-gap": RewardOption(pull_to="meeting_point", gap=True),
+    "meet-cell": RewardOption(pull_to="meeting_point", gap=True, cells=True),
+    "meet-fill": RewardOption(pull_to="meeting_point", gap=True, cells=True, fill=True),
 }
+REWARDS = tuple(OPTIONS)
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
 PULL = 10.0
 #: sample points inside the target on which the difference reward counts coverage
@@ -146,10 +159,12 @@ def difference_rewards(
     return 100.0 * penalty * (best[0] - best[1:]) / len(points)
 
 
-def rendezvous_potential(obs: np.ndarray, pull: float = PULL, toward: slice = PULL_TO["rendezvous"]) -> np.ndarray:
+def rendezvous_potential(
+    obs: np.ndarray, pull: float = PULL, toward: slice = OBS_SLICES["target_centroid"]
+) -> np.ndarray:
     """``Phi(o) = -pull (1 - fleet share) |place - own position|`` for observation rows ``obs`` (n, OBS_SIZE):
     0 for a UAV whose group is the whole live swarm, lower the farther a UAV of a small group is from the
-    place whose offset the columns ``toward`` hold (the target's centroid; :data:`PULL_TO`)."""
+    place whose offset the columns ``toward`` hold (the target's centroid; :attr:`RewardOption.pull_to`)."""
     dist = np.linalg.norm(obs[:, toward], axis=1)
     return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist
 

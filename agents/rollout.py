@@ -16,15 +16,14 @@ from typing import Any
 import numpy as np
 
 from sandbox.core.env import CoverageEnv
+from sandbox.core.observation import OBS_SLICES
 
 from .links import kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
-    CELL_REWARDS,
-    GAP_REWARDS,
+    OPTIONS,
     PULL,
-    PULL_TO,
     difference_rewards,
     fill_radius,
     gap_potential,
@@ -78,9 +77,9 @@ class Episode:
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
         self.live_obs = np.zeros((0, self.size), dtype=np.float32)  # observe()'s rows of the live slots
-        self.reward = reward
+        self.reward, self.option = reward, OPTIONS[reward]
         self._gap_after: dict[int, float] | None = None  # meet-gap's potentials after the last step
-        if reward != "eq9":  # both other rewards build on the difference reward's points
+        if self.option.difference:  # the difference reward's points, which the pulls' holes are counted on too
             self.points = target_points(env)
 
     @property
@@ -112,11 +111,11 @@ class Episode:
     def step(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fly five-way ``weights`` (M, 5) of the live slots; returns ``(rew, next_obs, next_alive)`` (M, ...)."""
         thrust = soft_to_thrust(weights)
-        gap_before = self._gap_before() if self.reward in GAP_REWARDS else None  # by UAV index
+        gap_before = self._gap_before() if self.option.gap else None  # by UAV index
         if self.model is not None:
             live = self.env.live_index
             thrust[live] = kept_thrust(self.env, thrust[live], self.model)
-        pull = self.reward in PULL_TO and len(self.idx) > 0
+        pull = self.option.pull_to is not None and len(self.idx) > 0
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)
         rew = np.zeros(self.m, dtype=np.float32)
@@ -126,9 +125,9 @@ class Episode:
             if not term_d[a]:
                 next_obs[i], next_alive[i] = next_d[a], 1.0
         self.rewards.append(float(rew[self.idx].mean()) if len(self.idx) else 0.0)
-        if self.reward != "eq9" and len(self.idx):
+        if self.option.difference and len(self.idx):
             rew[self.idx] = self._difference(rew_d, info_d)
-            if self.reward == "meet-share":
+            if self.option.share:
                 rew[self.idx] /= limit_share(self.env)
         if pull:
             rew[self.idx] += self._pull(self.live_obs, next_obs[self.idx], next_alive[self.idx])
@@ -159,12 +158,12 @@ class Episode:
         if limit_share(env) < 1.0:
             return dict.fromkeys(live.tolist(), 0.0)
         pos = env.world.state()[0][live]
-        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.reward in CELL_REWARDS)
+        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.option.cells)
         return dict(zip(live.tolist(), phi))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """The pull's shaping ``gamma Phi(o') - Phi(o)`` of the live slots; none for a UAV killed in the step."""
-        to = PULL_TO[self.reward]
+        to = OBS_SLICES[self.option.pull_to]
         shaped = self.gamma * rendezvous_potential(next_obs, self.pull, to) - rendezvous_potential(obs, self.pull, to)
         return np.where(alive > 0, shaped, 0.0).astype(np.float32)
 
@@ -181,7 +180,7 @@ class Episode:
             cov = infos.get(a, {}).get("coverage", 0.0)
             if cov > 0 and a in rew_d:
                 pen[k] = min(1.0, rew_d[a] / (100.0 * cov))
-        radius = fill_radius(env) if self.reward == "meet-fill" else None
+        radius = fill_radius(env) if self.option.fill else None
         diff = dict(zip(live, difference_rewards(env, self.points, pen, radius)))
         return np.array([diff.get(i, 0.0) for i in self.idx.tolist()], dtype=np.float32)
 

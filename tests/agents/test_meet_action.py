@@ -10,7 +10,7 @@ from agents.config import TrainConfig
 from agents.learned import LearnedPolicy
 from agents.maddpg import RALLY_TO, Actor, mean_thrust
 from agents.mappo import MAPPO
-from agents.rewards import PULL_TO, rendezvous_potential
+from agents.rewards import rendezvous_potential
 from agents.train_mappo import train_mappo
 from sandbox.core.catalog import load
 from sandbox.core.env import OBS_SIZE, CoverageEnv
@@ -45,7 +45,7 @@ def test_the_meet_pull_measures_the_distance_to_the_meeting_point():
     rows[:, CENTROID] = [3.0, 4.0]  # 5 from the centroid
     rows[:, MEET] = [0.6, 0.8]  # 1 from the meeting point
     rows[:, SHARE] = [0.25, 0.5, 1.0]
-    meet = rendezvous_potential(rows, 10.0, PULL_TO["meet"])
+    meet = rendezvous_potential(rows, 10.0, OBS_SLICES["meeting_point"])
     assert np.allclose(meet, [-7.5, -5.0, 0.0])
     assert np.allclose(rendezvous_potential(rows, 10.0), 5 * meet)
 
