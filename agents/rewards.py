@@ -56,6 +56,19 @@ the union of the shrunk disks is not (32 UAVs of r 0.15 on held-out set
 Swarms that cannot cover the target more than once are paid as under
 ``meet-cell``. Measured, it did not lift the full swarms (docs/training.md,
 run ZU).
+
+``meet-centroid``: ``meet-cell`` plus, in the same swarms (limit 1), a
+third potential-based pull on every UAV toward the centroid of its own
+Voronoi cell of the target (:func:`centroid_potential`): the fixed point
+of coverage control's locational cost (Cortes, Martinez, Karatas and
+Bullo, 2004), which Lloyd's iteration reaches. Where the disks could
+cover the target two or three times over, the difference reward is flat
+wherever a redundant UAV hovers on covered ground, and the hole pulls act
+only where a hole is; a UAV in a crowd has a cell smaller than its
+neighbours' far from the crowd, and its centroid lies away from the
+crowd, so the crowd spreads before holes open. No teacher is queried and
+nothing is imitated: the pull is a potential of the UAV's position and
+its neighbours', like the others.
 """
 
 from __future__ import annotations
@@ -78,6 +91,7 @@ class RewardOption:
     gap: bool = False  #: :func:`gap_potential`'s second pull, in swarms whose limit is 1
     cells: bool = False  #: that pull's own-cell part for the UAVs that cover ground alone
     fill: bool = False  #: ``D_i`` counted on disks of :func:`fill_radius`
+    centroid: bool = False  #: :func:`centroid_potential`'s pull, in swarms whose limit is 1
 
 
 #: every ``train --reward`` option
@@ -90,6 +104,7 @@ OPTIONS: dict[str, RewardOption] = {
     "meet-gap": RewardOption(pull_to="meeting_point", gap=True),
     "meet-cell": RewardOption(pull_to="meeting_point", gap=True, cells=True),
     "meet-fill": RewardOption(pull_to="meeting_point", gap=True, cells=True, fill=True),
+    "meet-centroid": RewardOption(pull_to="meeting_point", gap=True, cells=True, centroid=True),
 }
 REWARDS = tuple(OPTIONS)
 #: ``rendezvous``'s pull: reward per unit of distance to the target's centroid, for a UAV with no group
@@ -197,3 +212,18 @@ def gap_potential(
         np.minimum.at(best, owner, to_holes[owner, np.arange(len(owner))])
         own = np.where(np.isfinite(best), -pull * np.sqrt(best), 0.0)
     return np.where(alone, own, -pull * nearest)
+
+
+def centroid_potential(pos: np.ndarray, points: np.ndarray, pull: float = PULL) -> np.ndarray:
+    """``meet-centroid``'s third potential for UAVs at ``pos`` (n, 2): ``Phi_i = -pull * |p_i - c_i|``, with
+    ``c_i`` the centroid of the points of ``points`` (the target) nearer to UAV i than to any other (its
+    Voronoi cell of the target; ties to the lower index), 0 for a UAV whose cell holds no point. The caller
+    applies it only to swarms whose limit is 1."""
+    n = len(pos)
+    if n == 0 or not len(points):
+        return np.zeros(n)
+    owner = ((points[None, :, :] - pos[:, None, :]) ** 2).sum(-1).argmin(0)  # (P,)
+    count = np.bincount(owner, minlength=n)
+    sums = np.stack([np.bincount(owner, points[:, k], minlength=n) for k in range(2)], 1)
+    centroid = sums / np.maximum(count, 1)[:, None]
+    return np.where(count > 0, -pull * np.linalg.norm(pos - centroid, axis=1), 0.0)

@@ -24,6 +24,7 @@ from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
     OPTIONS,
     PULL,
+    centroid_potential,
     difference_rewards,
     fill_radius,
     gap_potential,
@@ -53,7 +54,7 @@ class Episode:
         collision_cost: float = 0.0,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
-        ``meet-gap``, ``meet-cell`` or ``meet-fill`` (:mod:`agents.rewards`) as the training reward; ``gamma``
+        ``meet-gap``, ``meet-cell``, ``meet-fill`` or ``meet-centroid`` (:mod:`agents.rewards`) as the training reward; ``gamma``
         and ``pull``: the learner's discount and the pull, which the shaping of every reward but ``eq9`` and
         ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
@@ -159,6 +160,8 @@ class Episode:
             return dict.fromkeys(live.tolist(), 0.0)
         pos = env.world.state()[0][live]
         phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.option.cells)
+        if self.option.centroid:
+            phi = phi + centroid_potential(pos, self.points, self.pull)
         return dict(zip(live.tolist(), phi))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:

@@ -112,8 +112,9 @@ def configure(p: argparse.ArgumentParser) -> None:
         "could cover the whole target, a pull on each UAV that covers nothing alone toward the nearest uncovered "
         "point) or meet-cell (meet-gap plus, in the same swarms, a pull on every other UAV toward the nearest "
         "uncovered point of its own Voronoi cell) or meet-fill (meet-cell with the difference reward counted, in "
-        "swarms that could cover the target more than once, on disks shrunk to just cover it once); eval always "
-        "reports Eq. 9",
+        "swarms that could cover the target more than once, on disks shrunk to just cover it once) or meet-centroid "
+        "(meet-cell plus, in swarms that could cover the whole target, a pull on every UAV toward the centroid of its "
+        "own Voronoi cell of the target); eval always reports Eq. 9",
     )
     g.add_argument(
         "--pull",

@@ -1,9 +1,9 @@
 """Training rewards (agents/rewards.py): ``meet-gap``'s pull toward the holes of a swarm that could fill its target,
-and ``meet-fill``'s shrunk disks."""
+``meet-fill``'s shrunk disks and ``meet-centroid``'s pull toward each UAV's Voronoi centroid."""
 
 import numpy as np
 
-from agents.rewards import difference_rewards, fill_radius, gap_potential, target_points
+from agents.rewards import centroid_potential, difference_rewards, fill_radius, gap_potential, target_points
 from agents.rollout import Episode, thrust_to_weights
 from sandbox import CoverageEnv, load_scenario
 from tests.helpers import ROOT
@@ -96,3 +96,40 @@ def test_meet_fill_is_meet_cell_where_the_swarm_cannot_cover_the_target_more_tha
 
     assert np.array_equal(rewards("meet-fill", 0.1), rewards("meet-cell", 0.1))  # 8 disks of r 0.1: 63%
     assert not np.array_equal(rewards("meet-fill", 0.3), rewards("meet-cell", 0.3))  # 4.5 times over
+
+
+def test_centroid_potential_pulls_each_uav_toward_the_centroid_of_its_voronoi_cell_of_the_target():
+    pos = np.array([[0.1, 0.1], [0.12, 0.1], [0.5, 0.1]])  # a crowd of two at one end of the strip, one alone
+    phi = centroid_potential(pos, POINTS, pull=10.0)
+    owner = ((POINTS[None] - pos[:, None]) ** 2).sum(-1).argmin(0)
+    for i in range(3):
+        c = POINTS[owner == i].mean(0)
+        assert np.isclose(phi[i], -10.0 * np.linalg.norm(pos[i] - c))
+    assert phi[1] < phi[0]  # UAV 1's cell reaches to x = 0.3, its centroid far from it: pulled harder
+    assert np.isclose(centroid_potential(np.array([[0.5, 0.1]]), POINTS)[0], 0.0)  # the strip's centroid
+    assert centroid_potential(np.array([[0.5, 0.1], [0.5, 0.1]]), POINTS)[1] == 0.0  # owns no point (tie to 0)
+    # moving every UAV to its centroid (one Lloyd step) raises the sum of the potentials
+    moved = np.stack([POINTS[owner == i].mean(0) for i in range(3)])
+    assert centroid_potential(moved, POINTS).sum() > centroid_potential(pos, POINTS).sum()
+
+
+def test_meet_centroid_is_meet_cell_plus_the_centroid_pull_and_only_where_the_limit_is_1():
+    base = load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml")
+    spawn = tuple((0.02 * k - 0.08, 0.0) for k in range(8))
+
+    def rewards(reward, radius):
+        env = CoverageEnv(base.with_changes(spawn=spawn, coverage_radius=radius))
+        ep = Episode(env, np.random.default_rng(0), 8, 0.0, reward)
+        out = []
+        for _ in range(3):
+            ep.observe()
+            thrust = np.tile([[0.5, 0.0]], (8, 1)) * (np.arange(8)[:, None] % 2 * 2 - 1)  # odd east, even west
+            pos = env.world.state()[0].copy()
+            out.append((ep.step(thrust_to_weights(thrust))[0], pos, env.world.state()[0].copy(), ep.points))
+        return out
+
+    cell, cent = rewards("meet-cell", 0.3), rewards("meet-centroid", 0.3)
+    for (a, before, after, points), (b, _, _, _) in zip(cell, cent):
+        want = 0.99 * centroid_potential(after, points) - centroid_potential(before, points)
+        assert np.allclose(b - a, want, atol=1e-4) and np.abs(want).max() > 0.01
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(rewards("meet-cell", 0.05), rewards("meet-centroid", 0.05)))
