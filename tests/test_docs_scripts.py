@@ -176,3 +176,20 @@ def test_full_swarms_tabulates_the_cells_of_limit_100_and_counts_coverage_on_shr
         line = full_swarms.fill(str(path), "idle")
         true, shrunk = (float(part.split("% on")[0].rsplit(" ", 1)[-1]) for part in line.split(", "))
         assert (true == shrunk) == same and true >= shrunk
+
+
+def test_full_swarms_curve_prints_the_mean_coverage_after_each_step_of_its_three_episodes(tmp_path):
+    from sandbox.core.scenario import load_scenario
+    from sandbox.core.scenario_toml import scenario_to_toml
+
+    full_swarms = _script("full_swarms")
+    path = tmp_path / "short.toml"
+    path.write_text(
+        scenario_to_toml(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml").with_changes(max_steps=12))
+    )
+    idle = full_swarms.curve(str(path), "idle").split(" | ")
+    assert idle[0] == "idle" and len(idle) == 4  # steps 1, 5 and 10 of 12
+    assert len(set(idle[1:])) == 1  # an idle swarm covers what it covered at the first step
+    moving = full_swarms.curve(str(path), "lloyd").split(" | ")
+    assert float(moving[3]) > float(moving[1])  # lloyd spreads over its first ten steps
+    assert full_swarms.main(["curve", str(path), "idle"]) == 0

@@ -4,12 +4,15 @@ python docs/scripts/full_swarms.py table RUNS TAG ...              # each flight
 python docs/scripts/full_swarms.py fill SCENARIO POLICY[=ACTOR] ...  # coverage on the true and the shrunk disks
 python docs/scripts/full_swarms.py hover SCENARIO POLICY[=ACTOR]     # how the UAVs hold still, steps 100-150
 python docs/scripts/full_swarms.py collide SCENARIO POLICY[=ACTOR]   # the difference reward of colliding UAVs
+python docs/scripts/full_swarms.py curve SCENARIO POLICY[=ACTOR] ... # connected coverage over time, seeds 0-2
 
 ``table`` reads the flights of ``evalset.py fly`` under ``RUNS/sweep13``, ``RUNS/sweep14`` and ``RUNS/sweep``
 (held-out sets 13 and 14 and the sweep set): the cells whose limit is 100% (on the sweep set, the 14 that
 ``ZV1000links`` flew), and prints per flight the mean share of the limit, the bars (90% of the limit and at
 least ``lloyd``), the mean per set, the mean over the 32-UAV cells of r 0.15 and their collisions a step.
-The other commands fly one episode (seed 0, 150 steps, the exact reward path) and print what they measure.
+The other commands fly one episode (seed 0, 150 steps, the exact reward path) and print what they measure;
+``curve`` flies three (seeds 0, 1, 2) and prints the mean connected coverage after 1, 5, 10, 25, 50, 100 and
+150 steps.
 """
 
 from __future__ import annotations
@@ -63,7 +66,7 @@ def table(runs: Path, tags: list[str]) -> str:
     return "\n".join(lines)
 
 
-def _fly(scenario: str, policy: str, record):
+def _fly(scenario: str, policy: str, record, seed: int = 0):
     """Fly ``policy`` (``NAME`` or ``NAME=ACTOR``) one episode of ``scenario``; ``record(t, env, actions, infos)``
     sees each step once it is flown (``env`` after it). Returns the env after the last step."""
     from agents.policies import make_policy
@@ -73,9 +76,9 @@ def _fly(scenario: str, policy: str, record):
     s = load(scenario)
     name, _, actor = policy.partition("=")
     env = CoverageEnv(s, reward_path="exact")
-    pol = make_policy(name, env, actor or None, seed=0)
-    obs, _ = env.reset(seed=0)
-    pol.reset(env, seed=0)
+    pol = make_policy(name, env, actor or None, seed=seed)
+    obs, _ = env.reset(seed=seed)
+    pol.reset(env, seed=seed)
     for t in range(s.max_steps):
         actions = pol.act(env, obs)
         obs, _, _, _, infos = env.step(actions)
@@ -148,12 +151,26 @@ def collide(scenario: str, policy: str) -> str:
     )
 
 
+#: the steps after which ``curve`` reports the coverage
+CURVE_STEPS = (1, 5, 10, 25, 50, 100, 150)
+
+
+def curve(scenario: str, policy: str, seeds: int = 3) -> str:
+    """One row: ``policy`` and its mean connected coverage (%) over ``seeds`` episodes after each of
+    :data:`CURVE_STEPS` steps (the steps past the scenario's episode are left out)."""
+    runs: list[list[float]] = [[] for _ in range(seeds)]
+    for seed, got in enumerate(runs):
+        _fly(scenario, policy, lambda t, env, a, i, got=got: got.append(env.metrics()["connected_coverage"]), seed)
+    mean = 100 * np.mean(runs, axis=0)
+    return " | ".join([policy.split("=")[0], *(f"{mean[t - 1]:.1f}" for t in CURVE_STEPS if t <= len(mean))])
+
+
 def main(argv: list[str]) -> int:
     if len(argv) >= 3 and argv[0] == "table":
         print(table(Path(argv[1]), argv[2:]))
         return 0
-    if len(argv) >= 3 and argv[0] == "fill":
-        print("\n".join(fill(argv[1], p) for p in argv[2:]))
+    if len(argv) >= 3 and argv[0] in ("fill", "curve"):
+        print("\n".join((fill if argv[0] == "fill" else curve)(argv[1], p) for p in argv[2:]))
         return 0
     if len(argv) == 3 and argv[0] in ("hover", "collide"):
         print((hover if argv[0] == "hover" else collide)(argv[1], argv[2]))
