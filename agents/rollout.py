@@ -53,10 +53,9 @@ class Episode:
         keep_links: bool = False,
         collision_cost: float = 0.0,
     ) -> None:
-        """``reward``: ``eq9`` (the env's reward), ``difference``, ``rendezvous``, ``meet``, ``meet-share``,
-        ``meet-gap``, ``meet-cell``, ``meet-fill`` or ``meet-centroid`` (:mod:`agents.rewards`) as the training reward; ``gamma``
-        and ``pull``: the learner's discount and the pull, which the shaping of every reward but ``eq9`` and
-        ``difference`` uses;
+        """``reward``: ``eq9`` (the env's reward) or another name of :data:`agents.rewards.OPTIONS` as the
+        training reward; ``gamma`` and ``pull``: the learner's discount and the pull, which the shaping of every
+        reward but ``eq9`` and ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
         as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
         actions it asked for);
@@ -153,7 +152,8 @@ class Episode:
         return last if last is not None and list(last) == self.env.live_index.tolist() else self._gap()
 
     def _gap(self) -> dict[int, float]:
-        """``meet-gap``'s second potential of each live UAV, by index; zeros unless the live swarm's limit is 1."""
+        """The potentials of the pulls of full swarms (``meet-gap``'s, plus ``meet-centroid``'s) of each live
+        UAV, by index; zeros unless the live swarm's limit is 1."""
         env = self.env
         live = env.live_index
         if limit_share(env) < 1.0:
