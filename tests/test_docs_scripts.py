@@ -193,3 +193,22 @@ def test_full_swarms_curve_prints_the_mean_coverage_after_each_step_of_its_three
     moving = full_swarms.curve(str(path), "lloyd").split(" | ")
     assert float(moving[3]) > float(moving[1])  # lloyd spreads over its first ten steps
     assert full_swarms.main(["curve", str(path), "idle"]) == 0
+
+
+def test_full_swarms_handover_flies_the_second_policy_on_from_where_the_first_left_the_swarm(tmp_path):
+    from sandbox.core.scenario import load_scenario
+    from sandbox.core.scenario_toml import scenario_to_toml
+
+    full_swarms = _script("full_swarms")
+    path = tmp_path / "short.toml"
+    path.write_text(
+        scenario_to_toml(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml").with_changes(max_steps=12))
+    )
+    row = full_swarms.curve(str(path), "idle", then="lloyd").split(" | ")
+    assert row[0] == "idle then lloyd" and len(row) == 6  # the handover, steps 1, 5 and 10 after it, the disks
+    idle = full_swarms.curve(str(path), "idle").split(" | ")
+    assert row[1] == idle[1]  # lloyd takes over the spawn that idle held for 12 steps
+    assert float(row[4]) > float(row[1])  # and spreads it
+    before, after = (float(v.rstrip("%")) for v in row[5].removeprefix("disks on the target ").split(" -> "))
+    assert 0 <= before < after <= 100  # spawned off the target, spread onto it
+    assert full_swarms.main(["handover", str(path), "idle", "lloyd"]) == 0

@@ -5,6 +5,7 @@ python docs/scripts/full_swarms.py fill SCENARIO POLICY[=ACTOR] ...  # coverage 
 python docs/scripts/full_swarms.py hover SCENARIO POLICY[=ACTOR]     # how the UAVs hold still, steps 100-150
 python docs/scripts/full_swarms.py collide SCENARIO POLICY[=ACTOR]   # the difference reward of colliding UAVs
 python docs/scripts/full_swarms.py curve SCENARIO POLICY[=ACTOR] ... # connected coverage over time, seeds 0-2
+python docs/scripts/full_swarms.py handover SCENARIO FIRST SECOND     # SECOND flies on from FIRST's arrangement
 
 ``table`` reads the flights of ``evalset.py fly`` under ``RUNS/sweep13``, ``RUNS/sweep14`` and ``RUNS/sweep``
 (held-out sets 13 and 14 and the sweep set): the cells whose limit is 100% (on the sweep set, the 14 that
@@ -12,7 +13,9 @@ python docs/scripts/full_swarms.py curve SCENARIO POLICY[=ACTOR] ... # connected
 least ``lloyd``), the mean per set, the mean over the 32-UAV cells of r 0.15 and their collisions a step.
 The other commands fly one episode (seed 0, 150 steps, the exact reward path) and print what they measure;
 ``curve`` flies three (seeds 0, 1, 2) and prints the mean connected coverage after 1, 5, 10, 25, 50, 100 and
-150 steps.
+150 steps. ``handover`` flies FIRST for the scenario's episode, then SECOND from where FIRST left the swarm for
+as many steps again (seeds 0-2), and prints the mean coverage at the handover and 1-150 steps after it, and
+the mean share of a disk that lies on the target at the handover and at the end.
 """
 
 from __future__ import annotations
@@ -66,23 +69,26 @@ def table(runs: Path, tags: list[str]) -> str:
     return "\n".join(lines)
 
 
-def _fly(scenario: str, policy: str, record, seed: int = 0):
+def _fly(scenario: str, policy: str, record, seed: int = 0, then: str | None = None):
     """Fly ``policy`` (``NAME`` or ``NAME=ACTOR``) one episode of ``scenario``; ``record(t, env, actions, infos)``
-    sees each step once it is flown (``env`` after it). Returns the env after the last step."""
+    sees each step once it is flown (``env`` after it). With ``then``, that policy flies as many steps again
+    from where the first left the swarm. Returns the env after the last step."""
     from agents.policies import make_policy
     from sandbox.core.catalog import load
     from sandbox.core.env import CoverageEnv
 
     s = load(scenario)
-    name, _, actor = policy.partition("=")
-    env = CoverageEnv(s, reward_path="exact")
-    pol = make_policy(name, env, actor or None, seed=seed)
+    legs = [policy] if then is None else [policy, then]
+    env = CoverageEnv(s.with_changes(max_steps=s.max_steps * len(legs)), reward_path="exact")
     obs, _ = env.reset(seed=seed)
-    pol.reset(env, seed=seed)
-    for t in range(s.max_steps):
-        actions = pol.act(env, obs)
-        obs, _, _, _, infos = env.step(actions)
-        record(t, env, actions, infos)
+    for leg, flown in enumerate(legs):
+        name, _, actor = flown.partition("=")
+        pol = make_policy(name, env, actor or None, seed=seed)
+        pol.reset(env, seed=seed)
+        for t in range(leg * s.max_steps, (leg + 1) * s.max_steps):
+            actions = pol.act(env, obs)
+            obs, _, _, _, infos = env.step(actions)
+            record(t, env, actions, infos)
     return env
 
 
@@ -155,14 +161,27 @@ def collide(scenario: str, policy: str) -> str:
 CURVE_STEPS = (1, 5, 10, 25, 50, 100, 150)
 
 
-def curve(scenario: str, policy: str, seeds: int = 3) -> str:
+def curve(scenario: str, policy: str, seeds: int = 3, then: str | None = None) -> str:
     """One row: ``policy`` and its mean connected coverage (%) over ``seeds`` episodes after each of
-    :data:`CURVE_STEPS` steps (the steps past the scenario's episode are left out)."""
+    :data:`CURVE_STEPS` steps (the steps past the scenario's episode are left out). With ``then``: the
+    coverage at the handover, then after each of those steps of ``then`` flying on (:func:`_fly`)."""
     runs: list[list[float]] = [[] for _ in range(seeds)]
-    for seed, got in enumerate(runs):
-        _fly(scenario, policy, lambda t, env, a, i, got=got: got.append(env.metrics()["connected_coverage"]), seed)
-    mean = 100 * np.mean(runs, axis=0)
-    return " | ".join([policy.split("=")[0], *(f"{mean[t - 1]:.1f}" for t in CURVE_STEPS if t <= len(mean))])
+    inside: list[list[float]] = [[] for _ in range(seeds)]  # the mean share of a disk that lies on the target
+
+    def record(t, env, actions, infos, got, ins):
+        got.append(env.metrics()["connected_coverage"])
+        disk = np.pi * env.scenario.coverage_radius**2
+        ins.append(np.mean([i["own_coverage"] for i in infos.values()]) * env.target_area / disk)
+
+    for seed, (got, ins) in enumerate(zip(runs, inside)):
+        _fly(scenario, policy, lambda *a, got=got, ins=ins: record(*a, got, ins), seed, then)
+    mean, disk = 100 * np.mean(runs, axis=0), 100 * np.mean(inside, axis=0)
+    if then is None:
+        return " | ".join([policy.split("=")[0], *(f"{mean[t - 1]:.1f}" for t in CURVE_STEPS if t <= len(mean))])
+    half = len(mean) // 2
+    after = [f"{mean[half + t - 1]:.1f}" for t in CURVE_STEPS if t <= half]
+    shares = f"disks on the target {disk[half - 1]:.1f}% -> {disk[-1]:.1f}%"
+    return " | ".join([f"{policy.split('=')[0]} then {then.split('=')[0]}", f"{mean[half - 1]:.1f}", *after, shares])
 
 
 def main(argv: list[str]) -> int:
@@ -171,6 +190,9 @@ def main(argv: list[str]) -> int:
         return 0
     if len(argv) >= 3 and argv[0] in ("fill", "curve"):
         print("\n".join((fill if argv[0] == "fill" else curve)(argv[1], p) for p in argv[2:]))
+        return 0
+    if len(argv) == 4 and argv[0] == "handover":
+        print(curve(argv[1], argv[2], then=argv[3]))
         return 0
     if len(argv) == 3 and argv[0] in ("hover", "collide"):
         print((hover if argv[0] == "hover" else collide)(argv[1], argv[2]))
