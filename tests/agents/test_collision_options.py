@@ -4,6 +4,7 @@
 import json
 
 import numpy as np
+import pytest
 import torch
 
 import sandbox.core.env as env_module
@@ -38,16 +39,22 @@ def test_every_training_env_flies_the_given_discount_and_the_run_records_it(tmp_
     assert len(seen) >= 2 and set(seen) == {0.99}  # the scenarios' own: the paper's 0.99
 
 
-def test_a_discount_outside_0_to_1_or_for_maddpg_is_one_line(tmp_path, capsys):
-    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
-    for extra, needle in [
+@pytest.mark.parametrize(
+    "extra, needle",
+    [
         (["--algo", "mappo", "--collision-discount", "1.5"], "--collision-discount: must be in (0, 1]"),
         (["--algo", "maddpg", "--collision-discount", "0.9"], "--collision-discount: a training option of MAPPO's"),
-    ]:
-        rc = main([*base, *extra])
-        err = capsys.readouterr().err.strip()
-        assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
-        assert not (tmp_path / "x").exists()
+        (["--algo", "mappo", "--collision-cost", "-1"], "--collision-cost: must be in [0, 100]"),
+        (["--algo", "mappo", "--collision-cost", "nan"], "--collision-cost: must be in [0, 100]"),
+        (["--algo", "maddpg", "--collision-cost", "1"], "--collision-cost: a training option of MAPPO's"),
+    ],
+)
+def test_a_collision_option_out_of_range_or_for_maddpg_is_one_line(tmp_path, capsys, extra, needle):
+    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
+    rc = main([*base, *extra])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
+    assert not (tmp_path / "x").exists()
 
 
 def _paired_steps(cost: float, reward: str) -> tuple[list, list]:
@@ -73,16 +80,3 @@ def test_collision_cost_subtracts_its_cost_per_pair_from_the_training_reward_and
         assert all((h[:2] >= 1).all() for h in hits)  # the two stacked UAVs collide in every step
         assert np.array_equal(np.stack(hits), np.stack(hits2))
         np.testing.assert_allclose(np.stack(paid), np.stack(free) - 2.5 * np.stack(hits), atol=1e-5)
-
-
-def test_a_collision_cost_outside_0_to_100_or_for_maddpg_is_one_line(tmp_path, capsys):
-    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
-    for extra, needle in [
-        (["--algo", "mappo", "--collision-cost", "-1"], "--collision-cost: must be in [0, 100]"),
-        (["--algo", "mappo", "--collision-cost", "nan"], "--collision-cost: must be in [0, 100]"),
-        (["--algo", "maddpg", "--collision-cost", "1"], "--collision-cost: a training option of MAPPO's"),
-    ]:
-        rc = main([*base, *extra])
-        err = capsys.readouterr().err.strip()
-        assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
-        assert not (tmp_path / "x").exists()
