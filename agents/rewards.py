@@ -68,7 +68,8 @@ only where a hole is; a UAV in a crowd has a cell smaller than its
 neighbours' far from the crowd, and its centroid lies away from the
 crowd, so the crowd spreads before holes open. No teacher is queried and
 nothing is imitated: the pull is a potential of the UAV's position and
-its neighbours', like the others.
+its neighbours', like the others. Measured, it did not lift the full
+swarms either (docs/training.md, runs ZZ and ZEZ).
 """
 
 from __future__ import annotations
