@@ -117,7 +117,8 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     found = {name: (share, change) for name, share, change in ablate.effects(actor, rows)}
     assert found["open_near"][0] > 0 and found["open_near"][1] == 0.0  # seen, and never acted on
     assert found["target_sensor"][0] > 0.5 and found["target_sensor"][1] > 0.01 and found["gaps"][1] > 0
-    assert OBS_SLICES["open_near"].stop == OBS_SIZE and list(found)[-1] == "open_near"
+    assert found["cover_ratio"][1] == 0.0  # zero weights on it too: an earlier layout's actor never reads it
+    assert OBS_SLICES["cover_ratio"].stop == OBS_SIZE and list(found)[-2:] == ["open_near", "cover_ratio"]
     assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err
 
 

@@ -39,8 +39,9 @@ from .reward import collision_penalty, coverage_reward
 from .work import F32, F64, I64, Work, checked, f64
 
 BACKENDS = ("auto", "numpy", "c")
-#: the observation columns the C kernel leaves to Python (between its fleet share and its open view)
+#: the observation columns the C kernel leaves to Python (between its fleet share and its open view, and after it)
 MEET = observation.OBS_SLICES["meeting_point"]
+COVER = observation.OBS_SLICES["cover_ratio"]
 
 
 class Outcome(NamedTuple):
@@ -98,7 +99,8 @@ class NumpyBackend:
         gap, opened = observation.coverage_views(local, labels, gaps[0], frame.radius, gaps[1])
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
         meet = observation.meeting_offsets(pv, frame)
-        obs = np.concatenate([obs, gap, fleet, meet, opened], axis=1)
+        cover = observation.cover_ratio(len(pv), disk_area, target_area)
+        obs = np.concatenate([obs, gap, fleet, meet, opened, cover], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
@@ -199,6 +201,7 @@ class CBackend(NumpyBackend):
         if raster:
             comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
         w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values C leaves out
+        w.obs[:n, COVER] = observation.cover_ratio(n, disk_area, target_area)
         return Outcome(
             comp,
             own,

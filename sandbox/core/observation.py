@@ -15,11 +15,17 @@ target), a place every UAV can compute from Assumption 1 alone and which,
 unlike the centroid of a ring or a frame, lies on the target, and the open
 view: the target within 2r that no UAV of its group covers, itself included
 (:func:`open_view`; the gap view counts what only it covers as a gap too, so
-a tip left bare beside a UAV that covers ground of its own is lost in it).
+a tip left bare beside a UAV that covers ground of its own is lost in it),
+and the cover ratio: how many times over the live swarm's disks could
+cover the target, ``a = n pi r^2 / mu(T)`` stated as ``a / (1 + a)`` (0.5:
+just once), from the same broadcast count as the fleet share (without it a
+UAV cannot tell 32 disks that could cover the target three times over,
+whose edge disks should reach past its edges to its corners, from a few
+that could not cover it, whose disks should lie wholly on it).
 The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved
 actors. Each layout appends to the one before (v3 adds the gap view to v2,
 v4 the fleet share to v3, v5 the meeting point to v4, v6 the open view to
-v5), so an actor saved for an earlier one reads the first values of today's
+v5, v7 the cover ratio to v6), so an actor saved for an earlier one reads the first values of today's
 observation.
 """
 
@@ -63,12 +69,13 @@ OBS_LAYOUT = BASE_LAYOUT + (
     ("fleet_share", 1),  # reachable agents / live agents
     ("meeting_point", 2),  # the target's point nearest its centroid minus own position
     ("open_near", GAP_SECTORS),  # a / (1 + a): a the target within 2r no group member covers, in OPEN_UNITs
+    ("cover_ratio", 1),  # a / (1 + a): a = live agents x disk area / mu(T), the times over they could cover it
 )
 #: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share, the meeting point and the
 #: open view follow
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v6:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v7:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -122,6 +129,13 @@ def meeting_point(target: shapely.Geometry) -> np.ndarray:
 def meeting_offsets(pv: np.ndarray, frame: Frame) -> np.ndarray:
     """(n, 2) float32 ``meeting_point`` values of agents ``pv`` ((n, >= 2) rows of x, y, ...)."""
     return (frame.meet - pv[:, 0:2]).astype(np.float32)
+
+
+def cover_ratio(n: int, disk_area: float, target_area: float) -> np.ndarray:
+    """(n, 1) float32 ``cover_ratio`` values of ``n`` live agents: ``a / (1 + a)`` with ``a = n * disk_area /
+    target_area``, the times over their disks could cover the target (the same for every agent)."""
+    a = n * disk_area / target_area if target_area > 0 else 0.0
+    return np.full((n, 1), a / (1.0 + a), dtype=np.float32)
 
 
 def sensor_offsets(radius: float) -> np.ndarray:

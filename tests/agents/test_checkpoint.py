@@ -168,18 +168,20 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(_v3_actor(tmp_path))
-    assert actor.obs_size == v3_size == OBS_SIZE - 1 - 2 - 8  # the fleet share, meeting point, open view follow
+    assert actor.obs_size == v3_size == OBS_SIZE - 1 - 2 - 8 - 1  # fleet share, meeting point, open view, cover ratio
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
         wide = torch.randn(n, OBS_SIZE + 7)
         assert torch.equal(actor(wide), actor(wide[:, :v3_size].clone())), n
-    v5_size = OBS_SLICES["meeting_point"].stop  # layout v5: all but the open view
+    v5_size = OBS_SLICES["meeting_point"].stop  # layout v5: all but the open view and the cover ratio
     ck = actor_checkpoint(Actor(v5_size, (16,)), {})
-    ck["obs_layout"] = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-1])
+    ck["obs_layout"] = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
     save(ck, tmp_path / "v5.pt")
     actor, _ = load_actor(tmp_path / "v5.pt")
-    assert actor.obs_size == v5_size == OBS_SIZE - 8 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
-    assert load_actor(ROOT / "assets" / "default_actor.pt")[0].obs_size == OBS_SIZE  # the bundled actor: v6
+    assert actor.obs_size == v5_size == OBS_SIZE - 9 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
+    bundled, _ = load_actor(ROOT / "assets" / "default_actor.pt")  # layout v6: all but the cover ratio
+    assert bundled.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 1
+    assert torch.equal(bundled(obs), bundled(obs[:, : OBS_SIZE - 1]))
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):

@@ -65,7 +65,7 @@ def test_env_observations_follow_layout_v2_with_the_gap_view_of_the_live_swarm()
         env.step({a: 1 for a in env.agents})
     env.kill("uav_2")
     want, got = view_of_live_swarm(env, gap_view)
-    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["open_near"].stop
+    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["cover_ratio"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
 
@@ -83,6 +83,23 @@ def test_the_fleet_share_is_the_groups_part_of_the_live_swarm():
         assert np.array_equal(got, want)
         env.step({a: 3 for a in env.agents})
     assert len(labels) == 7 and 0 < got.min() < got.max() <= 1
+
+
+def test_the_cover_ratio_states_how_many_times_over_the_live_swarm_could_cover_the_target():
+    for backend in ("numpy", "c"):
+        env = CoverageEnv(load("paper-exp1-n8"), backend=backend)
+        env.reset(seed=0)
+        seen = []
+        for step in range(3):
+            if step == 2:
+                env.kill_agents(["uav_0", "uav_1", "uav_2", "uav_3"])
+            obs = env.observe_all()
+            a = len(env.agents) * np.pi * env.scenario.coverage_radius**2 / env.target_area
+            got = np.stack([obs[x] for x in env.agents])[:, OBS_SLICES["cover_ratio"]].ravel()
+            assert np.allclose(got, a / (1 + a), atol=1e-6), backend  # the same number for every UAV
+            seen.append(float(got[0]))
+            env.step({x: 3 for x in env.agents})
+        assert np.isclose(seen[0], 0.724 / 1.724, atol=1e-3) and seen[2] < seen[0]  # 8 disks: 72.4%; then 4
 
 
 def test_a_large_swarm_counts_on_fewer_points_each_worth_more():

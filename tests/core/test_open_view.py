@@ -67,13 +67,13 @@ def test_a_bare_tip_beside_a_covering_uav_shows_in_its_sector():
     assert band0[0] + band0[7] > 2 * (a[0] + a[7])  # in the tip's sectors, the tip is under half of the gap
 
 
-def test_env_observations_end_with_the_open_view_of_the_live_swarm():
+def test_env_observations_hold_the_open_view_of_the_live_swarm_before_the_cover_ratio():
     env = CoverageEnv(load("holdout-r008-n8-s"))  # comm range 0.25 on a random spawn: several groups
     env.reset(seed=2)
     for _ in range(3):
         env.step({a: 2 for a in env.agents})
     env.kill("uav_1")
     want, got = view_of_live_swarm(env, view)
-    assert OBS_SLICES["open_near"].stop == OBS_SIZE == got.shape[1]
+    assert OBS_SLICES["open_near"].stop == OBS_SLICES["cover_ratio"].start == OBS_SIZE - 1 == got.shape[1] - 1
     assert np.array_equal(got[:, OBS_SLICES["open_near"]], want)
     assert (want > 0).any() and (want < 1).all() and env.graph.count > 1
