@@ -71,8 +71,8 @@ OBS_LAYOUT = BASE_LAYOUT + (
     ("open_near", GAP_SECTORS),  # a / (1 + a): a the target within 2r no group member covers, in OPEN_UNITs
     ("cover_ratio", 1),  # a / (1 + a): a = live agents x disk area / mu(T), the times over they could cover it
 )
-#: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share, the meeting point and the
-#: open view follow
+#: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share, the meeting point, the
+#: open view and the cover ratio follow
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
 OBS_LAYOUT_ID = "ddmdac-obs-v7:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
