@@ -41,7 +41,7 @@ from .work import F32, F64, I64, Work, checked, f64
 BACKENDS = ("auto", "numpy", "c")
 #: the observation columns the C kernel leaves to Python (between its fleet share and its open view, and after it)
 MEET = observation.OBS_SLICES["meeting_point"]
-COVER = observation.OBS_SLICES["cover_ratio"]
+COVER = observation.OBS_SLICES["cover_ratio"].start
 
 
 class Outcome(NamedTuple):
@@ -99,7 +99,7 @@ class NumpyBackend:
         gap, opened = observation.coverage_views(local, labels, gaps[0], frame.radius, gaps[1])
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
         meet = observation.meeting_offsets(pv, frame)
-        cover = observation.cover_ratio(len(pv), disk_area, target_area)
+        cover = np.full((len(pv), 1), observation.cover_ratio(len(pv), disk_area, target_area), dtype=np.float32)
         obs = np.concatenate([obs, gap, fleet, meet, opened, cover], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9

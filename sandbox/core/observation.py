@@ -131,11 +131,11 @@ def meeting_offsets(pv: np.ndarray, frame: Frame) -> np.ndarray:
     return (frame.meet - pv[:, 0:2]).astype(np.float32)
 
 
-def cover_ratio(n: int, disk_area: float, target_area: float) -> np.ndarray:
-    """(n, 1) float32 ``cover_ratio`` values of ``n`` live agents: ``a / (1 + a)`` with ``a = n * disk_area /
-    target_area``, the times over their disks could cover the target (the same for every agent)."""
+def cover_ratio(n: int, disk_area: float, target_area: float) -> float:
+    """The ``cover_ratio`` value of each of ``n`` live agents (the same for all): ``a / (1 + a)`` with
+    ``a = n * disk_area / target_area``, the times over their disks could cover the target."""
     a = n * disk_area / target_area if target_area > 0 else 0.0
-    return np.full((n, 1), a / (1.0 + a), dtype=np.float32)
+    return a / (1.0 + a)
 
 
 def sensor_offsets(radius: float) -> np.ndarray:
