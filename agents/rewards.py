@@ -185,19 +185,30 @@ def rendezvous_potential(
     return -pull * (1.0 - obs[:, OBS_SLICES["fleet_share"].start]) * dist
 
 
+def square_distances(pos: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(n, P) squared distances from each UAV at ``pos`` (n, 2) to each of ``points`` (P, 2): what the pulls of
+    full swarms measure, computed once per step for all of them."""
+    return ((points[None, :, :] - pos[:, None, :]) ** 2).sum(-1)
+
+
 def gap_potential(
-    pos: np.ndarray, points: np.ndarray, radius: float, pull: float = PULL, cells: bool = False
+    pos: np.ndarray,
+    points: np.ndarray,
+    radius: float,
+    pull: float = PULL,
+    cells: bool = False,
+    d2: np.ndarray | None = None,
 ) -> np.ndarray:
     """``meet-gap``'s second potential for UAVs at ``pos`` (n, 2):
     ``Phi_i = -pull * |p_i - nearest uncovered point|`` for each UAV that covers no point of ``points``
     alone, 0 for the others and for every UAV when no point is uncovered. With ``cells`` (``meet-cell``)
     each other UAV gets ``-pull * |p_i - nearest uncovered point of its Voronoi cell|`` (the points nearer
     to it than to any other UAV; ties to the lower index), 0 where its cell has none. The caller applies it
-    only to swarms whose limit is 1."""
+    only to swarms whose limit is 1; ``d2``: :func:`square_distances` of ``pos`` and ``points``, when it has them."""
     n = len(pos)
     if n == 0 or not len(points):
         return np.zeros(n)
-    d2 = ((points[None, :, :] - pos[:, None, :]) ** 2).sum(-1)  # (n, P)
+    d2 = square_distances(pos, points) if d2 is None else d2
     cover = d2 <= radius**2
     count = cover.sum(0)
     holes = count == 0
@@ -215,15 +226,17 @@ def gap_potential(
     return np.where(alone, own, -pull * nearest)
 
 
-def centroid_potential(pos: np.ndarray, points: np.ndarray, pull: float = PULL) -> np.ndarray:
+def centroid_potential(
+    pos: np.ndarray, points: np.ndarray, pull: float = PULL, d2: np.ndarray | None = None
+) -> np.ndarray:
     """``meet-centroid``'s third potential for UAVs at ``pos`` (n, 2): ``Phi_i = -pull * |p_i - c_i|``, with
     ``c_i`` the centroid of the points of ``points`` (the target) nearer to UAV i than to any other (its
     Voronoi cell of the target; ties to the lower index), 0 for a UAV whose cell holds no point. The caller
-    applies it only to swarms whose limit is 1."""
+    applies it only to swarms whose limit is 1; ``d2`` as :func:`gap_potential` takes it."""
     n = len(pos)
     if n == 0 or not len(points):
         return np.zeros(n)
-    owner = ((points[None, :, :] - pos[:, None, :]) ** 2).sum(-1).argmin(0)  # (P,)
+    owner = (square_distances(pos, points) if d2 is None else d2).argmin(0)  # (P,)
     count = np.bincount(owner, minlength=n)
     sums = np.stack([np.bincount(owner, points[:, k], minlength=n) for k in range(2)], 1)
     centroid = sums / np.maximum(count, 1)[:, None]

@@ -30,6 +30,7 @@ from .rewards import (
     gap_potential,
     limit_share,
     rendezvous_potential,
+    square_distances,
     target_points,
 )
 
@@ -77,7 +78,7 @@ class Episode:
         self.names: list[str] = []
         self.idx = np.zeros(0, dtype=np.int64)
         self.live_obs = np.zeros((0, self.size), dtype=np.float32)  # observe()'s rows of the live slots
-        self.reward, self.option = reward, OPTIONS[reward]
+        self.option = OPTIONS[reward]
         self._gap_after: dict[int, float] | None = None  # meet-gap's potentials after the last step
         if self.option.difference:  # the difference reward's points, which the pulls' holes are counted on too
             self.points = target_points(env)
@@ -159,9 +160,10 @@ class Episode:
         if limit_share(env) < 1.0:
             return dict.fromkeys(live.tolist(), 0.0)
         pos = env.world.state()[0][live]
-        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.option.cells)
+        d2 = square_distances(pos, self.points)
+        phi = gap_potential(pos, self.points, env.scenario.coverage_radius, self.pull, self.option.cells, d2)
         if self.option.centroid:
-            phi = phi + centroid_potential(pos, self.points, self.pull)
+            phi = phi + centroid_potential(pos, self.points, self.pull, d2)
         return dict(zip(live.tolist(), phi))
 
     def _pull(self, obs: np.ndarray, next_obs: np.ndarray, alive: np.ndarray) -> np.ndarray:

@@ -62,9 +62,14 @@ HELD9_SHAPES = (
 )
 
 
+def _ring(ring: shapely.LinearRing) -> list[tuple[float, float]]:
+    """The points of ``ring`` rounded to 3 decimals, without the closing repeat."""
+    return [(round(x, 3), round(y, 3)) for x, y in ring.coords[:-1]]
+
+
 def _outline(shape: shapely.Polygon) -> list[tuple[float, float]]:
-    """The outer ring of ``shape``, its points rounded to 3 decimals, without the closing repeat."""
-    return [(round(x, 3), round(y, 3)) for x, y in shape.exterior.coords[:-1]]
+    """The outer ring of ``shape`` (:func:`_ring`)."""
+    return _ring(shape.exterior)
 
 
 def _crescent() -> list[tuple[float, float]]:
@@ -103,9 +108,8 @@ def _pacman() -> list[tuple[float, float]]:
 
 
 def _rings(shape: shapely.Polygon) -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
-    """The outer ring and the holes of ``shape``, rounded as :func:`_outline` rounds."""
-    holes = [[(round(x, 3), round(y, 3)) for x, y in ring.coords[:-1]] for ring in shape.interiors]
-    return _outline(shape), holes
+    """The outer ring and the holes of ``shape`` (:func:`_ring` each)."""
+    return _outline(shape), [_ring(hole) for hole in shape.interiors]
 
 
 def _fish() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
