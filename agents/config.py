@@ -90,6 +90,7 @@ class TrainConfig:
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
     collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
+    teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust in full swarms (0: none)
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -173,6 +174,12 @@ class TrainConfig:
             raise UserError(f"--collision-cost: must be in [0, 100], got {self.collision_cost}")
         if self.collision_cost and self.algo != "mappo":
             raise UserError("--collision-cost: a training option of MAPPO's (--algo mappo)")
+        if not (math.isfinite(self.teacher_coef) and 0.0 <= self.teacher_coef <= 100.0):
+            raise UserError(f"--teacher-coef: must be in [0, 100], got {self.teacher_coef}")
+        if self.teacher_coef and self.algo != "mappo":
+            raise UserError("--teacher-coef: a training option of MAPPO's (--algo mappo); MADDPG's is --demo-episodes")
+        if self.teacher_coef and self.teacher not in ("lloyd", "lloyd-fine"):
+            raise UserError(f"--teacher: MAPPO's teacher is lloyd or lloyd-fine, got {self.teacher!r}")
         if not (math.isfinite(self.std_max) and 0.05 <= self.std_max <= STD_MAX):
             raise UserError(f"--std-max: must be in [0.05, {STD_MAX}], got {self.std_max}")
         for name in ("ent_coef", "vf_coef"):

@@ -350,10 +350,31 @@ def ppo_loss(
     return loss, parts
 
 
+def teacher_loss(actor: Actor, obs: torch.Tensor, teach: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """``mean |mu(o) - u_T|^2`` over the rows the teacher labelled (``mask`` 1): the squared gap between the
+    actor's mean thrust ``mu(o)`` and the teacher's ``u_T`` (``train --teacher-coef``; obs (B, M, O), teach
+    (B, M, 2), mask (B, M)); 0 where no row is labelled."""
+    n = mask.sum()
+    if n == 0:
+        return obs.new_zeros(())
+    gap = ((actor.thrust(obs) - teach) ** 2).sum(-1)
+    return (gap * mask).sum() / n
+
+
 def explained_variance(pred: np.ndarray, target: np.ndarray) -> float:
     """1 - Var(target - pred) / Var(target) over the given (live) entries; nan when the target is constant."""
     var = float(np.var(target))
     return float("nan") if var == 0 else 1.0 - float(np.var(target - pred)) / var
 
 
-__all__ = ["ACTION_COUNT", "DISTS", "CentralValue", "MAPPO", "Minibatch", "ValueNorm", "gae", "ppo_loss"]
+__all__ = [
+    "ACTION_COUNT",
+    "DISTS",
+    "CentralValue",
+    "MAPPO",
+    "Minibatch",
+    "ValueNorm",
+    "gae",
+    "ppo_loss",
+    "teacher_loss",
+]

@@ -17,6 +17,7 @@ import numpy as np
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES
+from sandbox.core.world import ACTION_VECTORS
 
 from .links import kept_thrust
 from .lloyd import step_model
@@ -145,6 +146,22 @@ class Episode:
         self.obs_d = next_d
         self.t += 1
         return rew, next_obs, next_alive
+
+    def teacher_thrust(self, teacher: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``teacher``'s thrust (M, 2) for every live slot in the state :meth:`observe` last showed, and the mask
+        (M,) of the slots it labels: all live slots while the live swarm's limit is 1, none otherwise
+        (``train --teacher-coef``). ``teacher``: a policy of :mod:`agents.policies` (``lloyd-fine``'s
+        thrust vectors, ``lloyd``'s action indices as their unit vectors)."""
+        thrust = np.zeros((self.m, 2), dtype=np.float32)
+        mask = np.zeros(self.m, dtype=np.float32)
+        if len(self.idx) and limit_share(self.env) >= 1.0:
+            acts = teacher.act(self.env, self.obs_d)
+            for i, a in zip(self.idx.tolist(), self.names):
+                if a in acts:
+                    u = np.asarray(acts[a])
+                    thrust[i] = ACTION_VECTORS[int(u)] if u.ndim == 0 else u
+                    mask[i] = 1.0
+        return thrust, mask
 
     def _gap_before(self) -> dict[int, float]:
         """:meth:`_gap` now: the last step's values while the live set is the same (nothing moves between

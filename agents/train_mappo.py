@@ -56,6 +56,7 @@ UPDATE_FIELDS = (
     "approx_kl",
     "clip_frac",
     "grad_norm",
+    "teacher_loss",
     "explained_variance",
     "value_mean",
     "return_mean",
@@ -75,65 +76,6 @@ def _boundaries(cfg: TrainConfig) -> list[int]:
     return sorted(marks)
 
 
-def _warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
-    """What the checkpoints' ``meta`` records of ``cfg.warm_start``; its networks, widened to today's
-    observation, to this run's action set and to its ``--hidden`` widths, go into ``algo`` unless it is None
-    (a resumed run restores its own)."""
-    from sandbox.core.env import OBS_SIZE
-
-    from . import checkpoint
-    from .mappo import WARM_PARTS, widen_actions, widen_hidden, widen_inputs
-
-    path = cfg.warm_start
-    if checkpoint.is_actor_file(path):
-        return _warm_start_actor(algo, cfg)
-    st = checkpoint.read_train_state(path, checkpoint.MAPPO_KIND)
-    learner = st["learner"]
-    try:
-        old = int(learner["actor"]["net.0.weight"].shape[1])
-        if old > OBS_SIZE:
-            raise ValueError(f"made for {old} observation values, the env has {OBS_SIZE}")
-        if algo is not None:
-            grown = widen_actions(widen_inputs(learner, old, OBS_SIZE), algo.actor.actions)
-            algo.load_state(widen_hidden(grown, algo.state()), WARM_PARTS)
-    except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as exc:
-        raise UserError(f"{path}: learner: does not fit this run's learner ({checkpoint._first_line(exc)})") from None
-    cfg_then = st["config"]
-    return {
-        "from": str(path),
-        "episodes": int(st["episode"]),
-        "obs_size": old,
-        "reward": cfg_then.get("reward"),
-        "hidden": cfg_then.get("hidden"),
-    }
-
-
-def _warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
-    """:func:`_warm_start` from an actor file: its weights go into ``algo``'s actor (same layout, actions
-    and widths); the value, its normalisation and the spread stay fresh (``--value-warmup`` trains the value
-    first). Returns what ``meta`` records: the file, its episodes and lineage's total, its reward."""
-    from . import checkpoint
-
-    actor, meta = checkpoint.load_actor(cfg.warm_start)
-    if algo is not None:
-        if actor.hidden != algo.actor.hidden or actor.actions != algo.actor.actions or actor.mode != algo.actor.mode:
-            raise UserError(
-                f"{cfg.warm_start}: hidden/action_mode: an actor of {list(actor.hidden)} flying {actor.mode} does "
-                f"not fit this run's {list(algo.actor.hidden)} flying {algo.actor.mode} (--hidden, --actions)"
-            )
-        algo.actor.load_state_dict(actor.state_dict())
-    lineage = meta.get("lineage") if isinstance(meta.get("lineage"), dict) else {}
-    return {
-        "from": str(cfg.warm_start),
-        "episodes": meta.get("episodes"),
-        "total_episodes": lineage.get("total_episodes"),
-        "obs_size": actor.obs_size,
-        "reward": meta.get("reward"),
-        "hidden": list(actor.hidden),
-        "actor_only": True,
-    }
-
-
 def train_mappo(
     cfg: TrainConfig,
     out: Path,
@@ -151,10 +93,12 @@ def train_mappo(
 
     from . import checkpoint
     from .curve_eval import EVAL_FIELDS, evaluate_actor
-    from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss
+    from .lloyd import LloydPolicy
+    from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss, teacher_loss
     from .rollout import MAX_ADDED, Episode
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
     from .vec_rollout import collect
+    from .warm_start import warm_start
 
     cfg.check()
     out = Path(out)
@@ -176,7 +120,7 @@ def train_mappo(
     rng = np.random.default_rng(cfg.seed)
     algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, cfg.actions)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
-    warm = _warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
+    warm = warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
     if st is not None:
         try:
             algo.load_state(st["learner"])
@@ -193,6 +137,7 @@ def train_mappo(
     base = scenarios[0] if scenarios else load(None)
     eval_set = dict(zip(labels, scenarios)) if scenarios else {"default": base}
     envs: dict[tuple[str, int], CoverageEnv] = {}
+    teacher = LloydPolicy(fine=cfg.teacher == "lloyd-fine") if cfg.teacher_coef else None
 
     def trained(s: Scenario) -> Scenario:
         """``s`` as the rollouts fly it: with ``--collision-discount``'s gamma_r, when one is given."""
@@ -247,7 +192,7 @@ def train_mappo(
         meta = {
             "algo": "mappo",
             "demo_episodes": 0,
-            "teacher": None,
+            "teacher": cfg.teacher if cfg.teacher_coef else None,
             "episodes": episode,
             "scenarios": [Path(s.source).name for s in scenarios],
             "mix": {
@@ -274,7 +219,8 @@ def train_mappo(
             src, start = Path(cfg.warm_start), "from scratch"
             if cfg.warm_start:  # an actor file by its name, a run's train state by its run's folder
                 start = f"warm start from {src.name if warm and warm.get('actor_only') else src.parent.name}"
-            title = f"MAPPO {start} ({cfg.reward} reward) on {len(scenarios)} scenario(s){extra}"
+            taught = f", {cfg.teacher}'s labels in full swarms" if teacher is not None else ""
+            title = f"MAPPO {start} ({cfg.reward} reward{taught}) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
         if episode in cfg.snapshots:  # the actor to fly, and the state a later run can --warm-start from
             checkpoint.save(actor, out / f"actor_ep{episode}.pt")
@@ -308,7 +254,7 @@ def train_mappo(
                 )
                 for env, _ in picked
             ]
-            roll = collect(episodes, algo.act, rng)
+            roll = collect(episodes, algo.act, rng, teacher)
             steps = sum(ep.t for ep in episodes)
             total_steps += steps
             roll_rate = steps / (time.perf_counter() - t_roll)
@@ -325,6 +271,9 @@ def train_mappo(
                     for x in (roll.obs, roll.alive, roll.act, roll.logp, adv, ret, roll.val)
                 )
             )
+            if roll.teach is not None:  # the teacher's labels of the same frames, (T K, M, 2) and (T K, M)
+                teach = torch.from_numpy(roll.teach.reshape(-1, *roll.teach.shape[2:]))
+                teach_mask = torch.from_numpy(roll.teach_mask.reshape(-1, roll.teach_mask.shape[2]))
             n_frames = len(frames.obs)
             size = max(1, n_frames // cfg.minibatches)
             t_upd, n_upd, parts_sum, grad_sum = time.perf_counter(), 0, {}, 0.0
@@ -335,6 +284,10 @@ def train_mappo(
                     loss, parts = ppo_loss(
                         algo, Minibatch(*(x[idx] for x in frames)), cfg.clip, cfg.ent_coef, cfg.vf_coef
                     )
+                    if teacher is not None:  # DAgger's term: the mean thrust toward the teacher's
+                        imitate = teacher_loss(algo.actor, frames.obs[idx], teach[idx], teach_mask[idx])
+                        loss = loss + cfg.teacher_coef * imitate
+                        parts["teacher_loss"] = imitate.item()
                     if not torch.isfinite(loss):
                         raise _diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()

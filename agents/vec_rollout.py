@@ -5,12 +5,16 @@ failures); all K use the same slot count M (the largest swarm among them),
 so one step's observations are one (K, M, O) array and the actor and value
 run on it in one call. An episode that has ended (a shorter ``max_steps``)
 shows only dead slots until the rollout's longest episode ends.
+
+With a ``teacher`` (``train --teacher-coef``), the teacher labels every
+state the actor visits in swarms whose limit is 1 with the thrust it would
+fly there (DAgger's labelling: the student flies, the teacher only labels).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -32,10 +36,13 @@ class Rollout(NamedTuple):
     rew: np.ndarray
     last_obs: np.ndarray
     last_alive: np.ndarray
+    teach: np.ndarray | None = None  #: (T, K, M, 2) the teacher's thrusts, where ``teach_mask`` is 1
+    teach_mask: np.ndarray | None = None  #: (T, K, M) 1 where the teacher labelled the slot's state
 
 
-def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Rollout:
-    """Fly every episode to its end with ``act`` choosing all live slots' actions at once."""
+def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator, teacher: Any = None) -> Rollout:
+    """Fly every episode to its end with ``act`` choosing all live slots' actions at once (``teacher``: a
+    policy that labels the full swarms' states, :meth:`agents.rollout.Episode.teacher_thrust`)."""
     k, m = len(episodes), episodes[0].m
     size = episodes[0].size
     t_len = max(ep.env.scenario.max_steps for ep in episodes)
@@ -45,6 +52,8 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
     logp = np.zeros((t_len, k, m), dtype=np.float32)
     val = np.zeros((t_len, k, m), dtype=np.float32)
     rew = np.zeros((t_len, k, m), dtype=np.float32)
+    teach = np.zeros((t_len, k, m, 2), dtype=np.float32) if teacher is not None else None
+    teach_mask = np.zeros((t_len, k, m), dtype=np.float32) if teacher is not None else None
 
     def frame(out_obs: np.ndarray, out_alive: np.ndarray) -> None:
         for e, ep in enumerate(episodes):
@@ -53,6 +62,10 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
 
     for t in range(t_len):
         frame(obs[t], alive[t])
+        if teacher is not None:
+            for e, ep in enumerate(episodes):
+                if not ep.done:
+                    teach[t, e], teach_mask[t, e] = ep.teacher_thrust(teacher)
         a, weights, lp, v = act(obs[t], alive[t], rng)
         if acts is None:
             acts = np.zeros((t_len, *a.shape), dtype=a.dtype)
@@ -68,4 +81,4 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator) -> Ro
     ended = np.array([ep.t < t_len for ep in episodes])
     last_alive[ended] = 0.0
     assert acts is not None
-    return Rollout(obs, alive, acts, logp, val, rew, last_obs, last_alive)
+    return Rollout(obs, alive, acts, logp, val, rew, last_obs, last_alive, teach, teach_mask)

@@ -77,7 +77,11 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=d.demo_episodes,
         help="teacher episodes that seed the replay buffer (0: plain MADDPG)",
     )
-    p.add_argument("--teacher", default=d.teacher, help="policy that plays the demonstrations (default lloyd)")
+    p.add_argument(
+        "--teacher",
+        default=d.teacher,
+        help="policy that plays the demonstrations, or labels MAPPO's states with --teacher-coef (default lloyd)",
+    )
     p.add_argument("--bc-steps", type=int, default=d.bc_steps, help="behaviour-cloning warm-start steps")
     p.add_argument(
         "--bc-alpha",
@@ -179,6 +183,15 @@ def configure(p: argparse.ArgumentParser) -> None:
         metavar="COST",
         help="subtracted from a UAV's training reward for each collision pair it is in after a step, whatever it "
         "covers (Eq. 9's scale: 100 is the whole target), in [0, 100]; evaluation keeps Eq. 9 (default 0: none)",
+    )
+    p.add_argument(
+        "--teacher-coef",
+        type=float,
+        default=d.teacher_coef,
+        metavar="C",
+        help="MAPPO: add C x the squared gap between the actor's mean thrust and --teacher's thrust to the loss, "
+        "on the states the actor visits in swarms whose limit is 1 (DAgger's labels; the actor is then a student, "
+        "its meta names the teacher), in [0, 100] (default 0: no teacher)",
     )
     p.add_argument(
         "--keep-links",

@@ -1,0 +1,120 @@
+"""``train --teacher-coef``: the teacher labels the states the MAPPO actor visits in full swarms, and the loss
+pulls the actor's mean thrust toward the teacher's."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from agents.lloyd import LloydPolicy
+from agents.maddpg import Actor
+from agents.rewards import limit_share
+from agents.rollout import Episode
+from agents.train_mappo import train_mappo
+from agents.vec_rollout import collect
+from sandbox.cli import main
+from sandbox.core.catalog import load
+from sandbox.core.env import CoverageEnv
+from sandbox.core.world import ACTION_VECTORS
+from tests.helpers import mappo_cfg
+
+
+def _episode(radius: float, seed: int = 4) -> Episode:
+    env = CoverageEnv(load("paper-exp1-n4").with_changes(coverage_radius=radius))
+    return Episode(env, np.random.default_rng(seed), 6, 0.0, "meet-cell")
+
+
+def test_the_teacher_labels_every_live_slot_of_a_full_swarm_with_its_own_thrust():
+    ep = _episode(0.45)
+    assert limit_share(ep.env) == 1.0
+    ep.observe()
+    thrust, mask = ep.teacher_thrust(LloydPolicy(fine=True))
+    want = LloydPolicy(fine=True).act(ep.env, ep.env.observe_all())
+    assert mask.tolist() == [1, 1, 1, 1, 0, 0]  # four live UAVs in six slots
+    np.testing.assert_array_equal(thrust[:4], np.stack([want[f"uav_{i}"] for i in range(4)]))
+    assert np.abs(thrust[:4]).sum() > 0 and not thrust[4:].any()
+    # plain lloyd's action indices become their unit thrust vectors
+    thrust, _ = ep.teacher_thrust(LloydPolicy())
+    picks = LloydPolicy().act(ep.env, ep.env.observe_all())
+    np.testing.assert_array_equal(thrust[:4], ACTION_VECTORS[[picks[f"uav_{i}"] for i in range(4)]])
+
+
+def test_a_swarm_that_cannot_cover_its_target_is_not_labelled():
+    ep = _episode(0.1)
+    assert limit_share(ep.env) < 1.0
+    ep.observe()
+    thrust, mask = ep.teacher_thrust(LloydPolicy(fine=True))
+    assert not mask.any() and not thrust.any()
+
+
+def test_collect_records_the_labels_of_the_full_swarms_states_only():
+    eps = [_episode(0.45, 1), _episode(0.1, 2)]
+    calls = []
+
+    class Counting(LloydPolicy):
+        def act(self, env, obs):
+            calls.append(len(obs))
+            return super().act(env, obs)
+
+    def idle(obs, alive, rng):
+        k, m = alive.shape
+        return np.zeros((k, m, 2), np.float32), np.tile(np.eye(5, dtype=np.float32)[4], (k, m, 1)), alive * 0, alive * 0
+
+    roll = collect(eps, idle, np.random.default_rng(0), Counting(fine=True))
+    steps = eps[0].env.scenario.max_steps
+    assert roll.teach.shape == (steps, 2, 6, 2) and roll.teach_mask.shape == (steps, 2, 6)
+    assert roll.teach_mask[:, 0, :4].all() and not roll.teach_mask[:, 0, 4:].any()
+    assert not roll.teach_mask[:, 1].any() and len(calls) == steps  # the teacher is asked of the full swarm only
+    assert collect([_episode(0.45, 1)], idle, np.random.default_rng(0)).teach is None
+
+
+def test_teacher_loss_is_the_mean_squared_gap_over_labelled_rows_and_a_step_closes_it():
+    from agents.mappo import teacher_loss
+
+    torch.manual_seed(0)
+    actor = Actor(hidden=(16, 16))
+    obs = torch.randn(3, 4, actor.obs_size)
+    teach = torch.rand(3, 4, 2) - 0.5
+    mask = torch.zeros(3, 4)
+    assert teacher_loss(actor, obs, teach, mask).item() == 0.0
+    mask[0, 1] = mask[2, 3] = 1.0
+    mu = actor.thrust(obs).detach()
+    want = (((mu[0, 1] - teach[0, 1]) ** 2).sum() + ((mu[2, 3] - teach[2, 3]) ** 2).sum()) / 2
+    loss = teacher_loss(actor, obs, teach, mask)
+    assert loss.item() == pytest.approx(want.item(), rel=1e-6)
+    opt = torch.optim.SGD(actor.parameters(), lr=0.5)
+    opt.zero_grad()
+    loss.backward()
+    opt.step()
+    assert teacher_loss(actor, obs, teach, mask).item() < loss.item()
+
+
+def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
+    cfg = mappo_cfg(4, random_targets=1.0, random_mix="dense", teacher="lloyd-fine", teacher_coef=1.0)
+    train_mappo(cfg, tmp_path / "t", progress=False)
+    meta = torch.load(tmp_path / "t" / "actor.pt", weights_only=True)["meta"]
+    assert meta["teacher"] == "lloyd-fine" and meta["demo_episodes"] == 0
+    assert json.loads(meta["config"])["teacher_coef"] == 1.0
+    rows = (tmp_path / "t" / "updates.csv").read_text().splitlines()
+    col = rows[0].split(",").index("teacher_loss")
+    assert all(float(r.split(",")[col]) > 0 for r in rows[1:])  # dense draws: full swarms, always labelled
+    train_mappo(mappo_cfg(2), tmp_path / "u", progress=False)
+    assert torch.load(tmp_path / "u" / "actor.pt", weights_only=True)["meta"]["teacher"] is None
+
+
+@pytest.mark.parametrize(
+    "extra, needle",
+    [
+        (["--algo", "mappo", "--teacher-coef", "-1"], "--teacher-coef: must be in [0, 100]"),
+        (["--algo", "mappo", "--teacher-coef", "inf"], "--teacher-coef: must be in [0, 100]"),
+        (["--algo", "maddpg", "--teacher-coef", "1"], "--teacher-coef: a training option of MAPPO's"),
+        (["--algo", "mappo", "--teacher-coef", "1", "--teacher", "idle"], "--teacher: MAPPO's teacher is lloyd"),
+    ],
+)
+def test_a_bad_teacher_option_is_one_line(tmp_path, capsys, extra, needle):
+    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
+    rc = main([*base, *extra])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
+    assert not (tmp_path / "x").exists()
