@@ -13,15 +13,17 @@ python docs/scripts/sweep.py write-held13 DIR  # held-out set 13: 6 new shapes x
 python docs/scripts/sweep.py write-held14 DIR  # held-out set 14: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)
 python docs/scripts/sweep.py write-held15 DIR  # held-out set 15: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held16 DIR  # held-out set 16: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
+python docs/scripts/sweep.py write-held17 DIR  # held-out set 17: 6 new shapes x (3, 0.06), (12, 0.15), (16, 0.08), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 16 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES`, :data:`SET15_SHAPES`, :data:`SET16_SHAPES`) are no shipped
+sets 13 to 17 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET17_SHAPES`) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -161,6 +163,39 @@ def _hash() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]
     return _rings(shapely.union_all(bars))
 
 
+def _hexagram() -> list[tuple[float, float]]:
+    """A six-pointed star: two triangles of circumradius 0.8, one pointing north, one south."""
+    up = shapely.Polygon([(0.8 * math.sin(math.radians(a)), 0.8 * math.cos(math.radians(a))) for a in (0, 120, 240)])
+    return _outline(shapely.union(up, shapely.affinity.rotate(up, 180, origin=(0, 0))))
+
+
+def _barbell() -> list[tuple[float, float]]:
+    """Two disks (radius 0.3) at opposite corners, joined along the diagonal by a bar 0.14 wide."""
+    ends = [shapely.Point(c, c).buffer(0.3, quad_segs=8) for c in (-0.5, 0.5)]
+    bar = shapely.LineString([(-0.5, -0.5), (0.5, 0.5)]).buffer(0.07, cap_style="flat")
+    return _outline(shapely.union_all([*ends, bar]))
+
+
+def _teardrop() -> list[tuple[float, float]]:
+    """A disk (radius 0.45, centred 0.2 south) drawn up to a point at (0, 0.85)."""
+    drop = shapely.convex_hull(shapely.union(shapely.Point(0, -0.2).buffer(0.45, quad_segs=8), shapely.Point(0, 0.85)))
+    return _outline(drop)
+
+
+def _clover() -> list[tuple[float, float]]:
+    """Three overlapping disks (radius 0.38) 0.4 from the centre: a trefoil with three notches."""
+    leaves = [shapely.Point(0.4 * math.cos(math.radians(a)), 0.4 * math.sin(math.radians(a))).buffer(0.38, quad_segs=8)
+              for a in (90, 210, 330)]  # fmt: skip
+    return _outline(shapely.union_all(leaves))
+
+
+def _ladder() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A ladder: two rails 0.16 wide, 0.8 apart, joined by four rungs 0.12 wide (three holes between them)."""
+    rails = [shapely.box(x - 0.08, -0.8, x + 0.08, 0.8) for x in (-0.4, 0.4)]
+    rungs = [shapely.box(-0.4, y - 0.06, 0.4, y + 0.06) for y in (-0.74, -0.25, 0.25, 0.74)]
+    return _rings(shapely.union_all([*rails, *rungs]))
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -207,8 +242,18 @@ SET16_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "spinner": (*_spinner(), 0.45),
     "hash": (*_hash(), 0.6),
 }
+#: held-out set 17's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET17_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "hexagram": (_hexagram(), [], 0.4),
+    "barbell": (_barbell(), [], 0.35),
+    "letter-e": ([(-0.6, -0.8), (0.7, -0.8), (0.7, -0.5), (-0.25, -0.5), (-0.25, -0.15), (0.5, -0.15), (0.5, 0.15),
+                  (-0.25, 0.15), (-0.25, 0.5), (0.7, 0.5), (0.7, 0.8), (-0.6, 0.8)], [], 0.5),
+    "teardrop": (_teardrop(), [], 0.3),
+    "ladder": (*_ladder(), 0.45),
+    "clover": (_clover(), [], 0.6),
+}  # fmt: skip
 #: the drawn shapes of each held-out set that has them
-DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES, 16: SET16_SHAPES}
+DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES, 16: SET16_SHAPES, 17: SET17_SHAPES}
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -235,6 +280,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held14": (tuple(SET14_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.08), (32, 0.15)]),
     "write-held15": (tuple(SET15_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)]),
     "write-held16": (tuple(SET16_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
+    "write-held17": (tuple(SET17_SHAPES), [(3, 0.06), (12, 0.15), (16, 0.08), (32, 0.15)]),
 }  # fmt: skip
 
 
