@@ -9,7 +9,9 @@ with the shared actor sampling every live UAV's action
 (:mod:`agents.vec_rollout`), computes GAE advantages and returns, updates
 the value normalisation, and takes ``epochs`` passes of ``minibatches``
 clipped-PPO steps over the rollout's frames. No demonstrations and no
-teacher: the checkpoints' ``meta`` say so.
+teacher (the checkpoints' ``meta`` say so), unless ``teacher_coef`` is set:
+then the teacher labels the full swarms' states in the rollout and the
+squared gap to its thrust joins the loss (``meta`` names the teacher).
 
 Files in the output folder are those of the MADDPG trainer
 (``train_state.pt``, ``actor.pt``, ``log.csv``, ``learning_curve.png``,
@@ -35,14 +37,7 @@ import numpy as np
 from sandbox.core.errors import UserError
 
 from .config import TrainConfig
-from .train import (
-    _check_log_file,
-    _diverged,
-    check_out,
-    clear_run,
-    plot_curve,
-    write_log,
-)
+from .run_folder import check_log_file, check_out, clear_run, diverged, plot_curve, write_log
 
 if TYPE_CHECKING:
     from sandbox.core.scenario import Scenario
@@ -111,7 +106,7 @@ def train_mappo(
         checkpoint.check_resumable(
             st, cfg, ("hidden", "envs", "scenarios", "random_mix", "reward", "dist"), state_path, out
         )
-        _check_log_file(log_path)
+        check_log_file(log_path)
     elif resume:
         print(f"{state_path} not found: starting a new run", file=sys.stderr)
 
@@ -289,7 +284,7 @@ def train_mappo(
                         loss = loss + cfg.teacher_coef * imitate
                         parts["teacher_loss"] = imitate.item()
                     if not torch.isfinite(loss):
-                        raise _diverged("the MAPPO loss", loss.item(), done + k, done)
+                        raise diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()
                     loss.backward()
                     if done < cfg.value_warmup:  # value warm-up: the actor and its spread take no step
