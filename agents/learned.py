@@ -24,8 +24,9 @@ IMITATION_ACTOR = ASSETS / "imitation_actor.pt"
 #: The bundled actor trained from scratch with MADDPG (the paper's learner) on the difference reward; the
 #: ``maddpg`` policy.
 MADDPG_ACTOR = ASSETS / "maddpg_actor.pt"
-#: What ``learned`` flies when no checkpoint is given: a copy of whichever bundled actor does better on
-#: the generalisation set (README, docs/training.md): today the from-scratch MAPPO actor.
+#: What ``learned`` flies when no checkpoint is given: the actor that does best on the held-out sets by
+#: the rule registered in docs/training.md (README, "Which actor is learned"): today ZI 1500, the
+#: from-scratch MAPPO actor continued with ``lloyd-fine``'s labels in swarms that could cover the whole target.
 DEFAULT_ACTOR = ASSETS / "default_actor.pt"
 #: Policy name -> the bundled actor file it flies.
 BUNDLED = {"learned": DEFAULT_ACTOR, "mappo": SCRATCH_ACTOR, "maddpg": MADDPG_ACTOR, "imitation": IMITATION_ACTOR}

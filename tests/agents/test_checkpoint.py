@@ -179,9 +179,10 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     save(ck, tmp_path / "v5.pt")
     actor, _ = load_actor(tmp_path / "v5.pt")
     assert actor.obs_size == v5_size == OBS_SIZE - 9 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
-    bundled, _ = load_actor(ROOT / "assets" / "default_actor.pt")  # layout v6: all but the cover ratio
-    assert bundled.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 1
-    assert torch.equal(bundled(obs), bundled(obs[:, : OBS_SIZE - 1]))
+    scratch, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # layout v6: all but the cover ratio
+    assert scratch.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 1
+    assert torch.equal(scratch(obs), scratch(obs[:, : OBS_SIZE - 1]))
+    assert load_actor(ROOT / "assets" / "default_actor.pt")[0].obs_size == OBS_SIZE  # the default: layout v7
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):

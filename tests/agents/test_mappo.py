@@ -1,6 +1,7 @@
 """MAPPO: the centralised value for any swarm size, GAE, value normalisation, the difference reward, the loop."""
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -240,23 +241,28 @@ def test_batched_rollout_bench_counts_every_env_step():
     assert batched_rollout_steps_per_s(2, "paper-exp1-n4", steps=5) > 0
 
 
-def test_the_default_actor_is_the_bundled_mappo_actor_and_the_menu_lists_each_actor_once():
+def test_the_default_actor_is_its_own_bundled_file_and_the_menu_lists_each_actor_once():
     from agents.learned import BUNDLED
     from agents.policies import available_policies, bundled_twin, make_policy
 
-    assert BUNDLED["learned"].read_bytes() == BUNDLED["mappo"].read_bytes()  # README: the better on generalisation
+    # README: the default (ZI 1500) is a student of lloyd-fine in full swarms, so not the from-scratch file
+    assert BUNDLED["learned"].read_bytes() != BUNDLED["mappo"].read_bytes()
+    _, meta = load_actor(BUNDLED["learned"])
+    assert meta["algo"] == "mappo" and meta["teacher"] == "lloyd-fine" and meta["demo_episodes"] == 0
+    assert json.loads(meta["config"])["teacher_coef"] > 0 and len(meta["eval"]["scenarios"]) == 37
+    _, meta = load_actor(BUNDLED["mappo"])
+    assert meta["algo"] == "mappo" and meta["demo_episodes"] == 0 and meta["teacher"] is None
     _, meta = load_actor(BUNDLED["imitation"])
     assert meta["config"] and '"teacher": "lloyd-fine"' in meta["config"]
     menu = available_policies()
-    assert menu[0] == "learned" and "mappo" not in menu and {"maddpg", "imitation"} <= set(menu)
-    assert {"lloyd", "lloyd-fine"} <= set(menu)
-    assert bundled_twin("learned") == "mappo" and bundled_twin("imitation") is None and bundled_twin("maddpg") is None
+    assert menu[:4] == ["learned", "mappo", "maddpg", "imitation"] and {"lloyd", "lloyd-fine"} <= set(menu)
+    assert all(bundled_twin(n) is None for n in ("learned", "mappo", "imitation", "maddpg"))
     _, meta = load_actor(BUNDLED["maddpg"])
     assert meta["algo"] == "maddpg" and meta["demo_episodes"] == 0 and meta["teacher"] is None
     assert '"reward": "difference"' in meta["config"] and len(meta["eval"]["scenarios"]) == 19
     env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
-    assert make_policy("learned", env).label == "learned (mappo)"
-    assert make_policy("imitation", env).label == "imitation"
+    assert make_policy("learned", env).label == "learned"
+    assert make_policy("mappo", env).label == "mappo" and make_policy("imitation", env).label == "imitation"
     assert make_policy("learned", env, actor=str(BUNDLED["imitation"])).label == "learned"
 
 
