@@ -25,6 +25,18 @@ def mappo_cfg(episodes, **kw):
     return TrainConfig.for_algo("mappo", **{**base, **kw})
 
 
+def refused_train(tmp_path, capsys, extra, needle):
+    """``train`` with options ``extra`` on a tiny run stops with status 2, one line starting with
+    ``error: needle``, and leaves no output folder."""
+    from sandbox.cli import main
+
+    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
+    rc = main([*base, *extra])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
+    assert not (tmp_path / "x").exists()
+
+
 def view_of_live_swarm(env, view):
     """``view`` (``gap_view`` or ``open_view``) of ``env``'s live swarm as the env holds it, and the env's
     observations of it, one row per live agent: (want, got)."""

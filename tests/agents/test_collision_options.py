@@ -10,9 +10,8 @@ import torch
 import sandbox.core.env as env_module
 from agents.rollout import Episode
 from agents.train_mappo import train_mappo
-from sandbox.cli import main
 from sandbox.core.catalog import load
-from tests.helpers import mappo_cfg
+from tests.helpers import mappo_cfg, refused_train
 
 
 def _recording(monkeypatch):
@@ -50,11 +49,7 @@ def test_every_training_env_flies_the_given_discount_and_the_run_records_it(tmp_
     ],
 )
 def test_a_collision_option_out_of_range_or_for_maddpg_is_one_line(tmp_path, capsys, extra, needle):
-    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
-    rc = main([*base, *extra])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
-    assert not (tmp_path / "x").exists()
+    refused_train(tmp_path, capsys, extra, needle)
 
 
 def _paired_steps(cost: float, reward: str) -> tuple[list, list]:

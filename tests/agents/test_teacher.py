@@ -13,11 +13,10 @@ from agents.rewards import limit_share
 from agents.rollout import Episode
 from agents.train_mappo import train_mappo
 from agents.vec_rollout import collect
-from sandbox.cli import main
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import ACTION_VECTORS
-from tests.helpers import mappo_cfg
+from tests.helpers import mappo_cfg, refused_train
 
 
 def _episode(radius: float, seed: int = 4) -> Episode:
@@ -113,8 +112,4 @@ def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
     ],
 )
 def test_a_bad_teacher_option_is_one_line(tmp_path, capsys, extra, needle):
-    base = ["train", "paper-exp1-n4", "--episodes", "2", "--no-progress", "--out", str(tmp_path / "x")]
-    rc = main([*base, *extra])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
-    assert not (tmp_path / "x").exists()
+    refused_train(tmp_path, capsys, extra, needle)
