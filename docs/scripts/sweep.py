@@ -14,10 +14,11 @@ python docs/scripts/sweep.py write-held14 DIR  # held-out set 14: 6 new shapes x
 python docs/scripts/sweep.py write-held15 DIR  # held-out set 15: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held16 DIR  # held-out set 16: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
 python docs/scripts/sweep.py write-held17 DIR  # held-out set 17: 6 new shapes x (3, 0.06), (12, 0.15), (16, 0.08), (32, 0.15)
+python docs/scripts/sweep.py write-held18 DIR  # held-out set 18: 6 new shapes x (3, 0.08), (12, 0.06), (16, 0.15), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 17 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET17_SHAPES`) are no shipped
+sets 13 to 18 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET18_SHAPES`) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -196,6 +197,52 @@ def _ladder() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]
     return _rings(shapely.union_all([*rails, *rungs]))
 
 
+def _pinwheel() -> list[tuple[float, float]]:
+    """Four right-triangle blades (legs 0.7) turning about a square hub of side 0.3."""
+    blade = shapely.Polygon([(0.0, 0.0), (0.75, 0.0), (0.75, 0.7)])
+    hub = shapely.box(-0.15, -0.15, 0.15, 0.15)
+    return _outline(
+        shapely.union_all([hub, *(shapely.affinity.rotate(blade, 90 * k, origin=(0, 0)) for k in range(4))])
+    )
+
+
+def _mushroom() -> list[tuple[float, float]]:
+    """A half-disk cap (radius 0.75) on a stem 0.3 wide and 0.7 long."""
+    cap = shapely.intersection(shapely.Point(0, 0.0).buffer(0.75, quad_segs=8), shapely.box(-1, 0.0, 1, 1))
+    return _outline(shapely.union(cap, shapely.box(-0.15, -0.75, 0.15, 0.05)))
+
+
+def _lattice() -> list[tuple[float, float]]:
+    """Nine square rooms (side 0.34) on a 3 x 3 grid 0.6 apart, neighbours joined by passages 0.1 wide."""
+    rooms = [shapely.box(x - 0.17, y - 0.17, x + 0.17, y + 0.17) for x in (-0.6, 0, 0.6) for y in (-0.6, 0, 0.6)]
+    halls = [shapely.box(-0.6, y - 0.05, 0.6, y + 0.05) for y in (-0.6, 0, 0.6)]
+    halls += [shapely.box(x - 0.05, -0.6, x + 0.05, 0.6) for x in (-0.6, 0, 0.6)]
+    return _outline(shapely.union_all([*rooms, *halls]))
+
+
+def _trident() -> list[tuple[float, float]]:
+    """A handle 0.16 wide, a crossbar, and three prongs 0.14 wide pointing north."""
+    parts = [shapely.box(-0.08, -0.85, 0.08, 0.1), shapely.box(-0.6, 0.0, 0.6, 0.18)]
+    parts += [shapely.box(x - 0.07, 0.1, x + 0.07, 0.85) for x in (-0.53, 0.0, 0.53)]
+    return _outline(shapely.union_all(parts))
+
+
+def _wave() -> list[tuple[float, float]]:
+    """A band 0.24 wide along one and a half periods of a sine of amplitude 0.45."""
+    xs = [-0.85 + 1.7 * k / 60 for k in range(61)]
+    line = shapely.LineString([(x, 0.45 * math.sin(1.5 * 2 * math.pi * (x + 0.85) / 1.7)) for x in xs])
+    return _outline(line.buffer(0.12, cap_style="flat"))
+
+
+def _cheese() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A regular hexagon (circumradius 0.8) with three round holes (radii 0.12, 0.16, 0.2)."""
+    hexagon = shapely.Polygon([(0.8 * math.cos(math.radians(60 * k)), 0.8 * math.sin(math.radians(60 * k)))
+                               for k in range(6)])  # fmt: skip
+    holes = [shapely.Point(-0.3, 0.25).buffer(0.12, quad_segs=6), shapely.Point(0.3, 0.2).buffer(0.16, quad_segs=6),
+             shapely.Point(0.0, -0.35).buffer(0.2, quad_segs=6)]  # fmt: skip
+    return _rings(shapely.difference(hexagon, shapely.union_all(holes)))
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -252,8 +299,17 @@ SET17_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "ladder": (*_ladder(), 0.45),
     "clover": (_clover(), [], 0.6),
 }  # fmt: skip
+#: held-out set 18's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET18_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "pinwheel": (_pinwheel(), [], 0.45),
+    "mushroom": (_mushroom(), [], 0.35),
+    "lattice": (_lattice(), [], 0.4),
+    "trident": (_trident(), [], 0.3),
+    "wave": (_wave(), [], 0.5),
+    "cheese": (*_cheese(), 0.6),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES, 16: SET16_SHAPES, 17: SET17_SHAPES}
+DRAWN = {13: NEW_SHAPES, 14: SET14_SHAPES, 15: SET15_SHAPES, 16: SET16_SHAPES, 17: SET17_SHAPES, 18: SET18_SHAPES}
 #: each command's set: the shipped scenarios whose targets it takes, and the (UAVs, radius) sizes it flies them at
 SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write": (
@@ -281,6 +337,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held15": (tuple(SET15_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.15)]),
     "write-held16": (tuple(SET16_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
     "write-held17": (tuple(SET17_SHAPES), [(3, 0.06), (12, 0.15), (16, 0.08), (32, 0.15)]),
+    "write-held18": (tuple(SET18_SHAPES), [(3, 0.08), (12, 0.06), (16, 0.15), (32, 0.15)]),
 }  # fmt: skip
 
 
