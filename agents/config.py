@@ -91,6 +91,8 @@ class TrainConfig:
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
     collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
     teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust in full swarms (0: none)
+    anchor: str = ""  # MAPPO: a frozen actor file whose thrust the rows the teacher leaves are held to
+    anchor_coef: float = 0.0  # weight of the squared gap to ``anchor``'s thrust (0: none)
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -178,6 +180,12 @@ class TrainConfig:
             raise UserError(f"--teacher-coef: must be in [0, 100], got {self.teacher_coef}")
         if self.teacher_coef and self.algo != "mappo":
             raise UserError("--teacher-coef: a training option of MAPPO's (--algo mappo); MADDPG's is --demo-episodes")
+        if not (math.isfinite(self.anchor_coef) and 0.0 <= self.anchor_coef <= 100.0):
+            raise UserError(f"--anchor-coef: must be in [0, 100], got {self.anchor_coef}")
+        if bool(self.anchor_coef) != bool(self.anchor):
+            raise UserError("--anchor-coef: needs --anchor ACTOR.pt, and --anchor needs --anchor-coef above 0")
+        if self.anchor_coef and self.algo != "mappo":
+            raise UserError("--anchor-coef: a training option of MAPPO's (--algo mappo)")
         if self.teacher_coef and self.teacher not in ("lloyd", "lloyd-fine"):
             raise UserError(f"--teacher: MAPPO's teacher is lloyd or lloyd-fine, got {self.teacher!r}")
         if not (math.isfinite(self.std_max) and 0.05 <= self.std_max <= STD_MAX):

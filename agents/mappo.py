@@ -352,8 +352,9 @@ def ppo_loss(
 
 def teacher_loss(actor: Actor, obs: torch.Tensor, teach: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """``mean |mu(o) - u_T|^2`` over the rows the teacher labelled (``mask`` 1): the squared gap between the
-    actor's mean thrust ``mu(o)`` and the teacher's ``u_T`` (``train --teacher-coef``; obs (B, M, O), teach
-    (B, M, 2), mask (B, M)); 0 where no row is labelled."""
+    actor's mean thrust ``mu(o)`` and the teacher's ``u_T`` (``train --teacher-coef``, and ``--anchor-coef``
+    with a frozen actor's thrusts as ``teach``; obs (B, M, O), teach (B, M, 2), mask (B, M)); 0 where no row
+    is labelled."""
     n = mask.sum()
     if n == 0:
         return obs.new_zeros(())

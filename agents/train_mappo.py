@@ -11,7 +11,8 @@ the value normalisation, and takes ``epochs`` passes of ``minibatches``
 clipped-PPO steps over the rollout's frames. No demonstrations and no
 teacher (the checkpoints' ``meta`` say so), unless ``teacher_coef`` is set:
 then the teacher labels the full swarms' states in the rollout and the
-squared gap to its thrust joins the loss (``meta`` names the teacher).
+squared gap to its thrust joins the loss (``meta`` names the teacher); with
+``anchor_coef``, the rows the teacher leaves are held to a frozen actor's thrust.
 
 Files in the output folder are those of the MADDPG trainer
 (``train_state.pt``, ``actor.pt``, ``log.csv``, ``learning_curve.png``,
@@ -52,6 +53,7 @@ UPDATE_FIELDS = (
     "clip_frac",
     "grad_norm",
     "teacher_loss",
+    "anchor_loss",
     "explained_variance",
     "value_mean",
     "return_mean",
@@ -96,6 +98,7 @@ def train_mappo(
     from .warm_start import warm_start
 
     cfg.check()
+    anchor = checkpoint.load_actor(cfg.anchor)[0] if cfg.anchor_coef else None  # frozen: never in the optimiser
     out = Path(out)
     found = check_out(out, resume, overwrite)
     scenarios = [load(s) for s in cfg.scenarios]
@@ -188,6 +191,7 @@ def train_mappo(
             "algo": "mappo",
             "demo_episodes": 0,
             "teacher": cfg.teacher if cfg.teacher_coef else None,
+            "anchor": str(cfg.anchor) if cfg.anchor_coef else None,
             "episodes": episode,
             "scenarios": [Path(s.source).name for s in scenarios],
             "mix": {
@@ -283,6 +287,14 @@ def train_mappo(
                         imitate = teacher_loss(algo.actor, frames.obs[idx], teach[idx], teach_mask[idx])
                         loss = loss + cfg.teacher_coef * imitate
                         parts["teacher_loss"] = imitate.item()
+                    if anchor is not None:  # the rows the teacher leaves, held to the frozen actor's thrust
+                        mb_obs = frames.obs[idx]
+                        free = frames.alive[idx] * (1.0 - teach_mask[idx]) if teacher is not None else frames.alive[idx]
+                        with torch.no_grad():
+                            held = anchor.thrust(mb_obs)
+                        kept = teacher_loss(algo.actor, mb_obs, held, free)
+                        loss = loss + cfg.anchor_coef * kept
+                        parts["anchor_loss"] = kept.item()
                     if not torch.isfinite(loss):
                         raise diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()

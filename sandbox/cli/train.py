@@ -194,6 +194,20 @@ def configure(p: argparse.ArgumentParser) -> None:
         "its meta names the teacher), in [0, 100] (default 0: no teacher)",
     )
     p.add_argument(
+        "--anchor",
+        default=d.anchor,
+        metavar="ACTOR.pt",
+        help="MAPPO: a frozen actor whose mean thrust the actor is held to on the rows --teacher does not "
+        "label (every live row without a teacher), weighted by --anchor-coef",
+    )
+    p.add_argument(
+        "--anchor-coef",
+        type=float,
+        default=d.anchor_coef,
+        metavar="C",
+        help="weight of the squared gap to --anchor's mean thrust, in [0, 100] (default 0: no anchor)",
+    )
+    p.add_argument(
         "--keep-links",
         action="store_true",
         default=d.keep_links,

@@ -1,5 +1,6 @@
 """``train --teacher-coef``: the teacher labels the states the MAPPO actor visits in full swarms, and the loss
-pulls the actor's mean thrust toward the teacher's."""
+pulls the actor's mean thrust toward the teacher's; ``--anchor-coef`` holds the rows it leaves to a frozen
+actor's thrust."""
 
 import json
 
@@ -102,6 +103,27 @@ def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
     assert torch.load(tmp_path / "u" / "actor.pt", weights_only=True)["meta"]["teacher"] is None
 
 
+def _column(run, name):
+    rows = (run / "updates.csv").read_text().splitlines()
+    col = rows[0].split(",").index(name)
+    return [float(r.split(",")[col]) for r in rows[1:]]
+
+
+def test_the_anchor_holds_exactly_the_rows_the_teacher_leaves(tmp_path):
+    from agents.checkpoint import actor_checkpoint, save
+
+    anchor = save(actor_checkpoint(Actor(hidden=(16, 16)), {}), tmp_path / "anchor.pt")
+    both = dict(teacher="lloyd-fine", teacher_coef=1.0, anchor=str(anchor), anchor_coef=1.0, failure_prob=0.0)
+    train_mappo(mappo_cfg(4, random_targets=1.0, random_mix="dense", **both), tmp_path / "dense", progress=False)
+    assert all(v > 0 for v in _column(tmp_path / "dense", "teacher_loss"))
+    assert _column(tmp_path / "dense", "anchor_loss") == [0.0] * 4  # every row a full swarm's: all labelled
+    train_mappo(mappo_cfg(4, random_targets=1.0, random_mix="sparse", **both), tmp_path / "sparse", progress=False)
+    assert _column(tmp_path / "sparse", "teacher_loss") == [0.0] * 4  # none can cover its target
+    assert all(v > 0 for v in _column(tmp_path / "sparse", "anchor_loss"))
+    meta = torch.load(tmp_path / "sparse" / "actor.pt", weights_only=True)["meta"]
+    assert meta["anchor"] == str(anchor) and meta["teacher"] == "lloyd-fine"
+
+
 @pytest.mark.parametrize(
     "extra, needle",
     [
@@ -109,6 +131,11 @@ def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
         (["--algo", "mappo", "--teacher-coef", "inf"], "--teacher-coef: must be in [0, 100]"),
         (["--algo", "maddpg", "--teacher-coef", "1"], "--teacher-coef: a training option of MAPPO's"),
         (["--algo", "mappo", "--teacher-coef", "1", "--teacher", "idle"], "--teacher: MAPPO's teacher is lloyd"),
+        (["--algo", "mappo", "--anchor-coef", "1"], "--anchor-coef: needs --anchor ACTOR.pt"),
+        (["--algo", "mappo", "--anchor", "assets/scratch_actor.pt"], "--anchor-coef: needs --anchor ACTOR.pt"),
+        (["--algo", "mappo", "--anchor", "a.pt", "--anchor-coef", "-2"], "--anchor-coef: must be in [0, 100]"),
+        (["--algo", "maddpg", "--anchor", "a.pt", "--anchor-coef", "1"], "--anchor-coef: a training option of MAPPO"),
+        (["--algo", "mappo", "--anchor", "nowhere.pt", "--anchor-coef", "1"], "nowhere.pt: checkpoint file does not"),
     ],
 )
 def test_a_bad_teacher_option_is_one_line(tmp_path, capsys, extra, needle):
