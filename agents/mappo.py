@@ -350,16 +350,14 @@ def ppo_loss(
     return loss, parts
 
 
-def teacher_loss(actor: Actor, obs: torch.Tensor, teach: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """``mean |mu(o) - u_T|^2`` over the rows the teacher labelled (``mask`` 1): the squared gap between the
-    actor's mean thrust ``mu(o)`` and the teacher's ``u_T`` (``train --teacher-coef``, and ``--anchor-coef``
-    with a frozen actor's thrusts as ``teach``; obs (B, M, O), teach (B, M, 2), mask (B, M)); 0 where no row
-    is labelled."""
-    n = mask.sum()
+def thrust_gap(mu: torch.Tensor, target: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+    """``mean |mu - u|^2`` over the rows marked in ``rows`` (B, M): the squared gap between the actor's mean
+    thrusts ``mu`` (B, M, 2) and the thrusts ``target`` holds for them (``train --teacher-coef``: the
+    teacher's labels; ``--anchor-coef``: a frozen actor's thrusts); 0 where no row is marked."""
+    n = rows.sum()
     if n == 0:
-        return obs.new_zeros(())
-    gap = ((actor.thrust(obs) - teach) ** 2).sum(-1)
-    return (gap * mask).sum() / n
+        return mu.new_zeros(())
+    return (((mu - target) ** 2).sum(-1) * rows).sum() / n
 
 
 def explained_variance(pred: np.ndarray, target: np.ndarray) -> float:
@@ -377,5 +375,5 @@ __all__ = [
     "ValueNorm",
     "gae",
     "ppo_loss",
-    "teacher_loss",
+    "thrust_gap",
 ]

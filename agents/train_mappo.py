@@ -91,7 +91,7 @@ def train_mappo(
     from . import checkpoint
     from .curve_eval import EVAL_FIELDS, evaluate_actor
     from .lloyd import LloydPolicy
-    from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss, teacher_loss
+    from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss, thrust_gap
     from .rollout import MAX_ADDED, Episode
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
     from .vec_rollout import collect
@@ -270,9 +270,18 @@ def train_mappo(
                     for x in (roll.obs, roll.alive, roll.act, roll.logp, adv, ret, roll.val)
                 )
             )
-            if roll.teach is not None:  # the teacher's labels of the same frames, (T K, M, 2) and (T K, M)
+            # the pulls on the mean thrust, (log column, weight, target thrusts (T K, M, 2), rows (T K, M)): toward
+            # the teacher's labels (DAgger's term), and on the rows it leaves toward the frozen anchor's thrusts
+            guides = []
+            free = frames.alive
+            if roll.teach is not None:
+                labelled = torch.from_numpy(roll.teach_mask.reshape(-1, roll.teach_mask.shape[2]))
                 teach = torch.from_numpy(roll.teach.reshape(-1, *roll.teach.shape[2:]))
-                teach_mask = torch.from_numpy(roll.teach_mask.reshape(-1, roll.teach_mask.shape[2]))
+                guides.append(("teacher_loss", cfg.teacher_coef, teach, labelled))
+                free = free * (1.0 - labelled)
+            if anchor is not None:
+                with torch.no_grad():
+                    guides.append(("anchor_loss", cfg.anchor_coef, anchor.thrust(frames.obs), free))
             n_frames = len(frames.obs)
             size = max(1, n_frames // cfg.minibatches)
             t_upd, n_upd, parts_sum, grad_sum = time.perf_counter(), 0, {}, 0.0
@@ -283,18 +292,11 @@ def train_mappo(
                     loss, parts = ppo_loss(
                         algo, Minibatch(*(x[idx] for x in frames)), cfg.clip, cfg.ent_coef, cfg.vf_coef
                     )
-                    if teacher is not None:  # DAgger's term: the mean thrust toward the teacher's
-                        imitate = teacher_loss(algo.actor, frames.obs[idx], teach[idx], teach_mask[idx])
-                        loss = loss + cfg.teacher_coef * imitate
-                        parts["teacher_loss"] = imitate.item()
-                    if anchor is not None:  # the rows the teacher leaves, held to the frozen actor's thrust
-                        mb_obs = frames.obs[idx]
-                        free = frames.alive[idx] * (1.0 - teach_mask[idx]) if teacher is not None else frames.alive[idx]
-                        with torch.no_grad():
-                            held = anchor.thrust(mb_obs)
-                        kept = teacher_loss(algo.actor, mb_obs, held, free)
-                        loss = loss + cfg.anchor_coef * kept
-                        parts["anchor_loss"] = kept.item()
+                    mu = algo.actor.thrust(frames.obs[idx]) if guides else None  # one forward for every pull
+                    for key, weight, target, marked in guides:
+                        gap = thrust_gap(mu, target[idx], marked[idx])
+                        loss = loss + weight * gap
+                        parts[key] = gap.item()
                     if not torch.isfinite(loss):
                         raise diverged("the MAPPO loss", loss.item(), done + k, done)
                     algo.opt.zero_grad()

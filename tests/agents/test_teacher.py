@@ -69,25 +69,25 @@ def test_collect_records_the_labels_of_the_full_swarms_states_only():
     assert collect([_episode(0.45, 1)], idle, np.random.default_rng(0)).teach is None
 
 
-def test_teacher_loss_is_the_mean_squared_gap_over_labelled_rows_and_a_step_closes_it():
-    from agents.mappo import teacher_loss
+def test_the_thrust_gap_is_the_mean_squared_gap_over_labelled_rows_and_a_step_closes_it():
+    from agents.mappo import thrust_gap
 
     torch.manual_seed(0)
     actor = Actor(hidden=(16, 16))
     obs = torch.randn(3, 4, actor.obs_size)
     teach = torch.rand(3, 4, 2) - 0.5
     mask = torch.zeros(3, 4)
-    assert teacher_loss(actor, obs, teach, mask).item() == 0.0
+    assert thrust_gap(actor.thrust(obs), teach, mask).item() == 0.0
     mask[0, 1] = mask[2, 3] = 1.0
     mu = actor.thrust(obs).detach()
     want = (((mu[0, 1] - teach[0, 1]) ** 2).sum() + ((mu[2, 3] - teach[2, 3]) ** 2).sum()) / 2
-    loss = teacher_loss(actor, obs, teach, mask)
+    loss = thrust_gap(actor.thrust(obs), teach, mask)
     assert loss.item() == pytest.approx(want.item(), rel=1e-6)
     opt = torch.optim.SGD(actor.parameters(), lr=0.5)
     opt.zero_grad()
     loss.backward()
     opt.step()
-    assert teacher_loss(actor, obs, teach, mask).item() < loss.item()
+    assert thrust_gap(actor.thrust(obs), teach, mask).item() < loss.item()
 
 
 def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
