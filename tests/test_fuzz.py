@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import main
-from tests.core.test_scenario import BASE, to_toml
+from tests.core.scenario_docs import BASE, to_toml
 
 #: Each test's budget: few examples, a per-example deadline of a few seconds.
 FUZZ = settings(

@@ -1,4 +1,4 @@
-"""Scenario files: every kind of bad input gets one clear line; fuzzing never crashes.
+"""Scenario files: every kind of bad input gets one clear line.
 
 Bad documents are built from a valid one (the default scenario) with one
 thing changed, written out with a small TOML emitter of our own.
@@ -15,70 +15,12 @@ from typing import Any
 
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from shapely.validation import explain_validity
 
 from sandbox import Scenario, ScenarioError, load_scenario, parse_scenario
 from sandbox.core.scenario import scenario_from_dict
+from tests.core.scenario_docs import BASE, changed, error_for, to_toml
 from tests.helpers import ROOT, SCENARIOS
-
-BASE: dict[str, Any] = {
-    "name": "test",
-    "description": "a valid scenario",
-    "world": {"bounds": [-1.0, -1.0, 1.0, 1.0], "dt": 0.1},
-    "agents": {"count": 3, "coverage_radius": 0.12, "comm_range": 0.5, "body_radius": 0.03, "spawn": "random"},
-    "target": {"polygon": [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], "holes": [], "placement": "fixed"},
-    "reward": {"collision_discount": 0.99},
-    "episode": {"max_steps": 150},
-    "events": [{"step": 5, "kill": ["uav_1"]}],
-}
-
-
-def toml_value(v: Any) -> str:
-    """One TOML value (inline tables for dicts), enough for these tests."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(type(v))
-
-
-def toml_key(k: str) -> str:
-    return k if k and all(c.isalnum() or c in "_-" for c in k) else toml_value(k)
-
-
-def to_toml(doc: dict[str, Any]) -> str:
-    """A whole document: top-level keys with inline tables."""
-    return "\n".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items()) + "\n"
-
-
-def changed(edit: Callable[[dict[str, Any]], None]) -> dict[str, Any]:
-    doc = copy.deepcopy(BASE)
-    edit(doc)
-    return doc
-
-
-def error_for(doc: dict[str, Any], source: str = "bad.toml") -> str:
-    """The one-line message parse_scenario gives for ``doc`` (fails if it parses)."""
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(to_toml(doc), source)
-    msg = str(info.value)
-    assert "\n" not in msg
-    assert msg.startswith(f"{source}: ")
-    return msg
 
 
 def test_base_document_and_emitter_are_valid():
@@ -340,82 +282,6 @@ def test_with_changes_revalidates():
         s.with_changes(count=0)
     with pytest.raises(ScenarioError, match="unknown agent 'uav_1'"):
         s.with_changes(count=1)  # the event kills uav_1
-
-
-# -- fuzzing ---------------------------------------------------------------------
-
-FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
-
-scalars = st.one_of(
-    st.integers(min_value=-(2**63), max_value=2**63 - 1),
-    st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0, 1, -1, 0.0, 0.5, 1e-300, 1e300, "random", "fixed", "uav_0", "uav_99", ""]),
-    st.text(max_size=8),
-    st.booleans(),
-)
-values = st.recursive(
-    scalars,
-    lambda inner: st.one_of(
-        st.lists(inner, max_size=5),
-        st.dictionaries(st.sampled_from(["step", "kill", "count", "x", "polygon"]), inner, max_size=3),
-    ),
-    max_leaves=12,
-)
-#: Every key path of the base document (table, key).
-PATHS = [(None, k) for k in BASE] + [(t, k) for t, tab in BASE.items() if isinstance(tab, dict) for k in tab]
-
-
-@st.composite
-def mutated_documents(draw: st.DrawFn) -> dict[str, Any]:
-    """The base document with a few keys replaced, removed or added."""
-    doc = copy.deepcopy(BASE)
-    for _ in range(draw(st.integers(1, 4))):
-        table, key = draw(st.sampled_from(PATHS))
-        holder = doc if table is None else doc.get(table)
-        if not isinstance(holder, dict):
-            continue
-        action = draw(st.sampled_from(["replace", "replace", "drop", "add"]))
-        if action == "replace":
-            holder[key] = draw(values)
-        elif action == "drop":
-            holder.pop(key, None)
-        else:
-            holder[draw(st.text(min_size=1, max_size=6))] = draw(values)
-    return doc
-
-
-def _only_scenario_errors(call: Callable[[], Any]) -> None:
-    try:
-        call()
-    except ScenarioError as exc:
-        assert "\n" not in str(exc)
-
-
-@FUZZ
-@given(st.binary(max_size=300))
-def test_random_bytes_never_crash(tmp_path_factory, data):
-    p = tmp_path_factory.getbasetemp() / "fuzz.toml"
-    p.write_bytes(data)
-    _only_scenario_errors(lambda: load_scenario(p))
-
-
-@FUZZ
-@given(st.text(max_size=200))
-def test_random_text_never_crashes(text):
-    _only_scenario_errors(lambda: parse_scenario(text, "fuzz.toml"))
-
-
-@FUZZ
-@given(mutated_documents())
-def test_random_toml_documents_never_crash(doc):
-    text = to_toml(doc)
-    _only_scenario_errors(lambda: parse_scenario(text, "fuzz.toml"))
-
-
-@FUZZ
-@given(st.dictionaries(st.sampled_from(list(BASE) + ["junk"]), values, max_size=8))
-def test_random_dicts_never_crash(doc):
-    _only_scenario_errors(lambda: parse_scenario(to_toml(doc), "fuzz.toml"))
 
 
 # -- the command line -----------------------------------------------------------------
