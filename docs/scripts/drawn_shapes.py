@@ -1,4 +1,4 @@
-"""The shapes drawn for held-out sets 13 to 19 (docs/scripts/sweep.py writes the sets): for each set, its six
+"""The shapes drawn for held-out sets 13 to 20 (docs/scripts/sweep.py writes the sets): for each set, its six
 shapes as (outer ring, holes, comm range) in the world [-1, 1]^2, none a shipped scenario's target."""
 
 from __future__ import annotations
@@ -214,6 +214,47 @@ def _lens() -> list[tuple[float, float]]:
                                          shapely.Point(0.45, 0).buffer(0.8, quad_segs=16)))  # fmt: skip
 
 
+def _castle() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A keep with four merlons 0.2 wide on top and a gate 0.3 wide cut up from the ground."""
+    merlons = [shapely.box(x, 0.4, x + 0.2, 0.7) for x in (-0.7, -0.3, 0.1, 0.5)]
+    keep = shapely.difference(shapely.box(-0.7, -0.7, 0.7, 0.4), shapely.box(-0.15, -0.8, 0.15, -0.35))
+    return _rings(shapely.union_all([keep, *merlons]))
+
+
+def _omega() -> list[tuple[float, float]]:
+    """The letter omega: a band 0.22 wide round a circle of radius 0.5, open at the bottom, on two feet."""
+    band = shapely.difference(shapely.Point(0, 0.1).buffer(0.61, quad_segs=12), shapely.Point(0, 0.1).buffer(0.39))
+    band = shapely.difference(band, shapely.Polygon([(0, 0.1), (-0.45, -0.8), (0.45, -0.8)]))
+    feet = [shapely.box(-0.75, -0.62, -0.2, -0.4), shapely.box(0.2, -0.62, 0.75, -0.4)]
+    return _outline(shapely.union_all([band, *feet]))
+
+
+def _tree() -> list[tuple[float, float]]:
+    """A fir tree: two stacked triangles of canopy over a trunk 0.24 wide."""
+    low = shapely.Polygon([(-0.75, -0.35), (0.75, -0.35), (0.0, 0.45)])
+    high = shapely.Polygon([(-0.55, 0.15), (0.55, 0.15), (0.0, 0.85)])
+    return _outline(shapely.union_all([low, high, shapely.box(-0.12, -0.8, 0.12, -0.3)]))
+
+
+def _triangle_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A triangle with a triangular hole: its own shape scaled by 0.45 about its centroid."""
+    outer = shapely.Polygon([(-0.8, -0.7), (0.8, -0.7), (0.0, 0.8)])
+    return _rings(shapely.difference(outer, shapely.affinity.scale(outer, 0.45, 0.45, origin="centroid")))
+
+
+def _hook() -> list[tuple[float, float]]:
+    """The letter J: a stem 0.24 wide down to a half ring (radii 0.2-0.44) that curls to the west."""
+    stem = shapely.box(0.2, -0.3, 0.44, 0.8)
+    ring = shapely.difference(shapely.Point(0, -0.3).buffer(0.44, quad_segs=12), shapely.Point(0, -0.3).buffer(0.2))
+    return _outline(shapely.union(stem, shapely.intersection(ring, shapely.box(-0.5, -0.8, 0.5, -0.3))))
+
+
+def _bean() -> list[tuple[float, float]]:
+    """A bean: an ellipse (semi-axes 0.8 and 0.5) with a bite of radius 0.35 taken from its top."""
+    ellipse = shapely.affinity.scale(shapely.Point(0, 0).buffer(1.0, quad_segs=16), 0.8, 0.5)
+    return _outline(shapely.difference(ellipse, shapely.Point(0, 0.6).buffer(0.35, quad_segs=12)))
+
+
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -288,6 +329,15 @@ SET19_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "seven": (_seven(), [], 0.45),
     "lens": (_lens(), [], 0.6),
 }
+#: held-out set 20's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET20_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "castle": (*_castle(), 0.4),
+    "omega": (_omega(), [], 0.35),
+    "tree": (_tree(), [], 0.45),
+    "triangle-frame": (*_triangle_frame(), 0.5),
+    "hook": (_hook(), [], 0.3),
+    "bean": (_bean(), [], 0.6),
+}
 #: the drawn shapes of each held-out set that has them
 DRAWN = {
     13: NEW_SHAPES,
@@ -297,4 +347,5 @@ DRAWN = {
     17: SET17_SHAPES,
     18: SET18_SHAPES,
     19: SET19_SHAPES,
+    20: SET20_SHAPES,
 }
