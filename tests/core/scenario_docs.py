@@ -1,15 +1,15 @@
-"""The scenario documents the scenario tests build: a valid base one, a small TOML emitter, one-field edits."""
+"""The scenario documents the scenario tests build: a valid base one, one-field edits, written as TOML."""
 
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Callable
 from typing import Any
 
 import pytest
 
 from sandbox import ScenarioError, parse_scenario
+from sandbox.core.scenario_toml import toml_value
 
 BASE: dict[str, Any] = {
     "name": "test",
@@ -23,28 +23,8 @@ BASE: dict[str, Any] = {
 }
 
 
-def toml_value(v: Any) -> str:
-    """One TOML value (inline tables for dicts), enough for these tests."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(type(v))
-
-
 def toml_key(k: str) -> str:
+    """A bare key where TOML allows one, else a quoted one."""
     return k if k and all(c.isalnum() or c in "_-" for c in k) else toml_value(k)
 
 

@@ -1,7 +1,7 @@
 """Scenario files: every kind of bad input gets one clear line.
 
 Bad documents are built from a valid one (the default scenario) with one
-thing changed, written out with a small TOML emitter of our own.
+thing changed, written out as TOML (tests/core/scenario_docs.py).
 """
 
 from __future__ import annotations
@@ -260,6 +260,14 @@ def test_overlapping_holes_make_the_target_invalid():
     sq = lambda x: [[x, -0.1], [x + 0.2, -0.1], [x + 0.2, 0.1], [x, 0.1]]  # noqa: E731
     msg = error_for(changed(_set("target", "holes", [sq(-0.2), sq(-0.1)])))
     assert msg.startswith("bad.toml: target.holes: holes make the target invalid (")
+
+
+def test_a_key_with_a_line_break_is_named_escaped_on_one_line():
+    for key, shown in (("a\nb", "a\\nb"), ("x\u2028y", "x\\u2028y"), ("tab\there", "tab\\there")):
+        msg = error_for(changed(lambda d, k=key: d.__setitem__(k, 1)))
+        assert len(msg.splitlines()) == 1 and f"bad.toml: {shown}: unknown key" in msg
+    msg = error_for(changed(lambda d: d["agents"].__setitem__("n\r", 1)))
+    assert msg.startswith("bad.toml: agents.n\\r: unknown key") and len(msg.splitlines()) == 1
 
 
 def test_file_level_errors(tmp_path):
