@@ -32,13 +32,7 @@ class ScenarioError(UserError, ValueError):
     def __init__(self, source: str, key: str, problem: str) -> None:
         self.source, self.key, self.problem = source, key, problem
         where = f"{source}: {key}: " if key else f"{source}: "
-        super().__init__(_one_line(where + problem))
-
-
-def _one_line(text: str) -> str:
-    """``text`` with every character that is not printable (a newline in a key the file named, a line
-    separator) written as its Python escape, so the message stays one line whatever the file held."""
-    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+        super().__init__(where + problem)
 
 
 def read_text(path: str | os.PathLike[str], source: str) -> str:

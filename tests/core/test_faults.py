@@ -137,3 +137,12 @@ def test_sensing_faults():
     assert np.abs(d[:, 0:2]).max() > 0 and np.allclose(d[:, 4:6], -d[:, 0:2], atol=1e-5) and np.allclose(d[:, 2:4], 0)
     assert np.allclose(d[:, 15:20], 0)  # the empty second slot gets no noise
     assert np.allclose(d[:, 20:22], d[:, 4:6], atol=1e-5)  # the meeting point moves with the centroid
+
+
+def test_a_spec_with_a_line_break_is_still_one_line():
+    for spec in ("jam\nzone:start=3", "wind\u2028:force=1", "link_dropout:p=0.1\r,start=2"):
+        with pytest.raises(UserError) as info:
+            parse_fault_spec(spec, ["uav_0", "uav_1"])
+        msg = str(info.value)
+        assert len(msg.splitlines()) == 1 and msg.startswith("--fault")
+    assert str(UserError("a\nb\tc")) == "a\\nb\\tc"  # the base class escapes whatever a message quotes
