@@ -140,7 +140,7 @@ def test_sensing_faults():
 
 
 def test_a_spec_with_a_line_break_is_still_one_line():
-    for spec in ("jam\nzone:start=3", "wind\u2028:force=1", "link_dropout:p=0.1\r,start=2"):
+    for spec in ("jam\nzone:start=3", "wind\u2028:force=1", "link_dropout:q\rr=0.1"):
         with pytest.raises(UserError) as info:
             parse_fault_spec(spec, ["uav_0", "uav_1"])
         msg = str(info.value)
