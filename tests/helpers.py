@@ -1,5 +1,7 @@
-"""What several test modules share: paths, the shipped scenarios, a session with a named policy, a tiny MAPPO run."""
+"""What several test modules share: paths, the shipped scenarios, a session with a named policy, a tiny MAPPO run,
+its CSV logs."""
 
+import csv
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -23,6 +25,12 @@ def mappo_cfg(episodes, **kw):
     base = dict(scenarios=["paper-exp1-n4"], episodes=episodes, hidden=(16, 16), envs=2, epochs=2, minibatches=2)
     base.update(failure_prob=0.5, random_targets=0.5, snapshots=())
     return TrainConfig.for_algo("mappo", **{**base, **kw})
+
+
+def read_log(path):
+    """The rows of a run's CSV log (``log.csv``, ``updates.csv``, ``eval.csv``) as dicts of strings."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
 
 
 def refused_train(tmp_path, capsys, extra, needle):

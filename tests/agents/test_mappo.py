@@ -1,6 +1,5 @@
 """MAPPO: the centralised value for any swarm size, GAE, value normalisation, the difference reward, the loop."""
 
-import csv
 import json
 
 import numpy as np
@@ -18,13 +17,8 @@ from agents.vec_rollout import collect
 from sandbox import CoverageEnv, load_scenario
 from sandbox.cli import main
 from sandbox.core.env import OBS_SIZE
-from tests.helpers import ROOT
+from tests.helpers import ROOT, read_log
 from tests.helpers import mappo_cfg as _cfg
-
-
-def _log(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.mark.parametrize("n", [2, 40])
@@ -112,9 +106,9 @@ def test_tiny_mappo_run_writes_self_describing_checkpoints_that_fly(tmp_path):
     assert meta["algo"] == "mappo" and meta["demo_episodes"] == 0 and meta["teacher"] is None
     assert meta["episodes"] == 6 and meta["figures"]["episodes"] == 6 and "eval" in meta["figures"]
     assert load_actor(out / "actor_ep0.pt")[1]["episodes"] == 0 and load_actor(out / "actor_ep4.pt")[1]["episodes"] == 4
-    assert [int(r["episode"]) for r in _log(out / "log.csv")] == [1, 2, 3, 4, 5, 6]
-    assert {int(r["episode"]) for r in _log(out / "eval.csv")} == {4, 6}
-    upd = _log(out / "updates.csv")
+    assert [int(r["episode"]) for r in read_log(out / "log.csv")] == [1, 2, 3, 4, 5, 6]
+    assert {int(r["episode"]) for r in read_log(out / "eval.csv")} == {4, 6}
+    upd = read_log(out / "updates.csv")
     assert upd and all(np.isfinite(float(r["value_loss"])) and float(r["entropy"]) > 0 for r in upd)
     env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n8.toml"))
     obs, _ = env.reset(seed=0)
@@ -127,7 +121,7 @@ def test_a_run_on_the_sparse_mix_trains_on_random_swarms_and_records_the_mix(tmp
     train_mappo(_cfg(4, random_targets=1.0, random_mix="sparse", reward="difference"), out, progress=False)
     meta = load_actor(out / "actor.pt")[1]
     assert meta["mix"]["random_mix"] == "sparse"
-    rows = _log(out / "log.csv")
+    rows = read_log(out / "log.csv")
     assert [r["scenario"] for r in rows] == ["random"] * 4 and len({r["agents"] for r in rows}) > 1
 
 
@@ -152,7 +146,7 @@ def test_mappo_resume_equals_an_uninterrupted_run(tmp_path):
     a, b = load_actor(straight / "actor.pt")[0].state_dict(), load_actor(split / "actor.pt")[0].state_dict()
     assert all(torch.equal(a[k], b[k]) for k in a)
     drop = lambda rows: [{k: v for k, v in r.items() if k != "seconds"} for r in rows]  # noqa: E731 - wall time
-    assert drop(_log(straight / "log.csv")) == drop(_log(split / "log.csv"))
+    assert drop(read_log(straight / "log.csv")) == drop(read_log(split / "log.csv"))
 
 
 def test_train_cli_selects_mappo_and_refuses_what_only_the_other_learner_has(tmp_path, capsys):

@@ -17,7 +17,7 @@ from agents.vec_rollout import collect
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import ACTION_VECTORS
-from tests.helpers import mappo_cfg, refused_train
+from tests.helpers import mappo_cfg, read_log, refused_train
 
 
 def _episode(radius: float, seed: int = 4) -> Episode:
@@ -90,23 +90,20 @@ def test_the_thrust_gap_is_the_mean_squared_gap_over_labelled_rows_and_a_step_cl
     assert thrust_gap(actor.thrust(obs), teach, mask).item() < loss.item()
 
 
+def _column(run, name):
+    """One column of a run's ``updates.csv``, as floats."""
+    return [float(row[name]) for row in read_log(run / "updates.csv")]
+
+
 def test_a_taught_run_logs_the_term_and_its_actor_names_the_teacher(tmp_path):
     cfg = mappo_cfg(4, random_targets=1.0, random_mix="dense", teacher="lloyd-fine", teacher_coef=1.0)
     train_mappo(cfg, tmp_path / "t", progress=False)
     meta = torch.load(tmp_path / "t" / "actor.pt", weights_only=True)["meta"]
     assert meta["teacher"] == "lloyd-fine" and meta["demo_episodes"] == 0
     assert json.loads(meta["config"])["teacher_coef"] == 1.0
-    rows = (tmp_path / "t" / "updates.csv").read_text().splitlines()
-    col = rows[0].split(",").index("teacher_loss")
-    assert all(float(r.split(",")[col]) > 0 for r in rows[1:])  # dense draws: full swarms, always labelled
+    assert all(v > 0 for v in _column(tmp_path / "t", "teacher_loss"))  # dense draws: full swarms, always labelled
     train_mappo(mappo_cfg(2), tmp_path / "u", progress=False)
     assert torch.load(tmp_path / "u" / "actor.pt", weights_only=True)["meta"]["teacher"] is None
-
-
-def _column(run, name):
-    rows = (run / "updates.csv").read_text().splitlines()
-    col = rows[0].split(",").index(name)
-    return [float(r.split(",")[col]) for r in rows[1:]]
 
 
 def test_the_anchor_holds_exactly_the_rows_the_teacher_leaves(tmp_path):

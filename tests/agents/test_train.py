@@ -18,7 +18,7 @@ from agents.learned import LearnedPolicy
 from agents.train import train
 from sandbox import CoverageEnv, load_scenario
 from sandbox.cli import main
-from tests.helpers import ROOT
+from tests.helpers import ROOT, read_log
 
 TINY = [
     "default",
@@ -43,11 +43,6 @@ def _files(path):
     return {str(p.relative_to(path)): p.read_bytes() for p in sorted(path.rglob("*")) if p.is_file()}
 
 
-def _log(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
 def _refused(capsys, argv, needle, folder):
     before = _files(folder)
     rc = main(argv)
@@ -64,7 +59,7 @@ def test_tiny_run_writes_a_loadable_checkpoint_log_and_curve(tmp_path):
     actor, meta = load_actor(out / "actor.pt")
     assert meta["figures"]["episodes"] == 3 and actor.hidden == (16, 16)
     assert (out / "learning_curve.png").stat().st_size > 1000
-    rows = _log(out / "log.csv")
+    rows = read_log(out / "log.csv")
     assert [int(r["episode"]) for r in rows] == [1, 2, 3] and tuple(rows[0]) == LOG_FIELDS
     assert not [p for p in out.iterdir() if ".tmp" in p.name]
     env = CoverageEnv(load_scenario(ROOT / "scenarios" / "paper-exp1-n4.toml"))
@@ -78,13 +73,13 @@ def test_resume_equals_an_uninterrupted_run(tmp_path):
     cfg = _cfg(6, checkpoint_every=100)
     train(cfg, straight, progress=False)
     summary = train(cfg, split, progress=False, stop_after=3)
-    assert summary["episodes"] == 3 and len(_log(split / "log.csv")) == 3
+    assert summary["episodes"] == 3 and len(read_log(split / "log.csv")) == 3
     train(cfg, split, resume=True, progress=False)
     a, b = load_actor(straight / "actor.pt")[0].state_dict(), load_actor(split / "actor.pt")[0].state_dict()
     assert all(torch.equal(a[k], b[k]) for k in a)
     drop = lambda rows: [{k: v for k, v in r.items() if k != "seconds"} for r in rows]  # noqa: E731 - wall time
-    assert drop(_log(straight / "log.csv")) == drop(_log(split / "log.csv"))
-    assert [int(r["episode"]) for r in _log(split / "log.csv")] == [1, 2, 3, 4, 5, 6]
+    assert drop(read_log(straight / "log.csv")) == drop(read_log(split / "log.csv"))
+    assert [int(r["episode"]) for r in read_log(split / "log.csv")] == [1, 2, 3, 4, 5, 6]
     sa = torch.load(straight / "train_state.pt", weights_only=True)
     sb = torch.load(split / "train_state.pt", weights_only=True)
     assert sa["total_steps"] == sb["total_steps"] and torch.equal(sa["buffer"]["obs"], sb["buffer"]["obs"])
@@ -95,7 +90,7 @@ def test_resume_cuts_back_to_the_state_and_removes_stale_temporary_files(tmp_pat
     cfg = _cfg(4, checkpoint_every=100)
     train(cfg, out, progress=False, stop_after=2)
     # a SIGKILL between the state and the log leaves the log behind and a temporary file
-    rows = _log(out / "log.csv")
+    rows = read_log(out / "log.csv")
     with open(out / "log.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=LOG_FIELDS)
         w.writeheader()
@@ -104,7 +99,7 @@ def test_resume_cuts_back_to_the_state_and_removes_stale_temporary_files(tmp_pat
         (out / name).write_bytes(b"partial")
     (out / ".notes-z3.tmp.txt").write_bytes(b"the user's own")
     train(cfg, out, resume=True, progress=False)
-    assert [int(r["episode"]) for r in _log(out / "log.csv")] == [1, 2, 3, 4]
+    assert [int(r["episode"]) for r in read_log(out / "log.csv")] == [1, 2, 3, 4]
     assert [p.name for p in out.iterdir() if ".tmp" in p.name] == [".notes-z3.tmp.txt"]
 
 
@@ -280,7 +275,7 @@ def test_sigterm_saves_the_run_and_exits_143(tmp_path):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("interrupted by SIGTERM: saved episode "), lines
     done = int(lines[0].split("saved episode ")[1].split()[0])
-    assert [int(r["episode"]) for r in _log(out / "log.csv")] == list(range(1, done + 1))
+    assert [int(r["episode"]) for r in read_log(out / "log.csv")] == list(range(1, done + 1))
     assert torch.load(out / "train_state.pt", weights_only=True)["episode"] == done
     assert not [p for p in out.iterdir() if ".tmp" in p.name]
 
@@ -322,7 +317,7 @@ def test_maddpg_logs_its_critic_actor_and_swarm_per_episode_and_resume_keeps_the
     straight, split = tmp_path / "straight", tmp_path / "split"
     cfg = _cfg(4, checkpoint_every=100)
     train(cfg, straight, progress=False)
-    rows = _log(straight / "updates.csv")
+    rows = read_log(straight / "updates.csv")
     assert rows and tuple(rows[0]) == MADDPG_FIELDS and (straight / "diagnostics.png").stat().st_size > 1000
     for r in rows:
         assert float(r["critic_loss"]) >= 0 and 0 < float(r["entropy"]) <= np.log(5) + 1e-6
@@ -330,7 +325,7 @@ def test_maddpg_logs_its_critic_actor_and_swarm_per_episode_and_resume_keeps_the
         assert np.isfinite(float(r["q_mean"])) and float(r["return_mean"]) >= 0
     train(cfg, split, progress=False, stop_after=2)
     train(cfg, split, resume=True, progress=False)
-    assert _log(split / "updates.csv") == rows
+    assert read_log(split / "updates.csv") == rows
 
 
 def test_maddpg_trains_on_the_difference_reward_when_asked(tmp_path):
@@ -341,4 +336,4 @@ def test_maddpg_trains_on_the_difference_reward_when_asked(tmp_path):
     assert '"reward": "difference"' in meta["config"]
     diff = [not torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values())]
     assert any(diff)  # same seed, same episodes: only the critic's rewards differ
-    assert all(float(r["mean_reward"]) > 0 for r in _log(tmp_path / "d" / "log.csv"))  # the log stays Eq. 9's
+    assert all(float(r["mean_reward"]) > 0 for r in read_log(tmp_path / "d" / "log.csv"))  # the log stays Eq. 9's
