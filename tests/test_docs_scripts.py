@@ -119,7 +119,9 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     assert found["open_near"][0] > 0 and found["open_near"][1] == 0.0  # seen, and never acted on
     assert found["target_sensor"][0] > 0.5 and found["target_sensor"][1] > 0.01 and found["gaps"][1] > 0
     assert found["cover_ratio"][1] == 0.0  # zero weights on it too: never read
-    assert OBS_SLICES["cover_ratio"].stop == OBS_SIZE and list(found)[-2:] == ["open_near", "cover_ratio"]
+    assert found["cell_centroid"][0] > 0 and found["cell_centroid"][1] == found["cell_area"][1] == 0.0  # padded
+    assert OBS_SLICES["cell_area"].stop == OBS_SIZE
+    assert list(found)[-4:] == ["open_near", "cover_ratio", "cell_centroid", "cell_area"]
     assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err
 
 
@@ -134,9 +136,10 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
         (18, [(3, 0.08), (12, 0.06), (16, 0.15), (32, 0.15)]),
         (19, [(3, 0.15), (12, 0.08), (16, 0.06), (32, 0.15)]),
         (20, [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.08)]),
+        (21, [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
     ],
 )
-def test_held_out_sets_13_to_20_are_their_six_drawn_shapes_at_four_sizes_and_no_shipped_target(
+def test_held_out_sets_13_to_21_are_their_six_drawn_shapes_at_four_sizes_and_no_shipped_target(
     tmp_path, capsys, number, sizes
 ):
     from sandbox.core.scenario import load_scenario
@@ -156,7 +159,7 @@ def test_held_out_sets_13_to_20_are_their_six_drawn_shapes_at_four_sizes_and_no_
         assert s.target not in shipped and s.target_polygon().is_valid and s.comm_range >= 2 * s.coverage_radius
         seen.add((shape, s.count))
     assert len(seen) == 24
-    assert sweep.main(["write-held21", str(tmp_path)]) == 2
+    assert sweep.main(["write-held22", str(tmp_path)]) == 2
 
 
 def test_full_swarms_tabulates_the_cells_of_limit_100_and_counts_coverage_on_shrunk_disks(tmp_path):

@@ -17,10 +17,11 @@ python docs/scripts/sweep.py write-held17 DIR  # held-out set 17: 6 new shapes x
 python docs/scripts/sweep.py write-held18 DIR  # held-out set 18: 6 new shapes x (3, 0.08), (12, 0.06), (16, 0.15), (32, 0.15)
 python docs/scripts/sweep.py write-held19 DIR  # held-out set 19: 6 new shapes x (3, 0.15), (12, 0.08), (16, 0.06), (32, 0.15)
 python docs/scripts/sweep.py write-held20 DIR  # held-out set 20: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.08)
+python docs/scripts/sweep.py write-held21 DIR  # held-out set 21: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 20 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET20_SHAPES`) are no shipped
+sets 13 to 21 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET21_SHAPES`) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -39,6 +40,7 @@ from drawn_shapes import (
     SET18_SHAPES,
     SET19_SHAPES,
     SET20_SHAPES,
+    SET21_SHAPES,
 )
 
 from sandbox.core.catalog import load
@@ -105,6 +107,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held18": (tuple(SET18_SHAPES), [(3, 0.08), (12, 0.06), (16, 0.15), (32, 0.15)]),
     "write-held19": (tuple(SET19_SHAPES), [(3, 0.15), (12, 0.08), (16, 0.06), (32, 0.15)]),
     "write-held20": (tuple(SET20_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.08)]),
+    "write-held21": (tuple(SET21_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
 }  # fmt: skip
 
 

@@ -10,7 +10,8 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
   (:func:`sandbox.core.observation.target_sensor`), the observations
   (:func:`sandbox.core.observation.build_observations`, then the gap view,
   :func:`sandbox.core.observation.gap_view`, the fleet share, the meeting point and the open view,
-  :func:`sandbox.core.observation.open_view`, both from :func:`sandbox.core.observation.coverage_views`),
+  :func:`sandbox.core.observation.open_view`, both from :func:`sandbox.core.observation.coverage_views`,
+  the cover ratio and the cell view, :func:`sandbox.core.observation.cell_view`),
   the penalty and reward
   (:mod:`sandbox.core.reward`), the collisions per agent and the largest
   component (:func:`sandbox.core.graph.component_key`), as one :class:`Outcome`.
@@ -42,6 +43,7 @@ BACKENDS = ("auto", "numpy", "c")
 #: the observation columns the C kernel leaves to Python (between its fleet share and its open view, and after it)
 MEET = observation.OBS_SLICES["meeting_point"]
 COVER = observation.OBS_SLICES["cover_ratio"].start
+CELL = slice(observation.OBS_SLICES["cell_centroid"].start, observation.OBS_SLICES["cell_area"].stop)
 
 
 class Outcome(NamedTuple):
@@ -100,7 +102,8 @@ class NumpyBackend:
         fleet = (sizes[labels] / len(pv)).astype(np.float32)[:, None]
         meet = observation.meeting_offsets(pv, frame)
         cover = np.full((len(pv), 1), observation.cover_ratio(len(pv), disk_area, target_area), dtype=np.float32)
-        obs = np.concatenate([obs, gap, fleet, meet, opened, cover], axis=1)
+        cell = observation.cell_view(local, labels, gaps[0], frame.radius, gaps[1])
+        obs = np.concatenate([obs, gap, fleet, meet, opened, cover, cell], axis=1)
         penalty = collision_penalty(len(pv), pairs, labels, discount)  # Eqs. 7-8
         reward = coverage_reward(penalty, group, target_area)  # Eq. 9
         hits = np.bincount(pairs.ravel(), minlength=len(pv))
@@ -202,6 +205,7 @@ class CBackend(NumpyBackend):
             comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
         w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values C leaves out
         w.obs[:n, COVER] = observation.cover_ratio(n, disk_area, target_area)
+        w.obs[:n, CELL] = observation.cell_view(pv[:, 0:2] - offset, labels, gaps[0], frame.radius, gaps[1])
         return Outcome(
             comp,
             own,

@@ -15,6 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from .faults import LINK_KINDS, OBS_KINDS, THRUST_KINDS, Fault
+from .observation import CELL_REACH, shortened
 
 
 def _index(name: str) -> int:
@@ -174,6 +175,10 @@ class FaultEffects:
                 out[rows, layout["target_centroid"]] -= own.astype(np.float32)
                 out[rows, layout["meeting_point"]] -= own.astype(np.float32)
                 out[rows, layout["target_box"]] -= np.tile(own, 2).astype(np.float32)
+                cell, radius = layout["cell_centroid"], out[rows, layout["ranges"].start, None]
+                held = out[rows, layout["cell_area"]] > 0  # an empty cell has no centroid to misplace
+                moved = shortened(out[rows, cell] - own / radius, CELL_REACH)
+                out[rows, cell] = np.where(held, moved, out[rows, cell]).astype(np.float32)
                 seen = nb[rows, :, 4:5] > 0
                 nb[rows, :, 0:2] += np.where(seen, other - own[:, None, :], 0.0).astype(np.float32)
         out[:, layout["neighbours"]] = nb.reshape(len(out), -1)

@@ -21,11 +21,16 @@ cover the target, ``a = n pi r^2 / mu(T)`` stated as ``a / (1 + a)`` (0.5:
 just once), from the same broadcast count as the fleet share (without it a
 UAV cannot tell 32 disks that could cover the target three times over,
 whose edge disks should reach past its edges to its corners, from a few
-that could not cover it, whose disks should lie wholly on it).
+that could not cover it, whose disks should lie wholly on it),
+and the cell view: the part of the target nearer to it than to any other
+member of its group, its Voronoi cell on the target (:func:`cell_view`;
+the cell whose centroid Lloyd's method steps a UAV to, from the positions
+Algorithm 1's ``G_i^C`` already gives it; without it a UAV of a full swarm
+reads where its cell lies only from its 8 nearest neighbours).
 The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved
 actors. Each layout appends to the one before (v3 adds the gap view to v2,
 v4 the fleet share to v3, v5 the meeting point to v4, v6 the open view to
-v5, v7 the cover ratio to v6), so an actor saved for an earlier one reads the first values of today's
+v5, v7 the cover ratio to v6, v8 the cell view to v7), so an actor saved for an earlier one reads the first values of today's
 observation.
 """
 
@@ -52,6 +57,8 @@ GAP_POINTS = 600
 GAP_PAIRS = 200_000
 #: the open view counts area in these fractions of a disk area, so that a bare tip of a few points shows
 OPEN_UNIT = 0.1
+#: the cell view states its centroid's offset in radii, shortened to at most this many
+CELL_REACH = 4.0
 BASE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("self_pos", 2),  # position, world centre = 0, half-extent = 1
     ("self_vel", 2),  # velocity / top speed
@@ -70,12 +77,14 @@ OBS_LAYOUT = BASE_LAYOUT + (
     ("meeting_point", 2),  # the target's point nearest its centroid minus own position
     ("open_near", GAP_SECTORS),  # a / (1 + a): a the target within 2r no group member covers, in OPEN_UNITs
     ("cover_ratio", 1),  # a / (1 + a): a = live agents x disk area / mu(T), the times over they could cover it
+    ("cell_centroid", 2),  # centroid of its Voronoi cell on the target minus own position, in radii (<= CELL_REACH)
+    ("cell_area", 1),  # a / (1 + a): a the cell's area in disk areas
 )
 #: the values of layout v2 (:func:`build_observations`); the gap view, the fleet share, the meeting point, the
-#: open view and the cover ratio follow
+#: open view, the cover ratio and the cell view follow
 BASE_OBS_SIZE = sum(n for _, n in BASE_LAYOUT)
 OBS_SIZE = sum(n for _, n in OBS_LAYOUT)
-OBS_LAYOUT_ID = "ddmdac-obs-v7:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
+OBS_LAYOUT_ID = "ddmdac-obs-v8:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT)
 #: Column slice of each OBS_LAYOUT entry.
 OBS_SLICES: dict[str, slice] = {
     key: slice(start, start + width)
@@ -136,6 +145,47 @@ def cover_ratio(n: int, disk_area: float, target_area: float) -> float:
     ``a = n * disk_area / target_area``, the times over their disks could cover the target."""
     a = n * disk_area / target_area if target_area > 0 else 0.0
     return a / (1.0 + a)
+
+
+def cell_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: float, point_area: float) -> np.ndarray:
+    """(n, 3) float32 the cell view: for each UAV i, its Voronoi cell on the target among i's component.
+
+    ``points`` (P, 2) and their areas are :func:`gap_view`'s (every k-th past
+    :data:`GAP_PAIRS`); i's cell is the points no other member of i's
+    component (Eq. 2's comm graph) lies nearer to. Columns: the cell's
+    centroid minus i's position, in radii, shortened to :data:`CELL_REACH`
+    (:func:`shortened`; 0, 0 for an empty cell), then the cell's area ``a``
+    in disk areas as ``a / (1 + a)``. Lloyd's method steps each UAV to the
+    first; the second says how much of the target it answers for.
+    Positions, labels and points share one frame.
+    """
+    n = len(pos)
+    out = np.zeros((n, 3), dtype=np.float32)
+    if n == 0 or len(points) == 0:
+        return out
+    points, point_area = gap_sample(n, points, point_area)
+    dx, dy = points[None, :, 0] - pos[:, 0:1], points[None, :, 1] - pos[:, 1:2]
+    dist2 = dx * dx + dy * dy  # (n, P)
+    if labels.min() == labels.max():  # one group: the nearest of all
+        mine = dist2 <= dist2.min(axis=0)
+    else:
+        order = np.argsort(labels, kind="stable")
+        ranked = labels[order]
+        starts = np.concatenate([[0], np.flatnonzero(np.diff(ranked)) + 1])
+        nearest = np.minimum.reduceat(dist2[order], starts, axis=0)  # (groups, P): the nearest member's distance
+        mine = dist2 <= nearest[np.searchsorted(ranked[starts], labels)]
+    count = np.count_nonzero(mine, axis=1)
+    out[:, 0:2] = shortened((mine @ points / np.maximum(count, 1)[:, None] - pos) / radius, CELL_REACH)
+    out[count == 0, 0:2] = 0.0
+    area = count * (point_area / (math.pi * radius**2))
+    out[:, 2] = area / (1.0 + area)
+    return out
+
+
+def shortened(v: np.ndarray, reach: float) -> np.ndarray:
+    """Rows of ``v`` ((..., 2) vectors) scaled down to length ``reach`` where they are longer."""
+    norm = np.sqrt(v[..., 0:1] ** 2 + v[..., 1:2] ** 2)
+    return v * np.minimum(1.0, reach / np.maximum(norm, 1e-12))
 
 
 def sensor_offsets(radius: float) -> np.ndarray:

@@ -43,10 +43,10 @@ class Work:
         m = len(observation.sensor_offsets(1.0))
         obs_size, stride = observation.BASE_OBS_SIZE, observation.OBS_SIZE
         opened = observation.OBS_SLICES["open_near"]
-        if obs_size != 15 + m + 5 * k or stride != obs_size + 44 or opened != slice(obs_size + 35, obs_size + 43):
+        if obs_size != 15 + m + 5 * k or stride != obs_size + 47 or opened != slice(obs_size + 35, obs_size + 43):
             raise ValueError(
                 f"C kernel: OBS_SIZE {stride} does not fit {m} sensor points, {k} neighbours, 32 gaps, "
-                "1 fleet share, 2 meeting-point values, 8 open-view values, then the cover ratio"
+                "1 fleet share, 2 meeting-point values, 8 open-view values, the cover ratio, then 3 cell-view values"
             )
         dense = min(cap, graph.DENSE_LIMIT)
         links = max(1, dense * (dense - 1) // 2)

@@ -168,21 +168,23 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(_v3_actor(tmp_path))
-    assert actor.obs_size == v3_size == OBS_SIZE - 1 - 2 - 8 - 1  # fleet share, meeting point, open view, cover ratio
+    assert actor.obs_size == v3_size == OBS_SIZE - 1 - 2 - 8 - 1 - 3  # then fleet share, meeting point, open view,
+    # cover ratio and cell view
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
         wide = torch.randn(n, OBS_SIZE + 7)
         assert torch.equal(actor(wide), actor(wide[:, :v3_size].clone())), n
-    v5_size = OBS_SLICES["meeting_point"].stop  # layout v5: all but the open view and the cover ratio
+    v5_size = OBS_SLICES["meeting_point"].stop  # layout v5: all but the open view, the cover ratio and the cell view
     ck = actor_checkpoint(Actor(v5_size, (16,)), {})
-    ck["obs_layout"] = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-2])
+    ck["obs_layout"] = "ddmdac-obs-v5:" + ",".join(f"{k}={n}" for k, n in OBS_LAYOUT[:-4])
     save(ck, tmp_path / "v5.pt")
     actor, _ = load_actor(tmp_path / "v5.pt")
-    assert actor.obs_size == v5_size == OBS_SIZE - 9 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
-    scratch, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # layout v6: all but the cover ratio
-    assert scratch.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 1
-    assert torch.equal(scratch(obs), scratch(obs[:, : OBS_SIZE - 1]))
-    assert load_actor(ROOT / "assets" / "default_actor.pt")[0].obs_size == OBS_SIZE  # the default: layout v7
+    assert actor.obs_size == v5_size == OBS_SIZE - 12 and torch.equal(actor(obs), actor(obs[:, :v5_size]))
+    scratch, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # layout v6: all but the cover ratio and cells
+    assert scratch.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 4
+    assert torch.equal(scratch(obs), scratch(obs[:, : OBS_SIZE - 4]))
+    default = load_actor(ROOT / "assets" / "default_actor.pt")[0]  # the default: layout v7, all but the cells
+    assert default.obs_size == OBS_SLICES["cover_ratio"].stop == OBS_SIZE - 3
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):

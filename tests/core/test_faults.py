@@ -14,6 +14,9 @@ LAYOUT = {
     "target_box": slice(6, 10),
     "neighbours": slice(10, 20),
     "meeting_point": slice(20, 22),
+    "ranges": slice(22, 24),
+    "cell_centroid": slice(24, 26),
+    "cell_area": slice(26, 27),
 }
 
 
@@ -119,9 +122,11 @@ def test_thrust_faults():
 
 def test_sensing_faults():
     live = np.array([0, 1])
-    obs = np.arange(44, dtype=np.float32).reshape(2, 22)
+    obs = np.arange(54, dtype=np.float32).reshape(2, 27)
     obs[:, 14] = 1.0  # first neighbour slot present (its mask column)
     obs[:, 19] = 0.0  # second slot empty
+    obs[:, 22], obs[:, 24:26] = 0.5, 0.25  # coverage radius; a cell centroid half a radius away
+    obs[:, 26] = (0.3, 0.0)  # uav_1's cell is empty
     rng = np.random.default_rng(0)
     blind = FaultEffects([parse_fault_spec("blind:agents=uav_1", NAMES)], 1.0)
     out = blind.observe(0, live, obs, LAYOUT, np.ones(2), 2, rng)
@@ -137,6 +142,8 @@ def test_sensing_faults():
     assert np.abs(d[:, 0:2]).max() > 0 and np.allclose(d[:, 4:6], -d[:, 0:2], atol=1e-5) and np.allclose(d[:, 2:4], 0)
     assert np.allclose(d[:, 15:20], 0)  # the empty second slot gets no noise
     assert np.allclose(d[:, 20:22], d[:, 4:6], atol=1e-5)  # the meeting point moves with the centroid
+    assert np.allclose(d[0, 24:26], d[0, 4:6] / 0.5, atol=1e-5)  # so does the cell's, in radii
+    assert np.allclose(d[1, 24:26], 0) and np.allclose(d[:, 26], 0)  # an empty cell has none; areas stay
 
 
 def test_a_spec_with_a_line_break_is_still_one_line():

@@ -65,7 +65,7 @@ def test_env_observations_follow_layout_v2_with_the_gap_view_of_the_live_swarm()
         env.step({a: 1 for a in env.agents})
     env.kill("uav_2")
     want, got = view_of_live_swarm(env, gap_view)
-    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["cover_ratio"].stop
+    assert OBS_SLICES["gaps"].start == BASE_OBS_SIZE and got.shape[1] == OBS_SLICES["cell_area"].stop
     assert np.array_equal(got[:, OBS_SLICES["gaps"]], want)
     assert (got[:, OBS_SLICES["gaps"]] > 0).any() and (got[:, OBS_SLICES["gaps"]] < 1).all()
 

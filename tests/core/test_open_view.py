@@ -74,6 +74,6 @@ def test_env_observations_hold_the_open_view_of_the_live_swarm_before_the_cover_
         env.step({a: 2 for a in env.agents})
     env.kill("uav_1")
     want, got = view_of_live_swarm(env, view)
-    assert OBS_SLICES["open_near"].stop == OBS_SLICES["cover_ratio"].start == OBS_SIZE - 1 == got.shape[1] - 1
+    assert OBS_SLICES["open_near"].stop == OBS_SLICES["cover_ratio"].start == OBS_SIZE - 4 == got.shape[1] - 4
     assert np.array_equal(got[:, OBS_SLICES["open_near"]], want)
     assert (want > 0).any() and (want < 1).all() and env.graph.count > 1
