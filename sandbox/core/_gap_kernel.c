@@ -1,5 +1,5 @@
-/* The gap view in C (sandbox.core.observation.gap_view is the reference; tests/core/test_backend.py
- * holds the two equal). Compiled after _kernel.c and before _work_kernel.c, whose ddm_work_finish calls it,
+/* The gap, open and cell views in C (sandbox.core.observation's gap_view, open_view and cell_view are the
+ * references; tests/core/test_backend.py and tests/core/test_cell_view.py hold the two equal). Compiled after _kernel.c and before _work_kernel.c, whose ddm_work_finish calls it,
  * into one module by sandbox/core/kernel.py. */
 #include <math.h>
 #include <stdint.h>
@@ -9,6 +9,7 @@
 #define GAP_SECTORS 8
 #define GAP_BANDS 4
 #define OPEN_UNIT 0.1 /* observation.OPEN_UNIT */
+#define CELL_REACH 4.0 /* observation.CELL_REACH */
 
 /* The gap view and the open view of n UAVs at pos ((n, 2) rows, the target's frame) with component
  * labels, on the m target points (px, py) (float32, as numpy casts them), each standing for point_area:
@@ -94,5 +95,66 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
         }
     }
     free(per), free(cell);
+    return 0;
+}
+
+/* The cell view of n UAVs at pos with component labels (checked by ddm_gap_view) on the gap view's m
+ * points: UAV i's Voronoi cell among its component is the points no other member lies nearer to (squared
+ * distances in float32, as the gap view's). Its centroid minus pos[i], in radii, shortened to CELL_REACH
+ * (0, 0 for an empty cell), and its area a in disk areas as a / (1 + a) go to out[i * stride ...] as
+ * float32. Returns 0, or -1 when out of memory. */
+static int64_t ddm_cell_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
+                             int64_t m, double radius, double point_area, float *out, int64_t stride)
+{
+    int64_t count = 0;
+    for (int64_t i = 0; i < n; i++)
+        if (labels[i] >= count)
+            count = labels[i] + 1;
+    if (n == 0 || m == 0) {
+        for (int64_t i = 0; i < n; i++)
+            memset(out + i * stride, 0, sizeof(float) * 3);
+        return 0;
+    }
+    float *nearest = malloc(sizeof(float) * (size_t)(count * m)); /* per (component, point): its nearest member */
+    if (!nearest)
+        return -1;
+    for (int64_t c = 0; c < count * m; c++)
+        nearest[c] = INFINITY;
+    for (int64_t i = 0; i < n; i++) {
+        const float xi = (float)pos[2 * i], yi = (float)pos[2 * i + 1];
+        float *row = nearest + labels[i] * m;
+        for (int64_t p = 0; p < m; p++) {
+            const float dx = px[p] - xi, dy = py[p] - yi;
+            const float d2 = dx * dx + dy * dy;
+            row[p] = d2 < row[p] ? d2 : row[p];
+        }
+    }
+    const double unit = point_area / (M_PI * (radius * radius));
+    for (int64_t i = 0; i < n; i++) {
+        const float xi = (float)pos[2 * i], yi = (float)pos[2 * i + 1];
+        const float *row = nearest + labels[i] * m;
+        double sx = 0.0, sy = 0.0;
+        int64_t held = 0;
+        for (int64_t p = 0; p < m; p++) {
+            const float dx = px[p] - xi, dy = py[p] - yi;
+            if (dx * dx + dy * dy <= row[p]) {
+                sx += (double)px[p], sy += (double)py[p];
+                held++;
+            }
+        }
+        float *o = out + i * stride;
+        if (held > 0) {
+            double ox = (sx / (double)held - pos[2 * i]) / radius, oy = (sy / (double)held - pos[2 * i + 1]) / radius;
+            const double norm = sqrt(ox * ox + oy * oy), cap = CELL_REACH / (norm > 1e-12 ? norm : 1e-12);
+            if (cap < 1.0)
+                ox *= cap, oy *= cap;
+            o[0] = (float)ox, o[1] = (float)oy;
+        } else {
+            o[0] = o[1] = 0.0f;
+        }
+        const double a = (double)held * unit;
+        o[2] = (float)(a / (1.0 + a));
+    }
+    free(nearest);
     return 0;
 }

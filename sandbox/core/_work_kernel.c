@@ -16,7 +16,8 @@
 struct ddm_work {
     int64_t cap, dense_cap, k, n_sensor, obs_size;
     /* observation rows of obs_stride values: obs_size values, the gap view's 32 on the n_gap points, the fleet
-     * share, the caller's two (the meeting point, written by sandbox.core.backend), then the open view's 8 */
+     * share, the caller's two (the meeting point, written by sandbox.core.backend), the open view's 8, the
+     * caller's one (the cover ratio), then the cell view's 3 */
     int64_t obs_stride, n_gap;
     const float *gap_x, *gap_y;
     double gap_area;
@@ -74,7 +75,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
 {
     if (n < 0 || n > W->cap || W->count < 0 || W->count > n || W->n_pairs < 0 || W->n_pairs > W->max_pairs)
         return -2;
-    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride < W->obs_size + 43 || W->n_gap < 0)
+    if (W->obs_size != 15 + W->n_sensor + 5 * W->k || W->obs_stride < W->obs_size + 47 || W->n_gap < 0)
         return -2;
     const int64_t count = W->count, k = W->k;
     for (int64_t i = 0; i < n; i++) {
@@ -112,6 +113,10 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
                  W->comm_range, W->vmax, W->obs_stride, W->obs);
     int64_t gap = ddm_gap_view(W->local, n, W->labels, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
                                W->obs + W->obs_size, W->obs + W->obs_size + 35, W->obs_stride);
+    if (gap < 0)
+        return gap;
+    gap = ddm_cell_view(W->local, n, W->labels, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
+                        W->obs + W->obs_size + 44, W->obs_stride);
     if (gap < 0)
         return gap;
     for (int64_t i = 0; i < n; i++)

@@ -20,7 +20,7 @@ contacts between them (they change the tables, see ``CoverageEnv._evaluate``):
 :class:`CBackend` runs the same computations with ``_kernel.c`` where they
 apply, on one set of buffers it allocates and checks once (:class:`sandbox.core.work.Work`) and
 reuses every step; the C code checks ``n`` and the index values against the
-sizes recorded with the buffers before it writes (the gap view's C code,
+sizes recorded with the buffers before it writes (the C code of the gap, open and cell views,
 ``_gap_kernel.c``, runs inside ``ddm_work_finish``). ``tests/core/test_backend.py`` holds
 the two to ``np.allclose`` on single calls and on whole episodes.
 """
@@ -43,7 +43,6 @@ BACKENDS = ("auto", "numpy", "c")
 #: the observation columns the C kernel leaves to Python (between its fleet share and its open view, and after it)
 MEET = observation.OBS_SLICES["meeting_point"]
 COVER = observation.OBS_SLICES["cover_ratio"].start
-CELL = slice(observation.OBS_SLICES["cell_centroid"].start, observation.OBS_SLICES["cell_area"].stop)
 
 
 class Outcome(NamedTuple):
@@ -205,7 +204,6 @@ class CBackend(NumpyBackend):
             comp, own, total = w.comp[:count].copy(), w.own[:n].copy(), S.total
         w.obs[:n, MEET] = observation.meeting_offsets(pv, frame)  # the values C leaves out
         w.obs[:n, COVER] = observation.cover_ratio(n, disk_area, target_area)
-        w.obs[:n, CELL] = observation.cell_view(pv[:, 0:2] - offset, labels, gaps[0], frame.radius, gaps[1])
         return Outcome(
             comp,
             own,

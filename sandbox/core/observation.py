@@ -157,15 +157,17 @@ def cell_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: f
     (:func:`shortened`; 0, 0 for an empty cell), then the cell's area ``a``
     in disk areas as ``a / (1 + a)``. Lloyd's method steps each UAV to the
     first; the second says how much of the target it answers for.
-    Positions, labels and points share one frame.
+    Positions, labels and points share one frame; distances are the gap
+    view's (float32 offsets, :func:`_dist2`), so that the C kernel, which
+    computes the same view in its loop, draws the same cells.
     """
     n = len(pos)
     out = np.zeros((n, 3), dtype=np.float32)
     if n == 0 or len(points) == 0:
         return out
     points, point_area = gap_sample(n, points, point_area)
-    dx, dy = points[None, :, 0] - pos[:, 0:1], points[None, :, 1] - pos[:, 1:2]
-    dist2 = dx * dx + dy * dy  # (n, P)
+    pts = points.astype(np.float32)
+    dist2 = _dist2(pos, pts)
     if labels.min() == labels.max():  # one group: the nearest of all
         mine = dist2 <= dist2.min(axis=0)
     else:
@@ -175,7 +177,8 @@ def cell_view(pos: np.ndarray, labels: np.ndarray, points: np.ndarray, radius: f
         nearest = np.minimum.reduceat(dist2[order], starts, axis=0)  # (groups, P): the nearest member's distance
         mine = dist2 <= nearest[np.searchsorted(ranked[starts], labels)]
     count = np.count_nonzero(mine, axis=1)
-    out[:, 0:2] = shortened((mine @ points / np.maximum(count, 1)[:, None] - pos) / radius, CELL_REACH)
+    centroid = mine @ pts.astype(np.float64) / np.maximum(count, 1)[:, None]
+    out[:, 0:2] = shortened((centroid - pos) / radius, CELL_REACH)
     out[count == 0, 0:2] = 0.0
     area = count * (point_area / (math.pi * radius**2))
     out[:, 2] = area / (1.0 + area)
@@ -309,12 +312,22 @@ def coverage_views(
 def _polar(pos: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Where each point lies from each UAV, (n, P) both: the squared distance in float32 (offsets taken in
     float32) and the first gap-view column of its sector (sector * bands, one byte)."""
-    pts, p32 = points.astype(np.float32), pos.astype(np.float32)
-    dx = pts[None, :, 0] - p32[:, 0:1]  # (n, P)
-    dy = pts[None, :, 1] - p32[:, 1:2]
+    dx, dy = _offsets(pos, points.astype(np.float32))
     key = (dy < 0).view(np.uint8) * np.uint8(4) + (dx < 0).view(np.uint8) * np.uint8(2)
     key += (np.abs(dy) > np.abs(dx)).view(np.uint8)
     return dx * dx + dy * dy, _OCTANT[key]
+
+
+def _offsets(pos: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(n, P) float32 x and y offsets of float32 points ``pts`` from each UAV (its position cast to float32)."""
+    p32 = pos.astype(np.float32)
+    return pts[None, :, 0] - p32[:, 0:1], pts[None, :, 1] - p32[:, 1:2]
+
+
+def _dist2(pos: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """(n, P) float32 squared distances of float32 points ``pts`` from each UAV, as :func:`_polar` has them."""
+    dx, dy = _offsets(pos, pts)
+    return dx * dx + dy * dy
 
 
 def _squashed(cells: np.ndarray, width: int, unit: float) -> np.ndarray:
