@@ -8,6 +8,7 @@ python docs/scripts/fragments.py rallymix MIX N              # learned against l
 python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action actor's sixth weight, short or whole
 python docs/scripts/fragments.py whole SCENARIO ACTOR         # a six-action actor with the sixth withheld when whole
 python docs/scripts/fragments.py best SCENARIO [STARTS]       # the best placement of a small swarm, by coordinate ascent
+python docs/scripts/fragments.py best-linked SCENARIO [STARTS] # the same, its UAVs within comm range of one another
 python docs/scripts/fragments.py ends SCENARIO ACTOR          # how each of 10 seeded episodes ends: groups, pile-ups
 """
 
@@ -204,22 +205,34 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
               f"{100 * np.mean(got) / limit:.1f}% of the limit")  # fmt: skip
 
 
-def best(scenario: str, starts: int = 30) -> None:
+def best(scenario: str, starts: int = 30, linked: bool = False) -> None:
     """The best placement of the swarm that coordinate ascent finds from ``starts`` random starts (seeded 0)
     on the target as placed at reset (seed 0), all UAVs taken as one group: what the limit, the disks'
-    area over the target's, leaves out for a small swarm whose disks must overlap to fill the target."""
+    area over the target's, leaves out for a small swarm whose disks must overlap to fill the target.
+    ``linked``: only the best-covered component counts (Eq. 6 at the scenario's comm range), and each start
+    is a chain, every UAV within 0.9 comm ranges of the one before: the ceiling of a connected swarm."""
     sc = load(scenario)
     env = CoverageEnv(sc, reward_path="exact")
     env.reset(seed=0)
     target, r, rng = env.target, sc.coverage_radius, np.random.default_rng(0)
     x0, y0, x1, y1 = target.bounds
+    comm = sc.comm_range if linked else np.inf
 
     def share(x: np.ndarray) -> float:
-        return _best_component(x.reshape(-1, 2), target, r, np.inf)
+        return _best_component(x.reshape(-1, 2), target, r, comm)
+
+    def start() -> np.ndarray:
+        if not linked:
+            return np.column_stack([rng.uniform(x0, x1, sc.count), rng.uniform(y0, y1, sc.count)]).ravel()
+        pts = [np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])]
+        for _ in range(sc.count - 1):
+            turn = rng.uniform(0, 2 * np.pi)
+            pts.append(pts[-1] + 0.9 * sc.comm_range * rng.uniform(0.3, 1.0) * np.array([np.cos(turn), np.sin(turn)]))
+        return np.concatenate(pts)
 
     top, where = 0.0, None
     for _ in range(int(starts)):
-        x = np.column_stack([rng.uniform(x0, x1, sc.count), rng.uniform(y0, y1, sc.count)]).ravel()
+        x = start()
         v, step = share(x), 0.05
         while step > 1e-4:
             moved = False
@@ -234,7 +247,7 @@ def best(scenario: str, starts: int = 30) -> None:
         if v > top:
             top, where = v, x.reshape(-1, 2)
     limit = coverage_limit(sc.count, r, target.area)
-    print(f"{scenario}: best placement found covers {100 * top:.2f}% of the target, {100 * top / limit:.2f}% "
+    print(f"{scenario}: best {'linked ' if linked else ''}placement found covers {100 * top:.2f}% of the target, {100 * top / limit:.2f}% "
           f"of the limit ({100 * limit:.2f}%), at {np.round(where, 3).tolist()}")  # fmt: skip
 
 
@@ -266,5 +279,6 @@ if __name__ == "__main__":
         "sixth": sixth,
         "whole": whole,
         "best": best,
+        "best-linked": lambda scenario, starts=30: best(scenario, starts, linked=True),
         "ends": ends,
     }[command](*args)
