@@ -221,3 +221,18 @@ def test_full_swarms_handover_flies_the_second_policy_on_from_where_the_first_le
     before, after = (float(v.rstrip("%")) for v in row[5].removeprefix("disks on the target ").split(" -> "))
     assert 0 <= before < after <= 100  # spawned off the target, spread onto it
     assert full_swarms.main(["handover", str(path), "idle", "lloyd"]) == 0
+
+
+def test_best_linked_keeps_the_swarm_connected_and_finds_no_more_than_the_unlinked_search(tmp_path, capsys):
+    from sandbox.core.graph import comm_graph
+
+    fragments = _script("fragments")
+    text = (ROOT / "scenarios" / "gen-n3-triangle.toml").read_text()
+    path = tmp_path / "tight.toml"
+    path.write_text(text.replace("comm_range = 0.4", "comm_range = 0.13"))  # linked disks must overlap
+    free, spread = fragments.best(str(path), 3)
+    linked, placed = fragments.best(str(path), 3, linked=True)
+    assert comm_graph(placed, 0.13).count == 1 and comm_graph(spread, 0.13).count > 1
+    assert 0.4 < linked < free <= 0.905  # the limit: three disks' area over the triangle's
+    out = capsys.readouterr().out
+    assert "best linked placement found covers" in out and "best placement found covers" in out

@@ -205,7 +205,7 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
               f"{100 * np.mean(got) / limit:.1f}% of the limit")  # fmt: skip
 
 
-def best(scenario: str, starts: int = 30, linked: bool = False) -> None:
+def best(scenario: str, starts: int = 30, linked: bool = False) -> tuple[float, np.ndarray]:
     """The best placement of the swarm that coordinate ascent finds from ``starts`` random starts (seeded 0)
     on the target as placed at reset (seed 0), all UAVs taken as one group: what the limit, the disks'
     area over the target's, leaves out for a small swarm whose disks must overlap to fill the target.
@@ -249,6 +249,7 @@ def best(scenario: str, starts: int = 30, linked: bool = False) -> None:
     limit = coverage_limit(sc.count, r, target.area)
     print(f"{scenario}: best {'linked ' if linked else ''}placement found covers {100 * top:.2f}% of the target, {100 * top / limit:.2f}% "
           f"of the limit ({100 * limit:.2f}%), at {np.round(where, 3).tolist()}")  # fmt: skip
+    return top, where
 
 
 def ends(scenario: str, actor: str, episodes: int = 10) -> None:
