@@ -255,39 +255,6 @@ def _bean() -> list[tuple[float, float]]:
     return _outline(shapely.difference(ellipse, shapely.Point(0, 0.6).buffer(0.35, quad_segs=12)))
 
 
-def _peanut() -> list[tuple[float, float]]:
-    """Two disks of radius 0.45 whose centres are 0.8 apart, east and west: a waist 0.42 wide."""
-    return _outline(
-        shapely.union(shapely.Point(-0.4, 0).buffer(0.45, quad_segs=12), shapely.Point(0.4, 0).buffer(0.45))
-    )
-
-
-def _flag() -> list[tuple[float, float]]:
-    """A pole 0.15 wide and a flag 1.25 by 0.6 at its top, a notch 0.3 deep cut into its free end."""
-    cloth = shapely.difference(shapely.box(-0.55, 0.2, 0.7, 0.8), shapely.Polygon([(0.7, 0.8), (0.4, 0.5), (0.7, 0.2)]))
-    return _outline(shapely.union(shapely.box(-0.7, -0.85, -0.55, 0.8), cloth))
-
-
-def _cross_hole() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
-    """A plus sign with arms 0.5 wide reaching 0.8 out and a round hole of radius 0.15 at its centre."""
-    plus = shapely.union(shapely.box(-0.8, -0.25, 0.8, 0.25), shapely.box(-0.25, -0.8, 0.25, 0.8))
-    return _rings(shapely.difference(plus, shapely.Point(0, 0).buffer(0.15, quad_segs=8)))
-
-
-def _spoon() -> list[tuple[float, float]]:
-    """A bowl of radius 0.38 centred 0.4 north on a handle 0.16 wide down to -0.85."""
-    return _outline(
-        shapely.union(shapely.Point(0, 0.4).buffer(0.38, quad_segs=12), shapely.box(-0.08, -0.85, 0.08, 0.1))
-    )
-
-
-def _mask() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
-    """An ellipse (semi-axes 0.8 and 0.55) with two eye holes of radius 0.15, 0.3 each side of its centre."""
-    face = shapely.affinity.scale(shapely.Point(0, 0).buffer(1.0, quad_segs=16), 0.8, 0.55)
-    eyes = [shapely.Point(x, 0.1).buffer(0.15, quad_segs=8) for x in (-0.3, 0.3)]
-    return _rings(shapely.difference(face, shapely.union_all(eyes)))
-
-
 #: held-out set 13's six shapes, drawn for it: (outer ring, holes, comm range), world [-1, 1]^2
 NEW_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "tee": ([(-0.7, 0.65), (-0.7, 0.3), (-0.15, 0.3), (-0.15, -0.75), (0.15, -0.75), (0.15, 0.3), (0.7, 0.3),
@@ -371,16 +338,6 @@ SET20_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "hook": (_hook(), [], 0.3),
     "bean": (_bean(), [], 0.6),
 }
-#: held-out set 21's six shapes, drawn for it, as :data:`NEW_SHAPES`
-SET21_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
-    "peanut": (_peanut(), [], 0.35),
-    "flag": (_flag(), [], 0.3),
-    "cross-hole": (*_cross_hole(), 0.6),
-    "spoon": (_spoon(), [], 0.45),
-    "mask": (*_mask(), 0.5),
-    "letter-pi": ([(-0.75, 0.45), (-0.75, 0.7), (0.75, 0.7), (0.75, 0.45), (0.47, 0.45), (0.47, -0.8), (0.25, -0.8),
-                   (0.25, 0.45), (-0.28, 0.45), (-0.28, -0.8), (-0.5, -0.8), (-0.5, 0.45)], [], 0.4),
-}  # fmt: skip
 #: the drawn shapes of each held-out set that has them
 DRAWN = {
     13: NEW_SHAPES,
@@ -391,5 +348,4 @@ DRAWN = {
     18: SET18_SHAPES,
     19: SET19_SHAPES,
     20: SET20_SHAPES,
-    21: SET21_SHAPES,
 }

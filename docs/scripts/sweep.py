@@ -18,10 +18,12 @@ python docs/scripts/sweep.py write-held18 DIR  # held-out set 18: 6 new shapes x
 python docs/scripts/sweep.py write-held19 DIR  # held-out set 19: 6 new shapes x (3, 0.15), (12, 0.08), (16, 0.06), (32, 0.15)
 python docs/scripts/sweep.py write-held20 DIR  # held-out set 20: 6 new shapes x (3, 0.15), (12, 0.06), (16, 0.15), (32, 0.08)
 python docs/scripts/sweep.py write-held21 DIR  # held-out set 21: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
+python docs/scripts/sweep.py write-held22 DIR  # held-out set 22: 6 new shapes x (3, 0.06), (12, 0.08), (16, 0.15), (32, 0.08)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 21 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET21_SHAPES`) are no shipped
+sets 13 to 22 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET22_SHAPES`, the last two in
+``drawn_shapes_21.py``) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -31,7 +33,6 @@ import sys
 from pathlib import Path
 
 from drawn_shapes import (
-    DRAWN,
     NEW_SHAPES,
     SET14_SHAPES,
     SET15_SHAPES,
@@ -40,8 +41,8 @@ from drawn_shapes import (
     SET18_SHAPES,
     SET19_SHAPES,
     SET20_SHAPES,
-    SET21_SHAPES,
 )
+from drawn_shapes_21 import DRAWN, SET21_SHAPES, SET22_SHAPES
 
 from sandbox.core.catalog import load
 from sandbox.core.scenario import Scenario
@@ -108,6 +109,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held19": (tuple(SET19_SHAPES), [(3, 0.15), (12, 0.08), (16, 0.06), (32, 0.15)]),
     "write-held20": (tuple(SET20_SHAPES), [(3, 0.15), (12, 0.06), (16, 0.15), (32, 0.08)]),
     "write-held21": (tuple(SET21_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
+    "write-held22": (tuple(SET22_SHAPES), [(3, 0.06), (12, 0.08), (16, 0.15), (32, 0.08)]),
 }  # fmt: skip
 
 
