@@ -6,6 +6,7 @@ python docs/scripts/full_swarms.py hover SCENARIO POLICY[=ACTOR]     # how the U
 python docs/scripts/full_swarms.py collide SCENARIO POLICY[=ACTOR]   # the difference reward of colliding UAVs
 python docs/scripts/full_swarms.py curve SCENARIO POLICY[=ACTOR] ... # connected coverage over time, seeds 0-2
 python docs/scripts/full_swarms.py handover SCENARIO FIRST SECOND     # SECOND flies on from FIRST's arrangement
+python docs/scripts/full_swarms.py steer SCENARIO POLICY[=ACTOR]     # how often it thrusts, and toward its cell?
 
 ``table`` reads the flights of ``evalset.py fly`` under ``RUNS/sweep13``, ``RUNS/sweep14`` and ``RUNS/sweep``
 (held-out sets 13 and 14 and the sweep set): the cells whose limit is 100% (on the sweep set, the 14 that
@@ -157,6 +158,32 @@ def collide(scenario: str, policy: str) -> str:
     )
 
 
+def steer(scenario: str, policy: str) -> str:
+    """How often a UAV thrusts, and how its thrust lies to the centroid of its cell (the cell view of the
+    observation it acted on): the mean cosine over the thrusts whose cell centroid is over 0.05 radii away,
+    the share within 45 degrees of it (an axis thrust's best) and the share pointing away."""
+    from sandbox.core.inputs import action_thrust
+    from sandbox.core.observation import OBS_SLICES
+
+    cell, seen, cos, steps = OBS_SLICES["cell_centroid"], [], [], [0]
+
+    def record(t, env, actions, infos):
+        if seen:
+            for name, row in seen[-1].items():
+                u, c = action_thrust(actions[name], env.continuous), row[cell].astype(float)
+                steps[0] += 1
+                if np.linalg.norm(u) > 0 and np.linalg.norm(c) > 0.05:
+                    cos.append(u @ c / (np.linalg.norm(u) * np.linalg.norm(c)))
+        seen.append(env.observe_all())
+
+    _fly(scenario, policy, record)
+    c = np.array(cos)
+    return (
+        f"{policy}: thrusts toward a cell centroid over 0.05 r away in {len(c)} of {steps[0]} UAV-steps; cosine "
+        f"{c.mean():+.2f}, within 45 degrees {(c > 0.707).mean():.0%}, away {(c < 0).mean():.0%}"
+    )
+
+
 #: the steps after which ``curve`` reports the coverage
 CURVE_STEPS = (1, 5, 10, 25, 50, 100, 150)
 
@@ -194,8 +221,8 @@ def main(argv: list[str]) -> int:
     if len(argv) == 4 and argv[0] == "handover":
         print(curve(argv[1], argv[2], then=argv[3]))
         return 0
-    if len(argv) == 3 and argv[0] in ("hover", "collide"):
-        print((hover if argv[0] == "hover" else collide)(argv[1], argv[2]))
+    if len(argv) == 3 and argv[0] in ("hover", "collide", "steer"):
+        print({"hover": hover, "collide": collide, "steer": steer}[argv[0]](argv[1], argv[2]))
         return 0
     print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
     return 2
