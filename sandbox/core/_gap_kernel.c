@@ -1,6 +1,7 @@
 /* The gap, open and cell views in C (sandbox.core.observation's gap_view, open_view and cell_view are the
- * references; tests/core/test_backend.py and tests/core/test_cell_view.py hold the two equal). Compiled after _kernel.c and before _work_kernel.c, whose ddm_work_finish calls it,
- * into one module by sandbox/core/kernel.py. */
+ * references; tests/core/test_backend.py and tests/core/test_cell_view.py hold the two equal). Compiled
+ * after _kernel.c and before _work_kernel.c, whose ddm_work_finish calls them, into one module by
+ * sandbox/core/kernel.py. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>

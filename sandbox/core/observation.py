@@ -30,8 +30,8 @@ reads where its cell lies only from its 8 nearest neighbours).
 The layout is :data:`OBS_LAYOUT`; :data:`OBS_LAYOUT_ID` names it in saved
 actors. Each layout appends to the one before (v3 adds the gap view to v2,
 v4 the fleet share to v3, v5 the meeting point to v4, v6 the open view to
-v5, v7 the cover ratio to v6, v8 the cell view to v7), so an actor saved for an earlier one reads the first values of today's
-observation.
+v5, v7 the cover ratio to v6, v8 the cell view to v7), so an actor saved
+for an earlier one reads the first values of today's observation.
 """
 
 from __future__ import annotations
