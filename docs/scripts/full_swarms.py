@@ -7,6 +7,7 @@ python docs/scripts/full_swarms.py collide SCENARIO POLICY[=ACTOR]   # the diffe
 python docs/scripts/full_swarms.py curve SCENARIO POLICY[=ACTOR] ... # connected coverage over time, seeds 0-2
 python docs/scripts/full_swarms.py handover SCENARIO FIRST SECOND     # SECOND flies on from FIRST's arrangement
 python docs/scripts/full_swarms.py steer SCENARIO POLICY[=ACTOR]     # how often it thrusts, and toward its cell?
+python docs/scripts/full_swarms.py still BAND ACTOR SCENARIO ...     # learned-links with thrusts under BAND made "stay"
 
 ``table`` reads the flights of ``evalset.py fly`` under ``RUNS/sweep13``, ``RUNS/sweep14`` and ``RUNS/sweep``
 (held-out sets 13 and 14 and the sweep set): the cells whose limit is 100% (on the sweep set, the 14 that
@@ -184,6 +185,42 @@ def steer(scenario: str, policy: str) -> str:
     )
 
 
+class _Still:
+    """A policy flown with every thrust shorter than ``band`` (a share of full thrust) replaced by none."""
+
+    def __init__(self, inner, band: float) -> None:
+        self.inner, self.band = inner, band
+
+    def reset(self, env, seed=None) -> None:
+        self.inner.reset(env, seed=seed)
+
+    def act(self, env, obs):
+        acts = self.inner.act(env, obs)
+        return {a: np.zeros(2, np.float32) if np.linalg.norm(u) < self.band else u for a, u in acts.items()}
+
+
+def still(band: str, actor: str, *scenarios: str) -> str:
+    """Per scenario, the final connected coverage over seeds 0-4 (exact path) as a share of the limit, of
+    ``learned-links`` flying ``actor`` as it is and with its short thrusts made "stay" (:class:`_Still`)."""
+    from agents.evaluate import coverage_limit, run_episode
+    from agents.policies import make_policy
+    from sandbox.core.catalog import load
+    from sandbox.core.env import CoverageEnv
+
+    lines, means = [], [[], []]
+    for name in scenarios:
+        s = load(name)
+        env, got = CoverageEnv(s, reward_path="exact"), []
+        for k, b in enumerate((0.0, float(band))):
+            pol = _Still(make_policy("learned-links", env, actor, seed=0), b)
+            share = np.mean([run_episode(env, pol, seed)["coverage"] for seed in range(5)]) / coverage_limit(s)
+            got.append(100 * share)
+            means[k].append(100 * share)
+        lines.append(f"{Path(name).stem}: {got[0]:.1f}% as flown, {got[1]:.1f}% with thrusts under {band} made stay")
+    lines.append(f"mean of {len(scenarios)}: {np.mean(means[0]):.2f}% as flown, {np.mean(means[1]):.2f}% stilled")
+    return "\n".join(lines)
+
+
 #: the steps after which ``curve`` reports the coverage
 CURVE_STEPS = (1, 5, 10, 25, 50, 100, 150)
 
@@ -223,6 +260,9 @@ def main(argv: list[str]) -> int:
         return 0
     if len(argv) == 3 and argv[0] in ("hover", "collide", "steer"):
         print({"hover": hover, "collide": collide, "steer": steer}[argv[0]](argv[1], argv[2]))
+        return 0
+    if len(argv) >= 4 and argv[0] == "still":
+        print(still(*argv[1:]))
         return 0
     print("\n".join(line for line in __doc__.splitlines() if line.startswith("python ")), file=sys.stderr)
     return 2
