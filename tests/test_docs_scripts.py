@@ -4,6 +4,7 @@ import importlib.util
 import json
 import sys
 
+import numpy as np
 import pytest
 import torch
 
@@ -237,3 +238,22 @@ def test_best_linked_keeps_the_swarm_connected_and_finds_no_more_than_the_unlink
     assert 0.4 < linked < free <= 0.905  # the limit: three disks' area over the triangle's
     out = capsys.readouterr().out
     assert "best linked placement found covers" in out and "best placement found covers" in out
+
+
+def test_steer_counts_no_thrust_for_an_idle_swarm_and_still_with_every_thrust_cut_flies_as_idle():
+    from agents.evaluate import coverage_limit, run_episode
+    from agents.policies import make_policy
+    from sandbox.core.catalog import load
+    from sandbox.core.env import CoverageEnv
+
+    full_swarms = _script("full_swarms")
+    assert "in 0 of 596 UAV-steps" in full_swarms.steer("paper-exp1-n4", "idle")  # 4 UAVs x 149 acted-on steps
+    lloyd = full_swarms.steer("paper-exp1-n4", "lloyd")
+    assert "in 0 of" not in lloyd and "cosine +" in lloyd  # it thrusts, toward its cells on the whole
+    actor = str(ROOT / "assets" / "default_actor.pt")
+    line = full_swarms.still("2", actor, "paper-exp1-n4").splitlines()[0]  # no thrust is 2 x full: all cut
+    s = load("paper-exp1-n4")
+    env = CoverageEnv(s, reward_path="exact")
+    idle = np.mean([run_episode(env, make_policy("idle", env), k)["coverage"] for k in range(5)])
+    assert line.endswith(f"{100 * idle / coverage_limit(s):.1f}% with thrusts under 2 made stay")
+    assert float(line.split(": ")[1].split("%")[0]) > 90  # as flown it covers the target
