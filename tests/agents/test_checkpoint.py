@@ -168,9 +168,8 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     assert layout_fits(v3, OBS_LAYOUT_ID) and not layout_fits(OBS_LAYOUT_ID, v3)
     v3_size = OBS_SLICES["gaps"].stop
     actor, _ = load_actor(_v3_actor(tmp_path))
-    assert (
-        actor.obs_size == v3_size == OBS_SIZE - 15
-    )  # less the fleet share, meeting point, open view, cover ratio, cells
+    # layout v3 lacks the fleet share, meeting point, open view, cover ratio and cell view: 1 + 2 + 8 + 1 + 3
+    assert actor.obs_size == v3_size == OBS_SIZE - 15
     assert torch.equal(actor(obs), actor(obs[:, :v3_size]))
     for n in range(1, 17):  # bit for bit whatever follows its inputs, at every swarm size
         wide = torch.randn(n, OBS_SIZE + 7)
