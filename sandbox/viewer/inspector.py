@@ -4,7 +4,9 @@ On the field: its comm range, the neighbours its observation lists (the
 neighbour block: offsets of up to 8 reachable UAVs, nearest first, as the
 UAV sees them, so position noise or a blind fault shows), the target
 sensor's sample points (filled where the observation says "inside the
-target"), and Lloyd's goal for it when the policy has ``goals(env)``. In
+target"), the centroid of its Voronoi cell on the target as its cell view
+states it (layout v8: what Lloyd's method steps it toward, among the group
+it reaches), and Lloyd's goal for it when the policy has ``goals(env)``. In
 the panel: its component, own and group coverage from the env's infos,
 and the actor's action probabilities when the policy has ``weights(obs)``,
 named by its ``action_labels()`` (a sixth step, toward the meeting point,
@@ -57,6 +59,8 @@ class Inspection:
         self.labels: tuple[str, ...] = ACTIONS
         self.withheld = np.zeros(0, dtype=bool)
         self.goal: np.ndarray | None = None
+        self.cell: np.ndarray | None = None  # its cell's centroid (shortened to CELL_REACH radii), where it has one
+        self.cell_disks = 0.0  # its cell's area in disk areas
         self.info: dict[str, float] = dict(getattr(env, "_infos", {}).get(name, {}))
         self.panel: tuple[Any, pygame.Surface] | None = None  # the drawn panel, kept while nothing changes
         if obs is None:
@@ -67,6 +71,11 @@ class Inspection:
         offsets = sensor_offsets(env.scenario.coverage_radius)
         self.sensor_points = self.pos + offsets
         self.sensor_inside = np.asarray(obs[OBS_SLICES["target_sensor"]], dtype=float) > 0.5
+        squashed = float(obs[OBS_SLICES["cell_area"]][0])
+        if squashed > 0:  # a / (1 + a) back to a
+            self.cell_disks = squashed / (1.0 - squashed) if squashed < 1 else float("inf")
+            r = float(env.scenario.coverage_radius)
+            self.cell = self.pos + r * np.asarray(obs[OBS_SLICES["cell_centroid"]], dtype=float)
         if callable(getattr(policy, "weights", None)):
             row = np.asarray(obs)[None, :]
             self.weights = np.asarray(policy.weights(row), dtype=float)[0]
@@ -100,6 +109,12 @@ class Inspection:
                 pygame.draw.circle(surface, SENSOR_IN, q, 2.5)
             else:
                 pygame.draw.circle(surface, SENSOR_OUT, q, 2.5, 1)
+        if self.cell is not None:  # a small diamond on its cell's centroid
+            c = r.to_screen(self.cell + shift)
+            pygame.draw.aaline(surface, SENSOR_IN, p.tolist(), c.tolist())
+            pygame.draw.polygon(
+                surface, SENSOR_IN, [(c[0], c[1] - 6), (c[0] + 6, c[1]), (c[0], c[1] + 6), (c[0] - 6, c[1])], 2
+            )
         if self.goal is not None:
             g = r.to_screen(self.goal + shift)
             pygame.draw.aaline(surface, PALETTE[0], p.tolist(), g.tolist())
@@ -120,6 +135,8 @@ class Inspection:
             ]
         out.append(("UAVs it sees", f"{len(self.neighbours)} reachable"))
         out.append(("sensor in target", f"{int(self.sensor_inside.sum())}/{len(self.sensor_inside)} points"))
+        if self.cell is not None:
+            out.append(("its cell", f"{self.cell_disks:.2f} disks, centroid {self.cell[0]:+.2f}, {self.cell[1]:+.2f}"))
         if self.goal is not None:
             out.append(("Lloyd goal", f"{self.goal[0]:+.2f}, {self.goal[1]:+.2f}"))
         return out

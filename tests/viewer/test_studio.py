@@ -322,6 +322,21 @@ def test_inspector_draws_the_neighbours_the_uav_observes_not_the_true_graph():
     assert len(Inspection(blind.env, blind.policy, "uav_0").neighbours) == 0  # ... but the UAV sees none
 
 
+def test_the_inspector_marks_the_cell_centroid_the_uav_observes_near_lloyds_goal_for_it():
+    from sandbox.viewer.inspector import Inspection
+
+    sb = session("default", policy="lloyd")
+    sb.run(60)
+    r = sb.env.scenario.coverage_radius
+    seen = [Inspection(sb.env, sb.policy, name) for name in sb.env.agents]
+    goals = np.array([ins.goal for ins in seen])
+    for ins in seen:
+        assert ins.cell is not None and 0 < ins.cell_disks < sb.env.target_area / (np.pi * r * r)
+        gap = np.hypot(*(goals - ins.cell).T)  # the cell Lloyd's method steps it toward, as the UAV sees it
+        assert gap[seen.index(ins)] < 0.5 * r and np.argmin(gap) == seen.index(ins)
+        assert dict(ins.rows())["its cell"].startswith(f"{ins.cell_disks:.2f} disks")
+
+
 def test_dragging_the_target_moves_it_and_the_run_records_it(tmp_path):
     from agents.policies import make_policy
     from sandbox.session import Session
