@@ -5,7 +5,7 @@ neighbour block: offsets of up to 8 reachable UAVs, nearest first, as the
 UAV sees them, so position noise or a blind fault shows), the target
 sensor's sample points (filled where the observation says "inside the
 target"), the centroid of its Voronoi cell on the target as its cell view
-states it (layout v8: what Lloyd's method steps it toward, among the group
+states it (a diamond; layout v8: what Lloyd's method steps it toward, among the group
 it reaches), and Lloyd's goal for it when the policy has ``goals(env)``. In
 the panel: its component, own and group coverage from the env's infos,
 and the actor's action probabilities when the policy has ``weights(obs)``,
@@ -28,6 +28,7 @@ from .hud import fit_line
 from .sprites import panel_surface
 from .theme import (
     BAR_BG,
+    CELL_CENTROID,
     COMM_RANGE,
     PALETTE,
     SELECTED,
@@ -52,6 +53,7 @@ class Inspection:
         self.pos = np.asarray(pos, dtype=float)
         self.comm_range = float(env.scenario.comm_range)
         self.body_radius = float(env.scenario.body_radius)
+        self.radius = float(env.scenario.coverage_radius)
         self.neighbours = np.zeros((0, 2))
         self.sensor_points = np.zeros((0, 2))
         self.sensor_inside = np.zeros(0, dtype=bool)
@@ -74,8 +76,7 @@ class Inspection:
         squashed = float(obs[OBS_SLICES["cell_area"]][0])
         if squashed > 0:  # a / (1 + a) back to a
             self.cell_disks = squashed / (1.0 - squashed) if squashed < 1 else float("inf")
-            r = float(env.scenario.coverage_radius)
-            self.cell = self.pos + r * np.asarray(obs[OBS_SLICES["cell_centroid"]], dtype=float)
+            self.cell = self.pos + self.radius * np.asarray(obs[OBS_SLICES["cell_centroid"]], dtype=float)
         if callable(getattr(policy, "weights", None)):
             row = np.asarray(obs)[None, :]
             self.weights = np.asarray(policy.weights(row), dtype=float)[0]
@@ -109,12 +110,11 @@ class Inspection:
                 pygame.draw.circle(surface, SENSOR_IN, q, 2.5)
             else:
                 pygame.draw.circle(surface, SENSOR_OUT, q, 2.5, 1)
-        if self.cell is not None:  # a small diamond on its cell's centroid
+        if self.cell is not None:  # a diamond on its cell's centroid
             c = r.to_screen(self.cell + shift)
-            pygame.draw.aaline(surface, SENSOR_IN, p.tolist(), c.tolist())
-            pygame.draw.polygon(
-                surface, SENSOR_IN, [(c[0], c[1] - 6), (c[0] + 6, c[1]), (c[0], c[1] + 6), (c[0] - 6, c[1])], 2
-            )
+            pygame.draw.aaline(surface, CELL_CENTROID, p.tolist(), c.tolist())
+            corners = [(c[0], c[1] - 7), (c[0] + 7, c[1]), (c[0], c[1] + 7), (c[0] - 7, c[1])]
+            pygame.draw.polygon(surface, CELL_CENTROID, corners, 2)
         if self.goal is not None:
             g = r.to_screen(self.goal + shift)
             pygame.draw.aaline(surface, PALETTE[0], p.tolist(), g.tolist())
@@ -136,7 +136,8 @@ class Inspection:
         out.append(("UAVs it sees", f"{len(self.neighbours)} reachable"))
         out.append(("sensor in target", f"{int(self.sensor_inside.sum())}/{len(self.sensor_inside)} points"))
         if self.cell is not None:
-            out.append(("its cell", f"{self.cell_disks:.2f} disks, centroid {self.cell[0]:+.2f}, {self.cell[1]:+.2f}"))
+            off = np.hypot(*(self.cell - self.pos)) / self.radius
+            out.append(("its cell", f"{self.cell_disks:.1f} disks, {off:.1f} r off"))
         if self.goal is not None:
             out.append(("Lloyd goal", f"{self.goal[0]:+.2f}, {self.goal[1]:+.2f}"))
         return out

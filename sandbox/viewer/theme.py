@@ -45,6 +45,7 @@ COMM_RANGE: Color = (96, 110, 140)  # comm range circles
 SELECTED: Color = (255, 255, 255)  # the inspected UAV
 SENSOR_IN: Color = (105, 219, 124)  # a target-sensor sample point inside the target
 SENSOR_OUT: Color = (120, 128, 145)
+CELL_CENTROID: Color = (140, 235, 255)  # the inspected UAV's cell centroid, as its observation states it
 PANEL_BG = (10, 13, 19, 225)
 SHADE_MIX = 0.42  # how much of the component colour tints a covered pixel
 

@@ -334,7 +334,8 @@ def test_the_inspector_marks_the_cell_centroid_the_uav_observes_near_lloyds_goal
         assert ins.cell is not None and 0 < ins.cell_disks < sb.env.target_area / (np.pi * r * r)
         gap = np.hypot(*(goals - ins.cell).T)  # the cell Lloyd's method steps it toward, as the UAV sees it
         assert gap[seen.index(ins)] < 0.5 * r and np.argmin(gap) == seen.index(ins)
-        assert dict(ins.rows())["its cell"].startswith(f"{ins.cell_disks:.2f} disks")
+        off = np.hypot(*(ins.cell - ins.pos)) / r
+        assert dict(ins.rows())["its cell"] == f"{ins.cell_disks:.1f} disks, {off:.1f} r off"
 
 
 def test_dragging_the_target_moves_it_and_the_run_records_it(tmp_path):
