@@ -247,7 +247,7 @@ def test_steer_counts_no_thrust_for_an_idle_swarm_and_still_with_every_thrust_cu
     from sandbox.core.env import CoverageEnv
 
     full_swarms = _script("full_swarms")
-    assert "in 0 of 596 UAV-steps" in full_swarms.steer("paper-exp1-n4", "idle")  # 4 UAVs x 149 acted-on steps
+    assert full_swarms.steer("paper-exp1-n4", "idle").endswith("in 0 of 596 UAV-steps")  # 4 UAVs x 149 steps
     lloyd = full_swarms.steer("paper-exp1-n4", "lloyd")
     assert "in 0 of" not in lloyd and "cosine +" in lloyd  # it thrusts, toward its cells on the whole
     actor = str(ROOT / "assets" / "default_actor.pt")

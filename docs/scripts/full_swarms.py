@@ -179,10 +179,10 @@ def steer(scenario: str, policy: str) -> str:
 
     _fly(scenario, policy, record)
     c = np.array(cos)
-    return (
-        f"{policy}: thrusts toward a cell centroid over 0.05 r away in {len(c)} of {steps[0]} UAV-steps; cosine "
-        f"{c.mean():+.2f}, within 45 degrees {(c > 0.707).mean():.0%}, away {(c < 0).mean():.0%}"
-    )
+    head = f"{policy}: thrusts toward a cell centroid over 0.05 r away in {len(c)} of {steps[0]} UAV-steps"
+    if not len(c):
+        return head
+    return f"{head}; cosine {c.mean():+.2f}, within 45 degrees {(c > 0.707).mean():.0%}, away {(c < 0).mean():.0%}"
 
 
 class _Still:
