@@ -99,18 +99,14 @@ static int64_t ddm_gap_view(const double *pos, int64_t n, const int64_t *labels,
     return 0;
 }
 
-/* The cell view of n UAVs at pos with component labels (checked by ddm_gap_view) on the gap view's m
+/* The cell view of n UAVs at pos with component labels 0 .. count - 1 (checked by the caller) on the gap view's m
  * points: UAV i's Voronoi cell among its component is the points no other member lies nearer to (squared
  * distances in float32, as the gap view's). Its centroid minus pos[i], in radii, shortened to CELL_REACH
  * (0, 0 for an empty cell), and its area a in disk areas as a / (1 + a) go to out[i * stride ...] as
  * float32. Returns 0, or -1 when out of memory. */
-static int64_t ddm_cell_view(const double *pos, int64_t n, const int64_t *labels, const float *px, const float *py,
-                             int64_t m, double radius, double point_area, float *out, int64_t stride)
+static int64_t ddm_cell_view(const double *pos, int64_t n, const int64_t *labels, int64_t count, const float *px,
+                             const float *py, int64_t m, double radius, double point_area, float *out, int64_t stride)
 {
-    int64_t count = 0;
-    for (int64_t i = 0; i < n; i++)
-        if (labels[i] >= count)
-            count = labels[i] + 1;
     if (n == 0 || m == 0) {
         for (int64_t i = 0; i < n; i++)
             memset(out + i * stride, 0, sizeof(float) * 3);

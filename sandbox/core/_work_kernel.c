@@ -115,7 +115,7 @@ int64_t ddm_work_finish(struct ddm_work *W, int64_t n)
                                W->obs + W->obs_size, W->obs + W->obs_size + 35, W->obs_stride);
     if (gap < 0)
         return gap;
-    gap = ddm_cell_view(W->local, n, W->labels, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
+    gap = ddm_cell_view(W->local, n, W->labels, count, W->gap_x, W->gap_y, W->n_gap, W->radius, W->gap_area,
                         W->obs + W->obs_size + 44, W->obs_stride);
     if (gap < 0)
         return gap;
