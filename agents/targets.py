@@ -4,7 +4,9 @@ Star-shaped polygons and unions of 2-3 rectangles (L, T, U, Z shapes), some
 with a hole, scaled to 0.3-1.0 plane units^2 and centred, so that 4-8 UAVs
 face both targets they can fill and ones too large to fill. The ``rooms``
 mix adds thin targets drawn at the swarm's scale: corridors that turn 1-4
-times and 2-3 rooms joined by narrow passages, a few disks wide.
+times and 2-3 rooms joined by narrow passages, a few disks wide; the
+``frames`` draws add bands a few disks wide around a polygon, closed (a
+hole in the middle) or cut open (a C or an arch).
 """
 
 from __future__ import annotations
@@ -150,6 +152,58 @@ def thin_target(
     return (out, float(poly.area)) if poly.is_valid else None
 
 
+#: the band widths (in coverage radii, uniform) of :func:`frame_target`'s frames and the disk shares
+#: (``N pi r^2 / area``, log-uniform) the ``frames`` draws choose their swarm size for: from a few UAVs
+#: strung along a long band to enough to fill it
+FRAME_WIDTHS, FRAME_SHARES = (2.2, 5.0), (0.04, 1.6)
+
+
+def frame_target(rng: np.random.Generator, radius: float) -> tuple[list[list[float]], list[list[list[float]]]] | None:
+    """A band :data:`FRAME_WIDTHS` radii wide along the inside of a random outline (a regular polygon of 3-8
+    sides, stretched, or a :func:`_random_star`) 1.0-1.8 across (at least 11r, and the band at most a fifth
+    of it wide): closed, with the rest of the outline as its
+    hole, or (half the time) cut open by a box across it, a C or an arch; centred, rounded, fitting the world
+    at any rotation. Returns (ring, holes), or None when the draw is unusable."""
+    import shapely
+    import shapely.affinity
+
+    if rng.random() < 0.5:
+        sides = int(rng.integers(3, 9))
+        ang = rng.uniform(0, 2 * np.pi) + np.arange(sides) * 2 * np.pi / sides
+        outline = shapely.affinity.scale(
+            shapely.Polygon(np.stack([np.cos(ang), np.sin(ang)], axis=1)), 1.0, rng.uniform(0.6, 1.0)
+        )
+    else:
+        ring = _random_star(rng)
+        if ring is None:
+            return None
+        outline = shapely.Polygon(ring)
+    x0, y0, x1, y1 = outline.bounds
+    width = rng.uniform(*FRAME_WIDTHS) * radius
+    size = rng.uniform(max(1.0, 11 * radius), 1.8)  # a fifth of it is at least 2.2r
+    outline = shapely.affinity.scale(outline, *(2 * [size / max(x1 - x0, y1 - y0)]))
+    width = min(width, 0.2 * size)
+    inner = outline.buffer(-width, join_style="mitre")
+    if inner.geom_type != "Polygon" or inner.area < width * width:
+        return None
+    band = shapely.difference(outline, inner)
+    if rng.random() < 0.5:  # cut open: a box twice the band's width across it, from its centre outward
+        c = np.array(inner.centroid.coords[0])
+        a = rng.uniform(0, 2 * np.pi)
+        cut = shapely.LineString([c, c + 2.0 * np.array([np.cos(a), np.sin(a)])]).buffer(width, cap_style="flat")
+        band = shapely.difference(band, cut)
+    band = shapely.simplify(band, 1e-4)
+    if band.geom_type != "Polygon":
+        return None
+    shift = np.array(band.centroid.coords[0])
+    ring = np.array(band.exterior.coords[:-1]) - shift
+    if np.max(np.hypot(*ring.T)) > 0.95:
+        return None
+    out = ring.round(4).tolist()
+    holes = [(np.array(h.coords[:-1]) - shift).round(4).tolist() for h in band.interiors]
+    return (out, holes) if shapely.Polygon(out, holes).is_valid else None
+
+
 #: the share of the ``rooms`` and ``sparse`` mixes' random targets that are corridors or rooms joined by passages
 THIN_SHARE = 1 / 3
 #: the ``sparse`` mix's options, which the mixes named ``sparse+...`` extend
@@ -158,7 +212,7 @@ _SPARSE = {"thin": THIN_SHARE, "share_low": 0.15, "log_comm": True}
 #: (disk share from 15% on a log scale) and short comm ranges (log-uniform in 2r-1.0); ``fragments`` is
 #: ``sparse`` with half its targets thin and comm ranges of 2r-6r, where a swarm spawned at random over
 #: the world starts in pieces that must find each other before they can cover as one; ``+small``,
-#: ``+few``, ``+dense`` and ``+close`` add the draws of the :func:`wide_scenario` options of those names;
+#: ``+few``, ``+dense``, ``+close`` and ``+frames`` add the draws of the :func:`wide_scenario` options of those names;
 #: ``dense`` is those draws alone (full swarms only: a mix to learn them in, not a generalisation mix)
 WIDE_MIXES: dict[str, dict[str, Any]] = {
     "wide": {},
@@ -172,6 +226,7 @@ WIDE_MIXES: dict[str, dict[str, Any]] = {
     "sparse+small+few+dense": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25},
     "sparse+small+few+dense-half": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.5},
     "sparse+small+few+dense+close": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25, "close": 0.2},
+    "sparse+small+few+dense+frames": {**_SPARSE, "small": 0.25, "few": 0.2, "dense": 0.25, "frames": 0.25},
     "dense": {"dense": 1.0},
 }
 #: the swarm sizes and disk shares of the ``small`` draws: a few disks that must overlap to fill a free-form
@@ -253,6 +308,21 @@ def _scaled_free_form(
     return [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]], []
 
 
+def _frame_draw(
+    rng: np.random.Generator, radius: float, max_count: int
+) -> tuple[int, list[list[float]], list[list[list[float]]]] | None:
+    """:func:`wide_scenario`'s swarm size and target for a ``frames`` draw (None if 100 draws fail)."""
+    import shapely
+
+    for _ in range(100):
+        drawn = frame_target(rng, radius)
+        if drawn is not None:
+            share = math.exp(rng.uniform(math.log(FRAME_SHARES[0]), math.log(FRAME_SHARES[1])))
+            area = shapely.Polygon(*drawn).area
+            return int(np.clip(round(area * share / (math.pi * radius**2)), 2, max_count)), *drawn
+    return None
+
+
 def _drawn_target(
     rng: np.random.Generator, count: int, radius: float, thin: float, share_low: float, max_count: int, ranges: str
 ) -> tuple[int, list[list[float]], list[list[list[float]]]]:
@@ -283,6 +353,7 @@ def wide_scenario(
     few: float = 0.0,
     dense: float = 0.0,
     close: float = 0.0,
+    frames: float = 0.0,
 ) -> Scenario:
     """The generalisation mix: 2..``max_count`` UAVs (log-uniform), r in 0.05-0.15, comm range in 2r-1.0
     (uniform, or log-uniform with ``log_comm``, so that short ranges are as common as long ones; with
@@ -304,7 +375,10 @@ def wide_scenario(
     far as the world allows). With probability ``close`` (drawn after the
     comm range) the comm range is instead 1.2r-2r (:data:`CLOSE_COMM_R`,
     uniform), under the issue's 2r, as a scenario with large disks and a
-    shipped short range has it. ``thin_ranges`` names the
+    shipped short range has it. With probability ``frames`` (drawn before
+    every other target) the target is instead a frame
+    (:func:`frame_target`) and the swarm is sized for a disk share of
+    :data:`FRAME_SHARES` (log-uniform). ``thin_ranges`` names the
     thin targets' widths and gaps (:data:`THIN_RANGES`: ``narrow`` lets
     corridors and passages be narrower than a disk and passages longer).
     """
@@ -318,8 +392,11 @@ def wide_scenario(
         comm = float(rng.uniform(2 * radius, top))
     if close and rng.random() < close:
         comm = float(rng.uniform(CLOSE_COMM_R[0] * radius, CLOSE_COMM_R[1] * radius))
-    tight = bool(small) and rng.random() < small
-    if tight or (few and rng.random() < few):
+    framed = _frame_draw(rng, radius, max_count) if frames and rng.random() < frames else None
+    tight = framed is None and bool(small) and rng.random() < small
+    if framed is not None:
+        count, ring, holes = framed
+    elif tight or (few and rng.random() < few):
         count = int(rng.integers(SMALL_COUNTS[0], SMALL_COUNTS[1] + 1))
         shares = SMALL_SHARES if tight else FEW_SHARES
         ring, holes = _scaled_free_form(rng, count, radius, shares=shares, log_shares=not tight)

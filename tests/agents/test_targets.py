@@ -144,3 +144,49 @@ def test_the_close_mix_gives_a_fifth_of_its_draws_comm_ranges_under_a_disk_diame
     plain, close = short("sparse+small+few+dense"), short("sparse+small+few+dense+close")
     assert plain.min() >= 2 - 1e-2  # the 2r-1.0 (rounded to 4 places)
     assert 0.12 <= (close < 2 - 1e-2).mean() <= 0.28 and close.min() >= 1.2 - 1e-2
+
+
+def test_frames_are_bands_a_few_disks_wide_closed_around_a_hole_or_cut_open():
+    rng = np.random.default_rng(17)
+    closed = opened = 0
+    for _ in range(120):
+        r = float(rng.uniform(0.05, 0.15))
+        drawn = targets.frame_target(rng, r)
+        if drawn is None:
+            continue
+        ring, holes = drawn
+        poly = shapely.Polygon(ring, holes)
+        assert poly.is_valid and np.max(np.hypot(*np.array(ring).T)) <= 0.95 + 1e-9
+        assert not poly.buffer(-1.05 * r).is_empty  # a disk fits in the band (2.2r and up)
+        assert poly.buffer(-0.7 * 5 * r).is_empty  # and none much over half its widest (5r; corners give more)
+        assert len(holes) <= 1
+        closed, opened = closed + len(holes), opened + (not holes)
+    assert closed >= 20 and opened >= 20  # half closed, half cut open
+
+
+def test_the_frames_mix_sizes_a_quarter_of_its_swarms_for_frames_and_leaves_the_other_mixes_as_drawn(monkeypatch):
+    base, rng, drawn_frames = load("paper-exp1-n4"), np.random.default_rng(18), []
+    frame_target = targets.frame_target
+
+    def spy(rng, radius):  # records every frame the mix draws
+        drawn = frame_target(rng, radius)
+        drawn_frames.extend([drawn] if drawn else [])
+        return drawn
+
+    monkeypatch.setattr(targets, "frame_target", spy)
+    drawn = [
+        targets.wide_scenario(base, rng, **targets.WIDE_MIXES["sparse+small+few+dense+frames"]) for _ in range(300)
+    ]
+    rings = [tuple(tuple(p) for p in ring) for ring, _ in drawn_frames]
+    framed = [s for s in drawn if s.target in rings]
+    assert len(framed) == len(drawn_frames) and 0.18 <= len(framed) / 300 <= 0.32  # a quarter of the draws
+    shares = np.array([s.count * np.pi * s.coverage_radius**2 / s.target_polygon().area for s in framed])
+    counts = np.array([s.count for s in framed])
+    inside = (shares >= 0.04 * 0.9) & (shares <= 1.6 * 1.1)
+    assert np.all(inside | (counts == 2) | (counts == 32))  # sized for FRAME_SHARES, as far as 2-32 UAVs allow
+    assert (shares < 0.2).mean() >= 0.25 and (shares > 0.6).mean() >= 0.15  # strung along them, and filling them
+    assert sum(bool(s.holes) for s in framed) >= 0.3 * len(framed)  # closed ones among them
+    plain, again = np.random.default_rng(19), np.random.default_rng(19)
+    mix = targets.WIDE_MIXES["sparse+small+few+dense"]
+    for _ in range(40):  # frames 0 draws nothing: the mixes without frames draw as before
+        assert targets.wide_scenario(base, plain, **mix) == targets.wide_scenario(base, again, **mix, frames=0.0)
