@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 21 and later (those of sets 13-20 are in :mod:`drawn_shapes`), and
+"""The drawn shapes of held-out sets 21 to 23 (those of sets 13-20 are in :mod:`drawn_shapes`), and
 :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes, comm range)."""
 
 from __future__ import annotations
@@ -90,6 +90,49 @@ def _sun() -> list[tuple[float, float]]:
     return _outline(shapely.union_all([shapely.Point(0, 0).buffer(0.4, quad_segs=12), *rays]))
 
 
+def _ring_gap() -> list[tuple[float, float]]:
+    """The ring between radii 0.5 and 0.8 less a 60-degree gap facing east: a C."""
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.8, quad_segs=12), shapely.Point(0, 0).buffer(0.5))
+    gap = shapely.Polygon([(0, 0), (1, math.tan(math.pi / 6)), (1, -math.tan(math.pi / 6))])
+    return _outline(shapely.difference(ring, gap))
+
+
+def _theta() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An elliptic band (semi-axes 0.85 and 0.6 outside, 0.22 wide) with a bar 0.2 wide across its middle."""
+    disk = shapely.Point(0, 0).buffer(1.0, quad_segs=16)
+    band = shapely.difference(shapely.affinity.scale(disk, 0.85, 0.6), shapely.affinity.scale(disk, 0.63, 0.38))
+    return _rings(shapely.union(band, shapely.box(-0.7, -0.1, 0.7, 0.1)))
+
+
+def _letter_s() -> list[tuple[float, float]]:
+    """An S drawn with a pen 0.24 wide: two arcs of 252 degrees and radius 0.33 (to the pen's middle), one
+    above the other, the upper turning counterclockwise and the lower clockwise."""
+    top = [(0.33 * math.cos(a), 0.33 + 0.33 * math.sin(a)) for a in [math.pi * (0.1 + 1.4 * k / 20) for k in range(21)]]
+    low = [
+        (0.33 * math.cos(a), -0.33 + 0.33 * math.sin(a)) for a in [math.pi * (0.5 - 1.4 * k / 20) for k in range(21)]
+    ]
+    pen = shapely.LineString(top + low[1:]).buffer(0.12, quad_segs=6)
+    return _outline(shapely.simplify(pen, 0.002))
+
+
+def _star5() -> list[tuple[float, float]]:
+    """A five-pointed star: points 0.85 out, the notches between them 0.35 out, one point north."""
+    pts = [((0.85, 0.35)[k % 2], math.pi / 2 + k * math.pi / 5) for k in range(10)]
+    return [(round(r * math.cos(a), 3), round(r * math.sin(a), 3)) for r, a in pts]
+
+
+def _l_hole() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An L with arms 0.55 wide and 1.6 long and a square hole 0.25 wide where its arms meet."""
+    ell = shapely.union(shapely.box(-0.8, -0.8, -0.25, 0.8), shapely.box(-0.8, -0.8, 0.8, -0.25))
+    return _rings(shapely.difference(ell, shapely.box(-0.65, -0.65, -0.4, -0.4)))
+
+
+def _bowtie() -> list[tuple[float, float]]:
+    """Two triangles 0.8 tall pointing at each other, joined by a waist 0.12 wide."""
+    return [(-0.85, -0.4), (-0.06, -0.06), (0.06, -0.06), (0.85, -0.4), (0.85, 0.4), (0.06, 0.06), (-0.06, 0.06),
+            (-0.85, 0.4)]  # fmt: skip
+
+
 #: held-out set 21's six shapes, drawn for it, as :data:`NEW_SHAPES`
 SET21_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "peanut": (_peanut(), [], 0.35),
@@ -109,5 +152,14 @@ SET22_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "wedge": ([(-0.85, -0.65), (0.85, -0.25), (-0.85, 0.35)], [], 0.45),
     "sun": (_sun(), [], 0.6),
 }
+#: held-out set 23's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET23_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "ring-gap": (_ring_gap(), [], 0.4),
+    "theta": (*_theta(), 0.45),
+    "letter-s": (_letter_s(), [], 0.35),
+    "star5": (_star5(), [], 0.5),
+    "l-hole": (*_l_hole(), 0.4),
+    "bowtie": (_bowtie(), [], 0.35),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES}
+DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES}
