@@ -229,7 +229,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         "sparse+small+few+dense (sparse+small+few, a quarter of the rest 8-32 UAVs whose disks could cover the "
         "target 1.6-5 times over) or sparse+small+few+dense-half (the same, half of the rest) or "
         "sparse+small+few+dense+close (the same, a fifth of it with comm ranges of "
-        "1.2r-2r) or dense (those 8-32 UAVs alone)",
+        "1.2r-2r) or sparse+small+few+dense+frames (the same mix, a quarter of it instead bands 2.2-5 radii wide "
+        "around a polygon, closed or cut open) or dense (those 8-32 UAVs alone)",
     )
     p.add_argument(
         "--snapshots",
