@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import torch
+
 from sandbox.core.errors import UserError
 
 from .config import TrainConfig
@@ -43,9 +45,13 @@ def warm_start(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
 
 
 def warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
-    """:func:`warm_start` from an actor file: its weights go into ``algo``'s actor (same layout, actions
-    and widths); the value, its normalisation and the spread stay fresh (``--value-warmup`` trains the value
-    first). Returns what ``meta`` records: the file, its episodes and lineage's total, its reward."""
+    """:func:`warm_start` from an actor file: its weights go into ``algo``'s actor (same actions and
+    widths; an actor of an earlier layout that today's appends values to gets zero weights on the appended
+    inputs, as :func:`~agents.mappo.widen_inputs` gives a train state); the value, its normalisation and the
+    spread stay fresh (``--value-warmup`` trains the value first). Returns what ``meta`` records: the file,
+    its episodes and lineage's total, its reward."""
+    from sandbox.core.env import OBS_SIZE
+
     from . import checkpoint
 
     actor, meta = checkpoint.load_actor(cfg.warm_start)
@@ -55,7 +61,10 @@ def warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
                 f"{cfg.warm_start}: hidden/action_mode: an actor of {list(actor.hidden)} flying {actor.mode} does "
                 f"not fit this run's {list(algo.actor.hidden)} flying {algo.actor.mode} (--hidden, --actions)"
             )
-        algo.actor.load_state_dict(actor.state_dict())
+        weights = dict(actor.state_dict())
+        w = weights["net.0.weight"]
+        weights["net.0.weight"] = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)
+        algo.actor.load_state_dict(weights)
     lineage = meta.get("lineage") if isinstance(meta.get("lineage"), dict) else {}
     return {
         "from": str(cfg.warm_start),

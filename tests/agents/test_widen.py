@@ -91,3 +91,19 @@ def test_an_actor_file_of_other_widths_or_a_warmup_as_long_as_the_run_is_one_lin
         err = capsys.readouterr().err.strip()
         assert rc == 2 and err.startswith(f"error: {needle}") and "\n" not in err, err
         assert not (tmp_path / "x").exists()
+
+
+def test_a_warm_start_from_an_actor_of_an_earlier_layout_flies_it_with_zero_weights_on_the_appended_inputs(
+    tmp_path,
+):
+    bundled, _ = load_actor("assets/default_actor.pt")
+    assert bundled.obs_size < OBS_SIZE  # the bundled actor reads a prefix of today's observation
+    cfg = mappo_cfg(2, warm_start="assets/default_actor.pt", hidden=bundled.hidden, actions=bundled.mode, snapshots=(0,))
+    train_mappo(cfg, tmp_path / "run", progress=False)
+    start, _ = load_actor(tmp_path / "run" / "actor_ep0.pt")
+    w = start.net[0].weight
+    assert start.obs_size == OBS_SIZE and torch.equal(w[:, : bundled.obs_size], bundled.net[0].weight)
+    assert not w[:, bundled.obs_size :].any()
+    obs = torch.randn(7, OBS_SIZE)
+    with torch.no_grad():
+        assert torch.allclose(start(obs), bundled(obs[:, : bundled.obs_size]), atol=1e-6)
