@@ -98,7 +98,9 @@ def test_a_warm_start_from_an_actor_of_an_earlier_layout_flies_it_with_zero_weig
 ):
     bundled, _ = load_actor("assets/default_actor.pt")
     assert bundled.obs_size < OBS_SIZE  # the bundled actor reads a prefix of today's observation
-    cfg = mappo_cfg(2, warm_start="assets/default_actor.pt", hidden=bundled.hidden, actions=bundled.mode, snapshots=(0,))
+    cfg = mappo_cfg(
+        2, warm_start="assets/default_actor.pt", hidden=bundled.hidden, actions=bundled.mode, snapshots=(0,)
+    )
     train_mappo(cfg, tmp_path / "run", progress=False)
     start, _ = load_actor(tmp_path / "run" / "actor_ep0.pt")
     w = start.net[0].weight
