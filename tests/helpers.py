@@ -55,3 +55,9 @@ def view_of_live_swarm(env, view):
     pos = s["positions"][s["live_index"]] - env.target_offset
     want = view(pos, env.graph.labels, env._gap_points, env.scenario.coverage_radius, env._gap_area)
     return want, np.stack([obs[a] for a in env.agents])
+
+
+def pinched(poly, r):
+    """Whether a disk of radius 1.05r cannot pass everywhere inside: the target shrunk by it is empty or in pieces."""
+    core = poly.buffer(-1.05 * r)
+    return core.is_empty or core.geom_type != "Polygon"

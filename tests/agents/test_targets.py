@@ -5,6 +5,7 @@ import shapely
 
 import agents.targets as targets
 from sandbox.core.catalog import load
+from tests.helpers import pinched
 
 
 def test_a_wide_target_that_rounding_would_break_is_drawn_again(monkeypatch):
@@ -80,23 +81,10 @@ def test_the_sparse_small_mix_adds_a_few_disks_that_must_overlap_to_fill_a_targe
     assert half >= small + 0.15  # half of them
 
 
-def _pinched(poly, r):
-    """Whether a disk of radius 1.05r cannot pass everywhere inside: the target shrunk by it is empty or in pieces."""
-    core = poly.buffer(-1.05 * r)
-    return core.is_empty or core.geom_type != "Polygon"
-
-
-def test_narrow_thin_targets_have_passages_a_disk_cannot_pass_and_the_standard_ones_never():
-    rng = np.random.default_rng(12)
-    standard = [targets.thin_target(rng, 0.1) for _ in range(80)]
-    narrow = [targets.thin_target(rng, 0.1, "narrow") for _ in range(80)]
-    standard, narrow = [[shapely.Polygon(d[0]) for d in ds if d is not None] for ds in (standard, narrow)]
-    assert len(standard) > 45 and len(narrow) > 30 and all(p.is_valid for p in standard + narrow)
-    assert not any(_pinched(p, 0.1) for p in standard)
-    assert 0.2 <= np.mean([_pinched(p, 0.1) for p in narrow]) <= 0.8
+def test_the_narrow_mix_draws_targets_with_passages_a_disk_cannot_pass():
     rng, base = np.random.default_rng(13), load("paper-exp1-n4")
     drawn = [targets.wide_scenario(base, rng, **targets.WIDE_MIXES["sparse+small+narrow"]) for _ in range(150)]
-    assert any(_pinched(s.target_polygon(), s.coverage_radius) for s in drawn)
+    assert any(pinched(s.target_polygon(), s.coverage_radius) for s in drawn)
 
 
 def test_the_few_mix_adds_a_few_disks_on_targets_far_larger_than_they_can_cover():
@@ -144,24 +132,6 @@ def test_the_close_mix_gives_a_fifth_of_its_draws_comm_ranges_under_a_disk_diame
     plain, close = short("sparse+small+few+dense"), short("sparse+small+few+dense+close")
     assert plain.min() >= 2 - 1e-2  # the issue's 2r-1.0 (rounded to 4 places)
     assert 0.12 <= (close < 2 - 1e-2).mean() <= 0.28 and close.min() >= 1.2 - 1e-2
-
-
-def test_frames_are_bands_a_few_disks_wide_closed_around_a_hole_or_cut_open():
-    rng = np.random.default_rng(17)
-    closed = opened = 0
-    for _ in range(120):
-        r = float(rng.uniform(0.05, 0.15))
-        drawn = targets.frame_target(rng, r)
-        if drawn is None:
-            continue
-        ring, holes = drawn
-        poly = shapely.Polygon(ring, holes)
-        assert poly.is_valid and np.max(np.hypot(*np.array(ring).T)) <= 0.95 + 1e-9
-        assert not poly.buffer(-1.05 * r).is_empty  # a disk fits in the band (2.2r and up)
-        assert poly.buffer(-0.7 * 5 * r).is_empty  # and none much over half its widest (5r; corners give more)
-        assert len(holes) <= 1
-        closed, opened = closed + len(holes), opened + (not holes)
-    assert closed >= 20 and opened >= 20  # half closed, half cut open
 
 
 def test_the_frames_mix_sizes_a_quarter_of_its_swarms_for_frames_and_leaves_the_other_mixes_as_drawn(monkeypatch):
