@@ -91,6 +91,7 @@ class TrainConfig:
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
     collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
     teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust in full swarms (0: none)
+    teacher_limit: float = 1.0  # the teacher labels the swarms whose limit (min(1, N pi r^2 / area)) is at least this
     anchor: str = ""  # MAPPO: a frozen actor file whose thrust the rows the teacher leaves are held to
     anchor_coef: float = 0.0  # weight of the squared gap to ``anchor``'s thrust (0: none)
 
@@ -180,6 +181,10 @@ class TrainConfig:
             raise UserError(f"--teacher-coef: must be in [0, 100], got {self.teacher_coef}")
         if self.teacher_coef and self.algo != "mappo":
             raise UserError("--teacher-coef: a training option of MAPPO's (--algo mappo); MADDPG's is --demo-episodes")
+        if not (math.isfinite(self.teacher_limit) and 0.0 < self.teacher_limit <= 1.0):
+            raise UserError(f"--teacher-limit: must be in (0, 1], got {self.teacher_limit}")
+        if self.teacher_limit != 1.0 and not self.teacher_coef:
+            raise UserError("--teacher-limit: says which swarms --teacher labels, so it needs --teacher-coef above 0")
         if not (math.isfinite(self.anchor_coef) and 0.0 <= self.anchor_coef <= 100.0):
             raise UserError(f"--anchor-coef: must be in [0, 100], got {self.anchor_coef}")
         if bool(self.anchor_coef) != bool(self.anchor):

@@ -147,14 +147,14 @@ class Episode:
         self.t += 1
         return rew, next_obs, next_alive
 
-    def teacher_thrust(self, teacher: Any) -> tuple[np.ndarray, np.ndarray]:
+    def teacher_thrust(self, teacher: Any, limit: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """``teacher``'s thrust (M, 2) for every live slot in the state :meth:`observe` last showed, and the mask
-        (M,) of the slots it labels: all live slots while the live swarm's limit is 1, none otherwise
-        (``train --teacher-coef``). ``teacher``: a policy of :mod:`agents.policies` (``lloyd-fine``'s
+        (M,) of the slots it labels: all live slots while the live swarm's limit is at least ``limit`` (1: it
+        could cover the whole target), none otherwise (``train --teacher-coef``, ``--teacher-limit``). ``teacher``: a policy of :mod:`agents.policies` (``lloyd-fine``'s
         thrust vectors, ``lloyd``'s action indices as their unit vectors)."""
         thrust = np.zeros((self.m, 2), dtype=np.float32)
         mask = np.zeros(self.m, dtype=np.float32)
-        if len(self.idx) and limit_share(self.env) >= 1.0:
+        if len(self.idx) and limit_share(self.env) >= limit:
             acts = teacher.act(self.env, self.obs_d)
             for i, a in zip(self.idx.tolist(), self.names):
                 if a in acts:

@@ -218,7 +218,8 @@ def train_mappo(
             src, start = Path(cfg.warm_start), "from scratch"
             if cfg.warm_start:  # an actor file by its name, a run's train state by its run's folder
                 start = f"warm start from {src.name if warm and warm.get('actor_only') else src.parent.name}"
-            taught = f", {cfg.teacher}'s labels in full swarms" if teacher is not None else ""
+            where = "full swarms" if cfg.teacher_limit >= 1.0 else f"swarms of limit {cfg.teacher_limit:g}+"
+            taught = f", {cfg.teacher}'s labels in {where}" if teacher is not None else ""
             title = f"MAPPO {start} ({cfg.reward} reward{taught}) on {len(scenarios)} scenario(s){extra}"
             plot_curve(out / "learning_curve.png", rows, title, evals)
         if episode in cfg.snapshots:  # the actor to fly, and the state a later run can --warm-start from
@@ -253,7 +254,7 @@ def train_mappo(
                 )
                 for env, _ in picked
             ]
-            roll = collect(episodes, algo.act, rng, teacher)
+            roll = collect(episodes, algo.act, rng, teacher, cfg.teacher_limit)
             steps = sum(ep.t for ep in episodes)
             total_steps += steps
             roll_rate = steps / (time.perf_counter() - t_roll)

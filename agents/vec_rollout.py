@@ -40,9 +40,12 @@ class Rollout(NamedTuple):
     teach_mask: np.ndarray | None = None  #: (T, K, M) 1 where the teacher labelled the slot's state
 
 
-def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator, teacher: Any = None) -> Rollout:
+def collect(
+    episodes: list[Episode], act: ActFn, rng: np.random.Generator, teacher: Any = None, teacher_limit: float = 1.0
+) -> Rollout:
     """Fly every episode to its end with ``act`` choosing all live slots' actions at once (``teacher``: a
-    policy that labels the full swarms' states, :meth:`agents.rollout.Episode.teacher_thrust`)."""
+    policy that labels the states of the swarms whose limit is at least ``teacher_limit``,
+    :meth:`agents.rollout.Episode.teacher_thrust`)."""
     k, m = len(episodes), episodes[0].m
     size = episodes[0].size
     t_len = max(ep.env.scenario.max_steps for ep in episodes)
@@ -65,7 +68,7 @@ def collect(episodes: list[Episode], act: ActFn, rng: np.random.Generator, teach
         if teacher is not None:
             for e, ep in enumerate(episodes):
                 if not ep.done:
-                    teach[t, e], teach_mask[t, e] = ep.teacher_thrust(teacher)
+                    teach[t, e], teach_mask[t, e] = ep.teacher_thrust(teacher, teacher_limit)
         a, weights, lp, v = act(obs[t], alive[t], rng)
         if acts is None:
             acts = np.zeros((t_len, *a.shape), dtype=a.dtype)

@@ -194,6 +194,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         "its meta names the teacher), in [0, 100] (default 0: no teacher)",
     )
     p.add_argument(
+        "--teacher-limit",
+        type=float,
+        default=d.teacher_limit,
+        metavar="L",
+        help="MAPPO with --teacher-coef: the teacher labels the swarms whose limit, min(1, N pi r^2 / area), is at "
+        "least L, in (0, 1] (default 1: the swarms that could cover the whole target)",
+    )
+    p.add_argument(
         "--anchor",
         default=d.anchor,
         metavar="ACTOR.pt",

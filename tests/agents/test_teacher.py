@@ -48,6 +48,24 @@ def test_a_swarm_that_cannot_cover_its_target_is_not_labelled():
     assert not mask.any() and not thrust.any()
 
 
+def test_a_lower_teacher_limit_labels_the_swarms_whose_limit_reaches_it_and_no_others():
+    ep = _episode(0.13)  # 4 disks of r 0.13: a limit of about 0.6 on the paper's target
+    share = limit_share(ep.env)
+    assert 0.3 < share < 1.0
+    ep.observe()
+    _, mask = ep.teacher_thrust(LloydPolicy(fine=True), share)
+    assert mask.tolist() == [1, 1, 1, 1, 0, 0]
+    _, mask = ep.teacher_thrust(LloydPolicy(fine=True), share + 0.01)
+    assert not mask.any()
+
+
+def test_a_teacher_limit_is_refused_outside_0_1_or_without_a_teacher(tmp_path, capsys):
+    teach = ["--algo", "mappo", "--teacher", "lloyd-fine", "--teacher-coef", "1"]
+    refused_train(tmp_path, capsys, [*teach, "--teacher-limit", "0"], "--teacher-limit: must be in (0, 1], got 0.0")
+    refused_train(tmp_path, capsys, [*teach, "--teacher-limit", "1.5"], "--teacher-limit: must be in (0, 1]")
+    refused_train(tmp_path, capsys, ["--algo", "mappo", "--teacher-limit", "0.8"], "--teacher-limit: says which swarms")
+
+
 def test_collect_records_the_labels_of_the_full_swarms_states_only():
     eps = [_episode(0.45, 1), _episode(0.1, 2)]
     calls = []
@@ -137,3 +155,14 @@ def test_the_anchor_holds_exactly_the_rows_the_teacher_leaves(tmp_path):
 )
 def test_a_bad_teacher_option_is_one_line(tmp_path, capsys, extra, needle):
     refused_train(tmp_path, capsys, extra, needle)
+
+
+def test_a_run_with_a_lower_teacher_limit_is_taught_where_the_swarm_cannot_cover_its_target(tmp_path):
+    # paper-exp1-n4's four disks could cover 36% of its target: labelled under a limit of 0.3, not under 1
+    plain = dict(random_targets=0.0, failure_prob=0.0, teacher="lloyd-fine", teacher_coef=1.0)
+    train_mappo(mappo_cfg(4, teacher_limit=0.3, **plain), tmp_path / "low", progress=False)
+    assert all(v > 0 for v in _column(tmp_path / "low", "teacher_loss"))
+    meta = torch.load(tmp_path / "low" / "actor.pt", weights_only=True)["meta"]
+    assert json.loads(meta["config"])["teacher_limit"] == 0.3
+    train_mappo(mappo_cfg(4, **plain), tmp_path / "full", progress=False)
+    assert _column(tmp_path / "full", "teacher_loss") == [0.0] * 4
