@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 21 to 23 (those of sets 13-20 are in :mod:`drawn_shapes`), and
+"""The drawn shapes of held-out sets 21 to 24 (those of sets 13-20 are in :mod:`drawn_shapes`), and
 :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes, comm range)."""
 
 from __future__ import annotations
@@ -133,6 +133,57 @@ def _bowtie() -> list[tuple[float, float]]:
             (-0.85, 0.4)]  # fmt: skip
 
 
+def _pentagon_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A regular pentagon 0.85 out with a pentagonal hole 0.45 out turned 36 degrees: a frame whose band
+    narrows to 0.24 at the hole's corners and widens to about 0.49 toward the outline's."""
+
+    def pentagon(r: float, turn: float) -> shapely.Polygon:
+        return shapely.Polygon(
+            [(r * math.cos(a), r * math.sin(a)) for a in [turn + k * 2 * math.pi / 5 for k in range(5)]]
+        )
+
+    return _rings(shapely.difference(pentagon(0.85, math.pi / 2), pentagon(0.45, math.pi / 2 + math.pi / 5)))
+
+
+def _letter_h() -> list[tuple[float, float]]:
+    """An H 1.5 tall and 1.3 wide, its strokes 0.3 wide."""
+    return _outline(
+        shapely.union_all(
+            [
+                shapely.box(-0.65, -0.75, -0.35, 0.75),
+                shapely.box(0.35, -0.75, 0.65, 0.75),
+                shapely.box(-0.35, -0.15, 0.35, 0.15),
+            ]
+        )
+    )
+
+
+def _x_cross() -> list[tuple[float, float]]:
+    """Two bars 0.3 wide and 1.9 long crossing at right angles, turned 45 degrees: an X."""
+    bar = shapely.box(-0.95, -0.15, 0.95, 0.15)
+    return _outline(shapely.union(shapely.affinity.rotate(bar, 45), shapely.affinity.rotate(bar, -45)))
+
+
+def _keyhole() -> list[tuple[float, float]]:
+    """A disk of radius 0.45 centred 0.3 north on a trapezoid 0.3 wide at its top and 0.8 at its foot, -0.85."""
+    foot = shapely.Polygon([(-0.15, 0.3), (0.15, 0.3), (0.4, -0.85), (-0.4, -0.85)])
+    return _outline(shapely.union(shapely.Point(0, 0.3).buffer(0.45, quad_segs=12), foot))
+
+
+def _snake() -> list[tuple[float, float]]:
+    """A band 0.26 wide along y = 0.45 sin(2.2 x) from x = -0.8 to 0.8."""
+    xs = [-0.8 + 1.6 * k / 40 for k in range(41)]
+    pen = shapely.LineString([(x, 0.45 * math.sin(2.2 * x)) for x in xs]).buffer(0.13, quad_segs=6)
+    return _outline(shapely.simplify(pen, 0.002))
+
+
+def _offset_ring() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A disk of radius 0.85 with a round hole of radius 0.4 centred at (0.25, 0.1): a ring 0.2-0.7 wide."""
+    return _rings(
+        shapely.difference(shapely.Point(0, 0).buffer(0.85, quad_segs=16), shapely.Point(0.25, 0.1).buffer(0.4))
+    )
+
+
 #: held-out set 21's six shapes, drawn for it, as :data:`NEW_SHAPES`
 SET21_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "peanut": (_peanut(), [], 0.35),
@@ -161,5 +212,14 @@ SET23_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "l-hole": (*_l_hole(), 0.4),
     "bowtie": (_bowtie(), [], 0.35),
 }
+#: held-out set 24's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET24_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "pentagon-frame": (*_pentagon_frame(), 0.45),
+    "letter-h": (_letter_h(), [], 0.4),
+    "x-cross": (_x_cross(), [], 0.4),
+    "keyhole": (_keyhole(), [], 0.5),
+    "snake": (_snake(), [], 0.35),
+    "offset-ring": (*_offset_ring(), 0.5),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES}
+DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES, 24: SET24_SHAPES}
