@@ -90,7 +90,7 @@ class TrainConfig:
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
     collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
-    teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust in full swarms (0: none)
+    teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust where it labels (0: none)
     teacher_limit: float = 1.0  # the teacher labels the swarms whose limit (min(1, N pi r^2 / area)) is at least this
     anchor: str = ""  # MAPPO: a frozen actor file whose thrust the rows the teacher leaves are held to
     anchor_coef: float = 0.0  # weight of the squared gap to ``anchor``'s thrust (0: none)

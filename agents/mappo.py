@@ -196,6 +196,12 @@ class MAPPO:
             getattr(self, key).load_state_dict(state[key])
 
 
+def zero_inputs(w: torch.Tensor, at: int, count: int) -> torch.Tensor:
+    """A first layer's weights ``w`` (out, in) with ``count`` zero columns inserted before column ``at``: inputs
+    the layer ignores until training gives them weight."""
+    return torch.cat([w[:, :at], w.new_zeros(w.shape[0], count), w[:, at:]], dim=1)
+
+
 def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
     """A MAPPO learner ``state`` (:meth:`MAPPO.state`) made for ``old`` observation values, for ``new`` (>= old).
 
@@ -206,7 +212,7 @@ def widen_inputs(state: dict[str, Any], old: int, new: int) -> dict[str, Any]:
     """
 
     def pad(w: torch.Tensor, at: int) -> torch.Tensor:
-        return torch.cat([w[:, :at], w.new_zeros(w.shape[0], new - old), w[:, at:]], dim=1)
+        return zero_inputs(w, at, new - old)
 
     actor, value = dict(state["actor"]), dict(state["value"])
     actor["net.0.weight"] = pad(actor["net.0.weight"], old)

@@ -150,8 +150,9 @@ class Episode:
     def teacher_thrust(self, teacher: Any, limit: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """``teacher``'s thrust (M, 2) for every live slot in the state :meth:`observe` last showed, and the mask
         (M,) of the slots it labels: all live slots while the live swarm's limit is at least ``limit`` (1: it
-        could cover the whole target), none otherwise (``train --teacher-coef``, ``--teacher-limit``). ``teacher``: a policy of :mod:`agents.policies` (``lloyd-fine``'s
-        thrust vectors, ``lloyd``'s action indices as their unit vectors)."""
+        could cover the whole target), none otherwise (``train --teacher-coef``, ``--teacher-limit``).
+        ``teacher``: a policy of :mod:`agents.policies` (``lloyd-fine``'s thrust vectors, ``lloyd``'s action
+        indices as their unit vectors)."""
         thrust = np.zeros((self.m, 2), dtype=np.float32)
         mask = np.zeros(self.m, dtype=np.float32)
         if len(self.idx) and limit_share(self.env) >= limit:

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import torch
-
 from sandbox.core.errors import UserError
 
 from .config import TrainConfig
@@ -53,6 +51,7 @@ def warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
     from sandbox.core.env import OBS_SIZE
 
     from . import checkpoint
+    from .mappo import zero_inputs
 
     actor, meta = checkpoint.load_actor(cfg.warm_start)
     if algo is not None:
@@ -62,8 +61,7 @@ def warm_start_actor(algo: Any, cfg: TrainConfig) -> dict[str, Any]:
                 f"not fit this run's {list(algo.actor.hidden)} flying {algo.actor.mode} (--hidden, --actions)"
             )
         weights = dict(actor.state_dict())
-        w = weights["net.0.weight"]
-        weights["net.0.weight"] = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)
+        weights["net.0.weight"] = zero_inputs(weights["net.0.weight"], actor.obs_size, OBS_SIZE - actor.obs_size)
         algo.actor.load_state_dict(weights)
     lineage = meta.get("lineage") if isinstance(meta.get("lineage"), dict) else {}
     return {

@@ -190,7 +190,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=d.teacher_coef,
         metavar="C",
         help="MAPPO: add C x the squared gap between the actor's mean thrust and --teacher's thrust to the loss, "
-        "on the states the actor visits in swarms whose limit is 1 (DAgger's labels; the actor is then a student, "
+        "on the states the actor visits in swarms whose limit is at least --teacher-limit (DAgger's labels; the actor is then a student, "
         "its meta names the teacher), in [0, 100] (default 0: no teacher)",
     )
     p.add_argument(
