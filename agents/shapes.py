@@ -128,6 +128,23 @@ def _rooms(rng: np.random.Generator, radius: float, ranges: dict[str, tuple[floa
     return shapely.union_all(parts)
 
 
+def _placed(shape: Any) -> tuple[list[list[float]], list[list[list[float]]]] | None:
+    """A drawn ``shape`` as a target: simplified, centred on its centroid and rounded to 4 places, as (ring,
+    holes); None unless it is one valid polygon that fits the world at any rotation (0.95 from its centre)."""
+    import shapely
+
+    shape = shapely.simplify(shape, 1e-4)
+    if shape.geom_type != "Polygon":
+        return None
+    shift = np.array(shape.centroid.coords[0])
+    ring = np.array(shape.exterior.coords[:-1]) - shift
+    if np.max(np.hypot(*ring.T)) > 0.95:
+        return None
+    out = ring.round(4).tolist()
+    holes = [(np.array(h.coords[:-1]) - shift).round(4).tolist() for h in shape.interiors]
+    return (out, holes) if shapely.Polygon(out, holes).is_valid else None
+
+
 def thin_target(
     rng: np.random.Generator, radius: float, ranges: str = "standard"
 ) -> tuple[list[list[float]], float] | None:
@@ -138,15 +155,10 @@ def thin_target(
 
     sizes = THIN_RANGES[ranges]
     shape = _corridor(rng, radius, sizes) if rng.random() < 0.5 else _rooms(rng, radius, sizes)
-    shape = shapely.simplify(shape, 1e-4)
-    if shape.geom_type != "Polygon" or len(shape.interiors):
+    placed = _placed(shape)
+    if placed is None or placed[1]:
         return None
-    ring = np.array(shape.exterior.coords[:-1]) - np.array(shape.centroid.coords[0])
-    if np.max(np.hypot(*ring.T)) > 0.95:
-        return None
-    out = ring.round(4).tolist()
-    poly = shapely.Polygon(out)
-    return (out, float(poly.area)) if poly.is_valid else None
+    return placed[0], float(shapely.Polygon(placed[0]).area)
 
 
 #: the band widths (in coverage radii, uniform) of :func:`frame_target`'s frames
@@ -187,13 +199,4 @@ def frame_target(rng: np.random.Generator, radius: float) -> tuple[list[list[flo
         a = rng.uniform(0, 2 * np.pi)
         cut = shapely.LineString([c, c + 2.0 * np.array([np.cos(a), np.sin(a)])]).buffer(width, cap_style="flat")
         band = shapely.difference(band, cut)
-    band = shapely.simplify(band, 1e-4)
-    if band.geom_type != "Polygon":
-        return None
-    shift = np.array(band.centroid.coords[0])
-    ring = np.array(band.exterior.coords[:-1]) - shift
-    if np.max(np.hypot(*ring.T)) > 0.95:
-        return None
-    out = ring.round(4).tolist()
-    holes = [(np.array(h.coords[:-1]) - shift).round(4).tolist() for h in band.interiors]
-    return (out, holes) if shapely.Polygon(out, holes).is_valid else None
+    return _placed(band)

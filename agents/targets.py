@@ -83,12 +83,22 @@ def _log_count(rng: np.random.Generator, low: int, high: int, most: int | None =
     return int(np.clip(round(math.exp(rng.uniform(math.log(low), math.log(high)))), low, top))
 
 
+def _log_uniform(rng: np.random.Generator, low: float, high: float) -> float:
+    """A draw log-uniform in ``low``-``high`` (as many draws in each factor of the range)."""
+    return float(math.exp(rng.uniform(math.log(low), math.log(high))))
+
+
 def _disk_share(rng: np.random.Generator, low: float) -> float:
     """The share ``N pi r^2 / area`` a wide-mix target is drawn for: uniform in 0.4-1.6, or log-uniform
     in ``low``-1.6 when ``low`` is below 0.4 (sparse swarms on large targets as often as dense ones)."""
     if low >= 0.4:
         return float(rng.uniform(0.4, 1.6))
-    return float(math.exp(rng.uniform(math.log(low), math.log(1.6))))
+    return _log_uniform(rng, low, 1.6)
+
+
+def _count_for(area: float, share: float, radius: float, max_count: int) -> int:
+    """The swarm size whose disks of ``radius`` could cover ``share`` of ``area``, within 2..``max_count``."""
+    return int(np.clip(round(area * share / (math.pi * radius**2)), 2, max_count))
 
 
 def _scaled_free_form(
@@ -109,7 +119,7 @@ def _scaled_free_form(
         pts = np.array(ring)
         area = shapely.Polygon(ring, holes).area
         if shares and log_shares:
-            share = math.exp(rng.uniform(math.log(shares[0]), math.log(shares[1])))
+            share = _log_uniform(rng, *shares)
         elif shares:
             share = float(rng.uniform(*shares))
         else:
@@ -134,9 +144,8 @@ def _frame_draw(
     for _ in range(100):
         drawn = frame_target(rng, radius)
         if drawn is not None:
-            share = math.exp(rng.uniform(math.log(FRAME_SHARES[0]), math.log(FRAME_SHARES[1])))
-            area = shapely.Polygon(*drawn).area
-            return int(np.clip(round(area * share / (math.pi * radius**2)), 2, max_count)), *drawn
+            share = _log_uniform(rng, *FRAME_SHARES)
+            return _count_for(shapely.Polygon(*drawn).area, share, radius, max_count), *drawn
     return None
 
 
@@ -154,7 +163,7 @@ def _drawn_target(
     if drawn is None:
         return count, *_scaled_free_form(rng, count, radius, share_low)
     ring, area = drawn
-    return int(np.clip(round(area * _disk_share(rng, share_low) / (math.pi * radius**2)), 2, max_count)), ring, []
+    return _count_for(area, _disk_share(rng, share_low), radius, max_count), ring, []
 
 
 def wide_scenario(
