@@ -1,16 +1,18 @@
 """Fly a policy over a set of scenario files and tabulate the held-out bars of docs/training.md.
 
-python docs/scripts/evalset.py fly [--seed S] DIR TAG POLICY [ACTOR] FILES...   # DIR/TAG/<file stem>.json each
-python docs/scripts/evalset.py table DIR TAG=LABEL ...              # the markdown table of those flights
+python docs/scripts/evalset.py fly [--seed S] [--episodes E] DIR TAG POLICY [ACTOR] FILES...  # DIR/TAG/<stem>.json
+python docs/scripts/evalset.py table DIR[+WIDE] TAG=LABEL ...       # the markdown table of those flights
 python docs/scripts/evalset.py rule DIR TAG ...                     # the rule's 50 bars over the 37 scenarios
 
 ``fly`` runs ``main.py eval FILE --episodes 20 --seed 0 --json --policy POLICY [--actor ACTOR]`` for each
 file without a result in ``DIR/TAG`` (files already flown are skipped) and writes its JSON atomically
-(``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell). ``table`` prints one row per
+(``--seed 20``: episodes 20-39, the fresh seeds that re-fly a deciding cell; ``--episodes 100``: a wider
+flight of the noisy cells). ``table`` prints one row per
 scenario (its limit, then each flight's share of the limit) and a last row with the bars met and the mean
 share. A learned flight meets a bar where it reaches 90% of the limit and at least ``lloyd``, ties within
 ``TIE`` included (bold where it misses); for ``lloyd`` and ``lloyd-fine`` the count is of the cells at 90%.
-The table needs a flight tagged ``lloyd``.
+The table needs a flight tagged ``lloyd``. With ``DIR+WIDE`` a cell that ``WIDE/TAG`` holds is read from there
+(a wider flight of that cell) and the rest from ``DIR/TAG``.
 
 ``rule`` reads flights of the shipped scenarios (``fly DIR TAG POLICY [ACTOR] scenarios/paper-*.toml
 scenarios/freeform-*.toml scenarios/gen-*.toml scenarios/holdout*.toml``, ``lloyd`` among them) and prints,
@@ -40,14 +42,16 @@ def meets(share: float, lloyd: float | None = None) -> bool:
     return share >= BAR - TIE and (lloyd is None or share >= lloyd - TIE)
 
 
-def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str], seed: int = SEED) -> int:
+def fly(
+    out: Path, tag: str, policy: str, actor: str | None, files: list[str], seed: int = SEED, episodes: int = EPISODES
+) -> int:
     """Evaluate ``policy`` on every file not yet flown under ``out / tag``; returns the exit status."""
     (out / tag).mkdir(parents=True, exist_ok=True)
     for f in files:
         dest = out / tag / f"{Path(f).stem}.json"
         if dest.exists():
             continue
-        cmd = [sys.executable, "main.py", "eval", f, "--episodes", str(EPISODES), "--seed", str(seed), "--json"]
+        cmd = [sys.executable, "main.py", "eval", f, "--episodes", str(episodes), "--seed", str(seed), "--json"]
         cmd += ["--policy", policy] + (["--actor", actor] if actor else [])
         res = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if res.returncode != 0:
@@ -59,8 +63,12 @@ def fly(out: Path, tag: str, policy: str, actor: str | None, files: list[str], s
 
 
 def flight(out: Path, tag: str) -> dict[str, dict]:
-    """The ``eval --json`` results flown under ``out / tag``, by scenario file stem."""
-    return {p.stem: json.loads(p.read_text()) for p in (out / tag).glob("*.json")}
+    """The ``eval --json`` results flown under ``out / tag``, by scenario file stem; ``out`` named
+    ``DIR+WIDE`` reads ``DIR / tag`` with the cells ``WIDE / tag`` holds taken from there."""
+    found: dict[str, dict] = {}
+    for part in str(out).split("+"):
+        found |= {p.stem: json.loads(p.read_text()) for p in (Path(part) / tag).glob("*.json")}
+    return found
 
 
 def table(out: Path, flights: list[tuple[str, str]]) -> str:
@@ -125,16 +133,17 @@ def rule(out: Path, tags: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
-    seed = SEED
-    if len(argv) >= 3 and argv[:2] == ["fly", "--seed"]:
-        if not argv[2].isdigit():
-            print(f"--seed: {argv[2]!r} is not a whole number of 0 or more", file=sys.stderr)
+    opts = {"--seed": SEED, "--episodes": EPISODES}
+    while len(argv) >= 3 and argv[0] == "fly" and argv[1] in opts:
+        if not argv[2].isdigit() or (argv[1] == "--episodes" and int(argv[2]) == 0):
+            least = "1" if argv[1] == "--episodes" else "0"
+            print(f"{argv[1]}: {argv[2]!r} is not a whole number of {least} or more", file=sys.stderr)
             return 2
-        seed, argv = int(argv[2]), ["fly", *argv[3:]]
+        opts[argv[1]], argv = int(argv[2]), ["fly", *argv[3:]]
     if len(argv) >= 5 and argv[0] == "fly":
         out, tag, policy, rest = Path(argv[1]), argv[2], argv[3], argv[4:]
         actor = rest.pop(0) if rest and rest[0].endswith(".pt") else None
-        return fly(out, tag, policy, actor, rest, seed)
+        return fly(out, tag, policy, actor, rest, opts["--seed"], opts["--episodes"])
     if len(argv) >= 3 and argv[0] == "table":
         print(table(Path(argv[1]), [tuple(a.split("=", 1)) if "=" in a else (a, a) for a in argv[2:]]))
         return 0
