@@ -3,6 +3,7 @@
 import importlib.util
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,7 +28,7 @@ def _script(name):
 def _flights(tmp_path, shares):
     """``shares``: {tag: {scenario: share of the limit}} written as ``eval --json`` results."""
     for tag, cells in shares.items():
-        (tmp_path / tag).mkdir()
+        (tmp_path / tag).mkdir(parents=True)
         for name, share in cells.items():
             result = {"coverage_of_limit": share, "limit": 0.5}
             (tmp_path / tag / f"{name}.json").write_text(json.dumps(result))
@@ -99,6 +100,22 @@ def test_fly_passes_the_seed_to_eval_writes_each_result_and_refuses_a_bad_seed(t
     assert calls[-1][calls[-1].index("--seed") + 1] == "0"
     assert evalset.main(["fly", "--seed", "x1", str(tmp_path), "v", "lloyd", "a.toml"]) == 2
     assert "--seed: 'x1' is not a whole number" in capsys.readouterr().err and len(calls) == 3
+    assert evalset.main(["fly", "--episodes", "100", "--seed", "5", str(tmp_path), "w", "lloyd", "a.toml"]) == 0
+    assert calls[-1][calls[-1].index("--episodes") + 1] == "100" and calls[-1][calls[-1].index("--seed") + 1] == "5"
+    assert evalset.main(["fly", "--episodes", "0", str(tmp_path), "x", "lloyd", "a.toml"]) == 2
+    assert "--episodes: '0' is not a whole number of 1 or more" in capsys.readouterr().err and len(calls) == 4
+
+
+def test_a_table_of_dir_plus_wide_takes_the_cells_the_wide_flight_holds_from_it(tmp_path):
+    evalset = _script("evalset")
+    _flights(tmp_path / "narrow", {"lloyd": {"a": 0.5, "b": 0.5}, "new": {"a": 0.80, "b": 0.95}})
+    _flights(tmp_path / "wide", {"lloyd": {"a": 0.6}, "new": {"a": 0.92}})
+    table = evalset.table(tmp_path / "narrow", [("new", "New")]).splitlines()
+    assert table[2] == "| `a` | 50% | **80.0** |" and table[-1] == "| bars met (mean) |  | 1 (87.5%) |"
+    both = Path(f"{tmp_path / 'narrow'}+{tmp_path / 'wide'}")
+    table = evalset.table(both, [("new", "New"), ("lloyd", "lloyd")]).splitlines()
+    assert table[2] == "| `a` | 50% | 92.0 | 60.0 |" and table[3] == "| `b` | 50% | 95.0 | 50.0 |"
+    assert table[-1] == "| bars met (mean) |  | 2 (93.5%) | 0 (55.0%) |"
 
 
 def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_refuses_bad_arguments(capsys):
