@@ -110,8 +110,10 @@ def test_a_table_of_dir_plus_wide_takes_the_cells_the_wide_flight_holds_from_it(
     evalset = _script("evalset")
     _flights(tmp_path / "narrow", {"lloyd": {"a": 0.5, "b": 0.5}, "new": {"a": 0.80, "b": 0.95}})
     _flights(tmp_path / "wide", {"lloyd": {"a": 0.6}, "new": {"a": 0.92}})
-    table = evalset.table(tmp_path / "narrow", [("new", "New")]).splitlines()
-    assert table[2] == "| `a` | 50% | **80.0** |" and table[-1] == "| bars met (mean) |  | 1 (87.5%) |"
+    table = evalset.table(tmp_path / "narrow", [("new", "New"), ("lloyd", "lloyd")]).splitlines()
+    assert (
+        table[2] == "| `a` | 50% | **80.0** | 50.0 |" and table[-1] == "| bars met (mean) |  | 1 (87.5%) | 0 (50.0%) |"
+    )
     both = Path(f"{tmp_path / 'narrow'}+{tmp_path / 'wide'}")
     table = evalset.table(both, [("new", "New"), ("lloyd", "lloyd")]).splitlines()
     assert table[2] == "| `a` | 50% | 92.0 | 60.0 |" and table[3] == "| `b` | 50% | 95.0 | 50.0 |"
