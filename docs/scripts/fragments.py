@@ -9,6 +9,7 @@ python docs/scripts/fragments.py sixth SCENARIO ACTOR...     # a six-action acto
 python docs/scripts/fragments.py whole SCENARIO ACTOR         # a six-action actor with the sixth withheld when whole
 python docs/scripts/fragments.py best SCENARIO [STARTS]       # the best placement of a small swarm, by coordinate ascent
 python docs/scripts/fragments.py best-linked SCENARIO [STARTS] # the same, its UAVs within comm range of one another
+python docs/scripts/fragments.py best-after SCENARIO POLICY ACTOR|- [N] # that ascent from where POLICY's N episodes end
 python docs/scripts/fragments.py ends SCENARIO ACTOR          # how each of 10 seeded episodes ends: groups, pile-ups
 """
 
@@ -205,6 +206,22 @@ def whole(scenario: str, actor: str, episodes: int = 20) -> None:
               f"{100 * np.mean(got) / limit:.1f}% of the limit")  # fmt: skip
 
 
+def _ascend(x: np.ndarray, share) -> tuple[np.ndarray, float]:
+    """Coordinate ascent of ``share`` from ``x`` (flat coordinates): steps of 0.05 halved down to 1e-4."""
+    v, step = share(x), 0.05
+    while step > 1e-4:
+        moved = False
+        for i in range(x.size):
+            for d in (step, -step):
+                y = x.copy()
+                y[i] += d
+                if (w := share(y)) > v:
+                    x, v, moved = y, w, True
+        if not moved:
+            step /= 2
+    return x, v
+
+
 def best(scenario: str, starts: int = 30, linked: bool = False) -> tuple[float, np.ndarray]:
     """The best placement of the swarm that coordinate ascent finds from ``starts`` random starts (seeded 0)
     on the target as placed at reset (seed 0), all UAVs taken as one group: what the limit, the disks'
@@ -232,24 +249,40 @@ def best(scenario: str, starts: int = 30, linked: bool = False) -> tuple[float, 
 
     top, where = 0.0, None
     for _ in range(int(starts)):
-        x = start()
-        v, step = share(x), 0.05
-        while step > 1e-4:
-            moved = False
-            for i in range(x.size):
-                for d in (step, -step):
-                    y = x.copy()
-                    y[i] += d
-                    if (w := share(y)) > v:
-                        x, v, moved = y, w, True
-            if not moved:
-                step /= 2
+        x, v = _ascend(start(), share)
         if v > top:
             top, where = v, x.reshape(-1, 2)
     limit = coverage_limit(sc.count, r, target.area)
     print(f"{scenario}: best {'linked ' if linked else ''}placement found covers {100 * top:.2f}% of the target, {100 * top / limit:.2f}% "
           f"of the limit ({100 * limit:.2f}%), at {np.round(where, 3).tolist()}")  # fmt: skip
     return top, where
+
+
+def best_after(scenario: str, policy: str, actor: str | None = None, episodes: int = 5) -> float:
+    """:func:`best`'s ascent (one group, any links) started from where ``policy`` ends each of ``episodes``
+    episodes seeded 0, 1, ...: a ceiling never under the flights it starts from, and how far each flight's
+    end is from a placement it can be improved to. The target must be fixed (the same at every reset)."""
+    from agents.policies import make_policy
+
+    sc = load(scenario)
+    env = CoverageEnv(sc, reward_path="exact")
+    pol, r, top = make_policy(policy, env, None if actor in (None, "-") else actor, seed=0), sc.coverage_radius, 0.0
+    for seed in range(int(episodes)):
+        obs, _ = env.reset(seed=seed)
+        pol.reset(env, seed)
+        while env.agents:
+            obs, *_ = env.step(pol.act(env, obs))
+        target = env.target
+        flown = env.metrics()["connected_coverage"]
+        x, v = _ascend(
+            env.world.positions()[env.live_index].ravel(),
+            lambda y, t=target: _best_component(y.reshape(-1, 2), t, r, np.inf),
+        )
+        limit = coverage_limit(len(env.live_index), r, target.area)
+        top = max(top, v)
+        print(f"{scenario} seed {seed}: {policy} ends at {100 * flown / limit:.2f}% of the limit, the ascent from there "
+              f"{100 * v / limit:.2f}%, at {np.round(x.reshape(-1, 2), 3).tolist()}")  # fmt: skip
+    return top
 
 
 def ends(scenario: str, actor: str, episodes: int = 10) -> None:
@@ -281,5 +314,6 @@ if __name__ == "__main__":
         "whole": whole,
         "best": best,
         "best-linked": lambda scenario, starts=30: best(scenario, starts, linked=True),
+        "best-after": best_after,
         "ends": ends,
     }[command](*args)
