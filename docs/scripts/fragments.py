@@ -11,6 +11,7 @@ python docs/scripts/fragments.py best SCENARIO [STARTS]       # the best placeme
 python docs/scripts/fragments.py best-linked SCENARIO [STARTS] # the same, its UAVs within comm range of one another
 python docs/scripts/fragments.py best-after SCENARIO POLICY ACTOR|- [N] # that ascent from where POLICY's N episodes end
 python docs/scripts/fragments.py ends SCENARIO ACTOR          # how each of 10 seeded episodes ends: groups, pile-ups
+python docs/scripts/fragments.py stretch SCENARIO POLICY ACTOR|- [N] # disks off the target, and how far the links stretch
 """
 
 from __future__ import annotations
@@ -301,6 +302,37 @@ def ends(scenario: str, actor: str, episodes: int = 10) -> None:
               f"weights {np.round(pol.weights(o)[:, -1].astype(float), 2).tolist()}, coverage {env.metrics()['connected_coverage']:.3f}")  # fmt: skip
 
 
+def stretch(scenario: str, policy: str, actor: str | None = None, episodes: int = 30) -> dict[str, float]:
+    """How ``policy``'s ``episodes`` episodes (seeded 0, 1, ...) end: each disk's share on the target, and the
+    longest link of the comm graph's minimum spanning tree as a share of the comm range. Prints the episodes
+    with every disk wholly on the target (98% or more), with a disk at its edge, and with a disk mostly off
+    it (under half), and the longest link's mean share in each kind of ending."""
+    from agents.lloyd import spanning_forest
+    from agents.policies import make_policy
+
+    sc = load(scenario)
+    env = CoverageEnv(sc, reward_path="exact")
+    pol, r = make_policy(policy, env, None if actor in (None, "-") else actor, seed=0), sc.coverage_radius
+    kinds: dict[str, list[float]] = {"in": [], "edge": [], "off": []}
+    for seed in range(int(episodes)):
+        obs, _ = env.reset(seed=seed)
+        pol.reset(env, seed)
+        while env.agents:
+            obs, *_ = env.step(pol.act(env, obs))
+        pos = env.world.positions()[env.live_index]
+        disks = shapely.buffer(shapely.points(pos), r, quad_segs=32)
+        on = shapely.area(shapely.intersection(disks, env.target)) / shapely.area(disks)
+        _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
+        child = np.flatnonzero(parent >= 0)
+        longest = float(np.hypot(*(pos[child] - pos[parent[child]]).T).max()) / sc.comm_range if len(child) else 0.0
+        kinds["off" if on.min() < 0.5 else "edge" if on.min() < 0.98 else "in"].append(longest)
+    out = {k: len(v) for k, v in kinds.items()}
+    print(f"{scenario}, {policy}: " + "; ".join(
+        f"{len(v)} of {episodes} {k} (longest link {100 * np.mean(v):.0f}% of the range)" if v else f"0 {k}"
+        for k, v in kinds.items()))  # fmt: skip
+    return out
+
+
 if __name__ == "__main__":
     command, *args = sys.argv[1:]
     {
@@ -316,4 +348,5 @@ if __name__ == "__main__":
         "best-linked": lambda scenario, starts=30: best(scenario, starts, linked=True),
         "best-after": best_after,
         "ends": ends,
+        "stretch": stretch,
     }[command](*args)
