@@ -1,4 +1,4 @@
-"""``learned-links``: a learned actor flown with its comm links kept.
+"""``learned-links`` and ``learned-compact``: a learned actor flown with its comm links kept.
 
 The learned actors learn to stay connected only through the reward, and at
 the edge of the comm range a link can break for a step or for good: on
@@ -19,6 +19,15 @@ another flies as asked: the step model has no contact, and under contact it
 predicts splits that do not happen. What a UAV needs for this is what the
 paper's Algorithm 1 gives it: the states of the UAVs it reaches, and its
 parent's decision passed down the tree.
+
+``learned-compact`` holds each link within :data:`HOLD` disk diameters as
+well (3r, or the comm range less the slack where that is shorter). Disks
+farther apart than 2r do not overlap, so a wider spacing covers nothing
+more; the actors still stretch a small swarm's links to the range, and on
+a band the chain's ends are then held where the band bends away
+(docs/training.md, "Small swarms stretched to the comm range"). A dense
+swarm, spaced under 2r, is not held at all; what the hold costs is a link
+across a gap of the target wider than 3r.
 """
 
 from __future__ import annotations
@@ -40,6 +49,8 @@ BLENDS = np.array([1.0, 0.75, 0.5, 0.25, 0.0])
 SLACK = 0.01
 #: how near two bodies' surfaces count as touching (plane units): such UAVs fly as the actor asks
 CONTACT = 0.01
+#: ``learned-compact``'s longest link, in disk diameters (2r)
+HOLD = 1.5
 
 
 def keep_links(
@@ -50,6 +61,7 @@ def keep_links(
     comm_range: float,
     model: tuple[float, float, float, float, float],
     touching: np.ndarray | None = None,
+    hold: float = np.inf,
 ) -> np.ndarray:
     """``thrust`` (n, 2) with each UAV's step kept within its spanning-tree link.
 
@@ -57,7 +69,7 @@ def keep_links(
     velocities and comm components (labels 0..K-1), ``model``
     :func:`agents.lloyd.step_model`'s coefficients. A component whose UAVs'
     next positions and rest points under ``thrust`` stay one group within
-    ``safe = comm_range * (1 - SLACK)`` flies ``thrust``
+    ``safe = min(comm_range * (1 - SLACK), hold)`` flies ``thrust``
     unchanged: links may break there while others hold the group together. In
     a component that would split, its largest piece flies as asked and the
     spanning tree is rooted in it (:func:`_leaving`); in Prim order (parent
@@ -72,7 +84,7 @@ def keep_links(
     out = thrust.copy()
     if len(pos) < 2:
         return out
-    safe = comm_range * (1.0 - SLACK)
+    safe = min(comm_range * (1.0 - SLACK), hold)
     nxt, rest = predicted(pos, vel, out, model)
     leaving, roots = _leaving(nxt, rest, labels, safe)
     if touching is not None:
@@ -123,13 +135,12 @@ def _leaving(nxt: np.ndarray, rest: np.ndarray, labels: np.ndarray, safe: float)
 
 
 class LinkKeptPolicy:
-    """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`."""
+    """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`;
+    ``compact``: its links held within :data:`HOLD` disk diameters too (``learned-compact``)."""
 
-    name = "learned-links"
-
-    def __init__(self, inner: LearnedPolicy) -> None:
-        self.inner = inner
-        self.label = self.name
+    def __init__(self, inner: LearnedPolicy, compact: bool = False) -> None:
+        self.inner, self.compact = inner, compact
+        self.name = self.label = "learned-compact" if compact else "learned-links"
         self._model: tuple[float, float, float, float, float] | None = None
         self._dt: float | None = None
 
@@ -159,11 +170,14 @@ class LinkKeptPolicy:
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
-        kept = kept_thrust(env, thrust, self._model)
+        hold = HOLD * 2.0 * env.scenario.coverage_radius if self.compact else np.inf
+        kept = kept_thrust(env, thrust, self._model, hold)
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}
 
 
-def kept_thrust(env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float, float, float, float]) -> np.ndarray:
+def kept_thrust(
+    env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float, float, float, float], hold: float = np.inf
+) -> np.ndarray:
     """:func:`keep_links` on ``env``'s live UAVs now: ``thrust`` (n, 2) in ``env.live_index`` order, touching
     UAVs exempt; what ``learned-links`` flies and what ``train --keep-links`` applies to the sampled thrust."""
     live = env.live_index
@@ -173,4 +187,5 @@ def kept_thrust(env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float,
     pos = positions[live]
     touching = np.zeros(len(live), dtype=bool)
     touching[collision_pairs(pos, env.scenario.body_radius + CONTACT / 2).ravel()] = True
-    return keep_links(pos, velocities[live], env.graph.labels, thrust, env.scenario.comm_range, model, touching)
+    rc = env.scenario.comm_range
+    return keep_links(pos, velocities[live], env.graph.labels, thrust, rc, model, touching, hold)

@@ -21,13 +21,14 @@ POLICIES = (
     "imitation",
     "learned-rally",
     "learned-links",
+    "learned-compact",
     "lloyd",
     "lloyd-fine",
     "random",
     "idle",
 )
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
-ACTOR_POLICIES = ("learned", "learned-rally", "learned-links")
+ACTOR_POLICIES = ("learned", "learned-rally", "learned-links", "learned-compact")
 
 
 class Policy(Protocol):
@@ -136,10 +137,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .rally import RallyPolicy
 
         return RallyPolicy(LearnedPolicy.from_checkpoint(actor))
-    if name == "learned-links":  # a learned actor (the default unless ``actor``) that keeps its comm links
-        from .links import LinkKeptPolicy
+    if name in ("learned-links", "learned-compact"):  # a learned actor (the default unless ``actor``) that keeps
+        from .links import LinkKeptPolicy  # its comm links, compact: each within 3r too
 
-        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor))
+        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor), compact=name == "learned-compact")
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

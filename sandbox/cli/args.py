@@ -118,7 +118,10 @@ def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> N
     shown = default or "learned-links, the default actor with its comm links kept"
     p.add_argument("--policy", default=default, help=f"{', '.join(POLICIES)} (default: {shown})")
     p.add_argument(
-        "--actor", default=None, metavar="PATH", help="checkpoint for --policy learned, learned-rally or learned-links"
+        "--actor",
+        default=None,
+        metavar="PATH",
+        help="checkpoint for --policy learned, learned-rally, learned-links or learned-compact",
     )
 
 

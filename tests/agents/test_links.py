@@ -1,8 +1,9 @@
-"""``learned-links``: an actor's thrust kept within its spanning-tree links (agents/links.py)."""
+"""``learned-links`` and ``learned-compact``: an actor's thrust kept within its spanning-tree links (agents/links.py)."""
 
 import numpy as np
+import pytest
 
-from agents.links import SLACK, LinkKeptPolicy, keep_links
+from agents.links import HOLD, SLACK, LinkKeptPolicy, keep_links
 from agents.lloyd import predicted, spanning_forest, step_model
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
@@ -88,3 +89,39 @@ def test_a_uav_touching_another_flies_as_the_actor_asks():
     assert not np.array_equal(kept, thrust)  # free UAVs: held
     touching = np.array([False, True, True])
     assert np.array_equal(keep_links(pos, vel, labels, thrust, 0.5, MODEL, touching)[1], thrust[1])
+
+
+def _longest_links(policy, steps=60):
+    """The longest spanning-tree link of 8 UAVs on ``default`` (r 0.12, range 0.5), each step, under ``policy``."""
+    grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(8))
+    env = CoverageEnv(load("default").with_changes(spawn=grid))
+    obs, _ = env.reset(seed=0)
+    policy.reset(env, seed=0)
+    out = []
+    for _ in range(steps):
+        obs, *_ = env.step(policy.act(env, obs))
+        pos = env.world.positions()
+        _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
+        child = np.flatnonzero(parent >= 0)
+        out.append(np.hypot(*(pos[child] - pos[parent[child]]).T).max())
+    return np.array(out)
+
+
+def test_compact_links_hold_a_scattering_swarm_within_3r_where_kept_links_let_it_stretch_to_the_range():
+    assert HOLD * 2 * 0.12 == pytest.approx(0.36)
+    stretched = _longest_links(LinkKeptPolicy(Scatter()))
+    compact = _longest_links(LinkKeptPolicy(Scatter(), compact=True))
+    assert stretched[-20:].min() > 0.45  # the range less its slack is 0.495
+    assert compact.max() <= 0.36 + 0.005 and compact[-20:].min() > 0.33  # held at 3r, and spread up to it
+    assert LinkKeptPolicy(Scatter(), compact=True).name == "learned-compact"
+
+
+def test_a_compact_group_spaced_under_its_hold_flies_as_asked():
+    pos = np.array([[0.0, 0.0], [0.2, 0.0], [0.1, 0.17]])  # 0.2 apart: under a hold of 0.36
+    vel = np.zeros((3, 2))
+    thrust = np.array([[0.3, 0.1], [-0.2, 0.2], [0.1, -0.3]])  # drawing together
+    labels = np.zeros(3, dtype=np.int64)
+    assert np.array_equal(keep_links(pos, vel, labels, thrust, 0.5, MODEL, hold=0.36), thrust)
+    apart = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # flying apart: held at 0.36, not at the range
+    assert np.array_equal(keep_links(pos, vel, labels, apart, 0.5, MODEL), apart)
+    assert not np.array_equal(keep_links(pos, vel, labels, apart, 0.5, MODEL, hold=0.36), apart)

@@ -54,7 +54,8 @@ def test_learned_rally_is_a_policy_of_every_command_and_takes_an_actor(capsys):
     assert isinstance(make_policy("learned-rally", env, actor="assets/scratch_actor.pt"), RallyPolicy)
     assert "learned-rally" in available_policies()
     with pytest.raises(
-        UserError, match="only used with --policy learned or learned-rally or learned-links, not 'lloyd'"
+        UserError,
+        match="only used with --policy learned or learned-rally or learned-links or learned-compact, not 'lloyd'",
     ):
         make_policy("lloyd", env, actor="assets/scratch_actor.pt")
     shares = {}
