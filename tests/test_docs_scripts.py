@@ -131,6 +131,7 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     w = torch.cat([w, w.new_zeros(w.shape[0], OBS_SIZE - w.shape[1])], dim=1)  # an earlier layout: zeros after it
     w[:, OBS_SLICES["open_near"]] = 0.0  # the bundled actor, blind to the open view
     w[:, OBS_SLICES["cover_ratio"]] = 0.0  # and to the cover ratio, as an actor of layout v6 is
+    w[:, OBS_SLICES["cell_centroid"].start : OBS_SLICES["cell_area"].stop] = 0.0  # and to the cell view (v7)
     state["net.0.weight"] = w
     actor.load_state_dict(state)
     rows = ablate.observations(actor, "paper-exp1-n4", 0)
@@ -139,7 +140,7 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
     assert found["open_near"][0] > 0 and found["open_near"][1] == 0.0  # seen, and never acted on
     assert found["target_sensor"][0] > 0.5 and found["target_sensor"][1] > 0.01 and found["gaps"][1] > 0
     assert found["cover_ratio"][1] == 0.0  # zero weights on it too: never read
-    assert found["cell_centroid"][0] > 0 and found["cell_centroid"][1] == found["cell_area"][1] == 0.0  # padded
+    assert found["cell_centroid"][0] > 0 and found["cell_centroid"][1] == found["cell_area"][1] == 0.0  # unread
     assert OBS_SLICES["cell_area"].stop == OBS_SIZE
     assert list(found)[-4:] == ["open_near", "cover_ratio", "cell_centroid", "cell_area"]
     assert ablate.main(["a.pt", "paper-exp1-n4", "x"]) == 2 and "ablate.py ACTOR" in capsys.readouterr().err

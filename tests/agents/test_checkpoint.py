@@ -183,8 +183,8 @@ def test_actors_saved_for_earlier_layouts_fly_on_todays_observations_by_their_fi
     scratch, _ = load_actor(ROOT / "assets" / "scratch_actor.pt")  # layout v6: all but the cover ratio and cells
     assert scratch.obs_size == OBS_SLICES["open_near"].stop == OBS_SIZE - 4
     assert torch.equal(scratch(obs), scratch(obs[:, : OBS_SIZE - 4]))
-    default = load_actor(ROOT / "assets" / "default_actor.pt")[0]  # the default: layout v7, all but the cells
-    assert default.obs_size == OBS_SLICES["cover_ratio"].stop == OBS_SIZE - 3
+    default = load_actor(ROOT / "assets" / "default_actor.pt")[0]  # the default (ZF6 soup): layout v8, all of it
+    assert default.obs_size == OBS_SLICES["cell_area"].stop == OBS_SIZE
 
 
 def test_annotating_an_actor_of_an_earlier_layout_keeps_its_layout_and_weights(tmp_path):

@@ -239,7 +239,7 @@ def test_the_default_actor_is_its_own_bundled_file_and_the_menu_lists_each_actor
     from agents.learned import BUNDLED
     from agents.policies import available_policies, bundled_twin, make_policy
 
-    # README: the default (ZI3 1500) is a student of lloyd-fine in full swarms, so not the from-scratch file
+    # README: the default (ZF6 soup) is a student of lloyd-fine in full swarms, so not the from-scratch file
     assert BUNDLED["learned"].read_bytes() != BUNDLED["mappo"].read_bytes()
     _, meta = load_actor(BUNDLED["learned"])
     assert meta["algo"] == "mappo" and meta["teacher"] == "lloyd-fine" and meta["demo_episodes"] == 0

@@ -96,10 +96,10 @@ def test_an_actor_file_of_other_widths_or_a_warmup_as_long_as_the_run_is_one_lin
 def test_a_warm_start_from_an_actor_of_an_earlier_layout_flies_it_with_zero_weights_on_the_appended_inputs(
     tmp_path,
 ):
-    bundled, _ = load_actor("assets/default_actor.pt")
-    assert bundled.obs_size < OBS_SIZE  # the bundled actor reads a prefix of today's observation
+    bundled, _ = load_actor("assets/scratch_actor.pt")
+    assert bundled.obs_size < OBS_SIZE  # the from-scratch actor (layout v6) reads a prefix of today's observation
     cfg = mappo_cfg(
-        2, warm_start="assets/default_actor.pt", hidden=bundled.hidden, actions=bundled.mode, snapshots=(0,)
+        2, warm_start="assets/scratch_actor.pt", hidden=bundled.hidden, actions=bundled.mode, snapshots=(0,)
     )
     train_mappo(cfg, tmp_path / "run", progress=False)
     start, _ = load_actor(tmp_path / "run" / "actor_ep0.pt")
