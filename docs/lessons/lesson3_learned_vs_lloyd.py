@@ -1,6 +1,6 @@
 """Lesson 3: the learned actor against Lloyd, on the same seed and the same failures.
 
-Left: the default bundled actor, MAPPO trained from scratch (it sees 115 local
+Left: the default bundled actor as it flies (`learned`: it sees 127 local
 numbers per UAV); right: the Lloyd controller (it sees the whole state). Both
 lose uav_2 and uav_5 at step 75.
 

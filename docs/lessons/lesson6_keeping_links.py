@@ -2,8 +2,9 @@
 
 Three UAVs of r 0.15 on the field around a lake (comm range 0.5). Left: the
 default bundled actor as it flies (`learned`); it spreads its disks until
-they barely overlap, a link at the edge of the range breaks, and the three
-end in pieces: only one disk counts. Right: the same actor flown
+they barely overlap, and a link at the edge of the range breaks and mends
+every few steps: while the three are in pieces only one disk counts, so the
+coverage that counts flickers. Right: the same actor flown
 `learned-links` (agents/links.py), where a UAV whose step would leave its
 group flies a blend of its own thrust and its spanning-tree parent's. Same
 seed, same start.
