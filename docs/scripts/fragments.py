@@ -306,7 +306,9 @@ def stretch(scenario: str, policy: str, actor: str | None = None, episodes: int 
     """How ``policy``'s ``episodes`` episodes (seeded 0, 1, ...) end: each disk's share on the target, and the
     longest link of the comm graph's minimum spanning tree as a share of the comm range. Prints the episodes
     with every disk wholly on the target (98% or more), with a disk at its edge, and with a disk mostly off
-    it (under half), and the longest link's mean share in each kind of ending."""
+    it (under half), and the longest link's mean share in each kind of ending; then the mean distance from a
+    UAV to its nearest neighbour at the end, in disk diameters (under 1: disks overlap), the collisions a
+    step and the connected coverage's share of the limit."""
     from agents.lloyd import spanning_forest
     from agents.policies import make_policy
 
@@ -314,12 +316,17 @@ def stretch(scenario: str, policy: str, actor: str | None = None, episodes: int 
     env = CoverageEnv(sc, reward_path="exact")
     pol, r = make_policy(policy, env, None if actor in (None, "-") else actor, seed=0), sc.coverage_radius
     kinds: dict[str, list[float]] = {"in": [], "edge": [], "off": []}
+    spacing, hits, share = [], 0, []
     for seed in range(int(episodes)):
         obs, _ = env.reset(seed=seed)
         pol.reset(env, seed)
         while env.agents:
             obs, *_ = env.step(pol.act(env, obs))
+            hits += env.metrics()["collisions"]
         pos = env.world.positions()[env.live_index]
+        gaps = np.hypot(*(pos[:, None] - pos[None]).transpose(2, 0, 1)) + np.diag(np.full(len(pos), np.inf))
+        spacing.append(gaps.min(axis=1).mean() / (2 * r) if len(pos) > 1 else np.nan)
+        share.append(env.metrics()["connected_coverage"] / coverage_limit(len(pos), r, env.target.area))
         disks = shapely.buffer(shapely.points(pos), r, quad_segs=32)
         on = shapely.area(shapely.intersection(disks, env.target)) / shapely.area(disks)
         _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
@@ -330,6 +337,8 @@ def stretch(scenario: str, policy: str, actor: str | None = None, episodes: int 
     print(f"{scenario}, {policy}: " + "; ".join(
         f"{len(v)} of {episodes} {k} (longest link {100 * np.mean(v):.0f}% of the range)" if v else f"0 {k}"
         for k, v in kinds.items()))  # fmt: skip
+    print(f"  nearest neighbour {np.mean(spacing):.2f} disk diameters, {hits / (int(episodes) * sc.max_steps):.2f} "
+          f"collisions a step, {100 * np.mean(share):.1f}% of the limit")  # fmt: skip
     return out
 
 
