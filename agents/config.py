@@ -88,6 +88,7 @@ class TrainConfig:
     warm_start: str = ""
     value_warmup: int = 0  # first episodes of a run in which only the value learns (the actor and its spread held)
     keep_links: bool = False  # the rollout flies the sampled thrust with its links kept (agents.links)
+    compact_links: bool = False  # with keep_links: each link held within 3r as well (learned-compact's rule)
     collision_discount: float = 0.0  # Eq. 8's gamma_r in every training env (0: each scenario's own)
     collision_cost: float = 0.0  # subtracted from a UAV's training reward per collision pair it is in
     teacher_coef: float = 0.0  # MAPPO: weight of the squared gap to ``teacher``'s thrust where it labels (0: none)
@@ -181,6 +182,8 @@ class TrainConfig:
             raise UserError(f"--teacher-coef: must be in [0, 100], got {self.teacher_coef}")
         if self.teacher_coef and self.algo != "mappo":
             raise UserError("--teacher-coef: a training option of MAPPO's (--algo mappo); MADDPG's is --demo-episodes")
+        if self.compact_links and not self.keep_links:
+            raise UserError("--compact-links: holds the links --keep-links keeps; give --keep-links too")
         if not (math.isfinite(self.teacher_limit) and 0.0 < self.teacher_limit <= 1.0):
             raise UserError(f"--teacher-limit: must be in (0, 1], got {self.teacher_limit}")
         if self.teacher_limit != 1.0 and not self.teacher_coef:

@@ -19,7 +19,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES
 from sandbox.core.world import ACTION_VECTORS
 
-from .links import kept_thrust
+from .links import HOLD, kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
@@ -54,19 +54,22 @@ class Episode:
         pull: float = PULL,
         keep_links: bool = False,
         collision_cost: float = 0.0,
+        compact: bool = False,
     ) -> None:
         """``reward``: ``eq9`` (the env's reward) or another name of :data:`agents.rewards.OPTIONS` as the
         training reward; ``gamma`` and ``pull``: the learner's discount and the pull, which the shaping of every
         reward but ``eq9`` and ``difference`` uses;
         ``keep_links``: the thrust asked for goes through :func:`agents.links.keep_links` before the env flies it,
         as ``learned-links`` flies an actor (the rule is then part of the env the learner sees; it records the
-        actions it asked for);
+        actions it asked for); ``compact``: with it, each link is held within 3r as well, as
+        ``learned-compact`` flies (:data:`agents.links.HOLD`);
         ``collision_cost``: subtracted from a UAV's training reward for each collision pair it is in after the
         step (``train --collision-cost``), whatever the UAV covers: Eq. 7's factor costs a UAV that adds no
         coverage nothing."""
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.collision_cost = collision_cost
         self.model = step_model(env.scenario.dt) if keep_links else None
+        self.hold = HOLD * 2.0 * env.scenario.coverage_radius if compact else np.inf
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
@@ -116,7 +119,7 @@ class Episode:
         gap_before = self._gap_before() if self.option.gap else None  # by UAV index
         if self.model is not None:
             live = self.env.live_index
-            thrust[live] = kept_thrust(self.env, thrust[live], self.model)
+            thrust[live] = kept_thrust(self.env, thrust[live], self.model, self.hold)
         pull = self.option.pull_to is not None and len(self.idx) > 0
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)

@@ -200,6 +200,7 @@ def train_mappo(
                 "failures": cfg.failure_prob,
                 "additions": cfg.add_prob,
                 "links_kept": cfg.keep_links,
+                "links_compact": cfg.compact_links,
             },
             "reward": cfg.reward,
             "dist": cfg.dist,
@@ -251,6 +252,7 @@ def train_mappo(
                     cfg.pull,
                     cfg.keep_links,
                     cfg.collision_cost,
+                    cfg.compact_links,
                 )
                 for env, _ in picked
             ]

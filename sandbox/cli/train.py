@@ -222,6 +222,12 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="fly each sampled thrust through learned-links' rule before the env steps (the learner records what it "
         "asked for; the rule is part of the env it learns in)",
     )
+    p.add_argument(
+        "--compact-links",
+        action="store_true",
+        default=d.compact_links,
+        help="with --keep-links: hold each link within 3r as well, as learned-compact flies",
+    )
     g.add_argument("--vf-coef", type=float, default=d.vf_coef, help="value loss weight (default 0.5)")
     p.add_argument(
         "--random-mix",

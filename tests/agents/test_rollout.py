@@ -59,3 +59,40 @@ def test_keep_links_flies_the_asked_thrust_through_the_link_rule():
     assert (fly(True, True)[0] == 1).all()
     plain, kept = fly(False, False), fly(True, False)  # all drift east together: nothing to keep
     assert np.array_equal(plain[1], kept[1])
+
+
+def test_compact_keep_links_holds_each_link_within_3r_as_learned_compact_flies():
+    from agents.lloyd import spanning_forest
+    from agents.rollout import thrust_to_weights
+
+    grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(8))
+    scenario = load_scenario(ROOT / "scenarios" / "default.toml").with_changes(spawn=grid)  # r 0.12, range 0.5
+
+    def longest(compact):
+        ep = Episode(CoverageEnv(scenario), np.random.default_rng(0), 8, 0.0, keep_links=True, compact=compact)
+        out = []
+        for _ in range(60):
+            ep.observe()
+            pos = ep.env.world.state()[0]
+            away = pos - pos.mean(axis=0)
+            ep.step(thrust_to_weights(away / np.maximum(np.hypot(*away.T), 1e-9)[:, None]))
+            pos = ep.env.world.state()[0]
+            _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
+            child = np.flatnonzero(parent >= 0)
+            out.append(np.hypot(*(pos[child] - pos[parent[child]]).T).max())
+        return np.array(out)
+
+    assert longest(False)[-10:].min() > 0.45 and longest(True).max() <= 0.36 + 0.005
+
+
+def test_compact_links_without_keep_links_is_refused_and_a_compact_run_says_so_in_its_meta(tmp_path, capsys):
+    from agents.checkpoint import load_actor
+    from sandbox.cli import main
+    from tests.helpers import refused_train
+
+    refused_train(tmp_path, capsys, ["--algo", "mappo", "--compact-links"], "--compact-links: holds the links")
+    out = tmp_path / "run"
+    argv = ["train", "paper-exp1-n4", "--algo", "mappo", "--episodes", "1", "--no-progress", "--out", str(out)]
+    assert main([*argv, "--keep-links", "--compact-links"]) == 0
+    _, meta = load_actor(out / "actor.pt")
+    assert meta["mix"]["links_kept"] is True and meta["mix"]["links_compact"] is True
