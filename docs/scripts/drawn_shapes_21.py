@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 21 to 24 (those of sets 13-20 are in :mod:`drawn_shapes`), and
+"""The drawn shapes of held-out sets 21 to 25 (those of sets 13-20 are in :mod:`drawn_shapes`), and
 :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes, comm range)."""
 
 from __future__ import annotations
@@ -184,6 +184,55 @@ def _offset_ring() -> tuple[list[tuple[float, float]], list[list[tuple[float, fl
     )
 
 
+def _islands() -> list[tuple[float, float]]:
+    """Two disks of radius 0.36 centred at (-0.48, -0.1) and (0.48, 0.15), joined by a bridge 0.1 wide."""
+    bridge = shapely.LineString([(-0.48, -0.1), (0.48, 0.15)]).buffer(0.05, cap_style="flat")
+    disks = [
+        shapely.Point(-0.48, -0.1).buffer(0.36, quad_segs=12),
+        shapely.Point(0.48, 0.15).buffer(0.36, quad_segs=12),
+    ]
+    return _outline(shapely.union_all([*disks, bridge]))
+
+
+def _wheel() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A ring 0.85 out and 0.6 in with two spokes 0.16 wide across it, so four holes between them."""
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.85, quad_segs=16), shapely.Point(0, 0).buffer(0.6))
+    spokes = [shapely.box(-0.7, -0.08, 0.7, 0.08), shapely.box(-0.08, -0.7, 0.08, 0.7)]
+    return _rings(shapely.union_all([ring, *spokes]))
+
+
+def _letter_y() -> list[tuple[float, float]]:
+    """A Y 1.55 tall: two arms 0.26 wide from (-0.6, 0.75) and (0.6, 0.75) meet at (0, 0.05) over a stem to -0.8."""
+    pen = shapely.MultiLineString([[(-0.6, 0.75), (0.0, 0.05)], [(0.6, 0.75), (0.0, 0.05)], [(0.0, 0.05), (0.0, -0.8)]])
+    return _outline(shapely.simplify(pen.buffer(0.13, quad_segs=4, cap_style="flat", join_style="mitre"), 0.002))
+
+
+def _square_spiral() -> list[tuple[float, float]]:
+    """A band 0.24 wide along a square spiral from (0, 0) out to (0.75, -0.75), its turns 0.45 apart."""
+    path = [(0.0, 0.0), (0.3, 0.0), (0.3, 0.3), (-0.3, 0.3), (-0.3, -0.3), (0.75, -0.3), (0.75, 0.75), (-0.75, 0.75),
+            (-0.75, -0.75), (0.75, -0.75)]  # fmt: skip
+    band = shapely.LineString(path).buffer(0.12, quad_segs=2, cap_style="flat", join_style="mitre")
+    return _outline(shapely.simplify(band, 0.002))
+
+
+def _chain() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """Three rings 0.34 out and 0.2 in, centred 0.55 apart on a slant: links of a chain, three holes."""
+    centres = [(-0.55, -0.2), (0.0, 0.0), (0.55, 0.2)]
+    rings = [
+        shapely.difference(shapely.Point(c).buffer(0.34, quad_segs=12), shapely.Point(c).buffer(0.2)) for c in centres
+    ]
+    return _rings(shapely.union_all(rings))
+
+
+def _swiss() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A square 1.5 across with five round holes of radius 0.17: one in the middle, four 0.4 out on its diagonals."""
+    holes = [
+        shapely.Point(x, y).buffer(0.17, quad_segs=8)
+        for x, y in [(0, 0), (0.4, 0.4), (-0.4, 0.4), (-0.4, -0.4), (0.4, -0.4)]
+    ]
+    return _rings(shapely.difference(shapely.box(-0.75, -0.75, 0.75, 0.75), shapely.union_all(holes)))
+
+
 #: held-out set 21's six shapes, drawn for it, as :data:`NEW_SHAPES`
 SET21_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "peanut": (_peanut(), [], 0.35),
@@ -221,5 +270,14 @@ SET24_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "snake": (_snake(), [], 0.35),
     "offset-ring": (*_offset_ring(), 0.5),
 }
+#: held-out set 25's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET25_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "islands": (_islands(), [], 0.45),
+    "wheel": (*_wheel(), 0.5),
+    "letter-y": (_letter_y(), [], 0.4),
+    "square-spiral": (_square_spiral(), [], 0.35),
+    "chain": (*_chain(), 0.4),
+    "swiss": (*_swiss(), 0.5),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES, 24: SET24_SHAPES}
+DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES, 24: SET24_SHAPES, 25: SET25_SHAPES}
