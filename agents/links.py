@@ -26,8 +26,10 @@ farther apart than 2r do not overlap, so a wider spacing covers nothing
 more; the actors still stretch a small swarm's links to the range, and on
 a band the chain's ends are then held where the band bends away
 (docs/training.md, "Small swarms stretched to the comm range"). A dense
-swarm, spaced under 2r, is not held at all; what the hold costs is a link
-across a gap of the target wider than 3r.
+swarm, spaced under 2r, is not held at all. What the hold costs: a link
+across a gap of the target wider than 3r, and a long thin swarm, which
+the actor keeps pushing apart, bunches under 2r against it (which is why
+``learned-links`` stays the default).
 """
 
 from __future__ import annotations
