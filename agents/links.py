@@ -172,16 +172,17 @@ class LinkKeptPolicy:
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
-        hold = HOLD * 2.0 * env.scenario.coverage_radius if self.compact else np.inf
-        kept = kept_thrust(env, thrust, self._model, hold)
+        kept = kept_thrust(env, thrust, self._model, self.compact)
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}
 
 
 def kept_thrust(
-    env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float, float, float, float], hold: float = np.inf
+    env: CoverageEnv, thrust: np.ndarray, model: tuple[float, float, float, float, float], compact: bool = False
 ) -> np.ndarray:
     """:func:`keep_links` on ``env``'s live UAVs now: ``thrust`` (n, 2) in ``env.live_index`` order, touching
-    UAVs exempt; what ``learned-links`` flies and what ``train --keep-links`` applies to the sampled thrust."""
+    UAVs exempt, each link held within :data:`HOLD` disk diameters too where ``compact``; what
+    ``learned-links`` (``learned-compact``) flies and what ``train --keep-links`` (``--compact-links``)
+    applies to the sampled thrust."""
     live = env.live_index
     if len(live) < 2:
         return np.asarray(thrust, dtype=float)
@@ -189,5 +190,6 @@ def kept_thrust(
     pos = positions[live]
     touching = np.zeros(len(live), dtype=bool)
     touching[collision_pairs(pos, env.scenario.body_radius + CONTACT / 2).ravel()] = True
-    rc = env.scenario.comm_range
-    return keep_links(pos, velocities[live], env.graph.labels, thrust, rc, model, touching, hold)
+    s = env.scenario
+    hold = HOLD * 2.0 * s.coverage_radius if compact else np.inf
+    return keep_links(pos, velocities[live], env.graph.labels, thrust, s.comm_range, model, touching, hold)

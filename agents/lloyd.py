@@ -115,6 +115,14 @@ def spanning_forest(
     return np.array(order, dtype=np.int64), parent
 
 
+def longest_link(pos: np.ndarray) -> float:
+    """The longest link of the minimum spanning tree of all of ``pos`` (n, 2), every pair linkable; 0 for one
+    UAV. How far a swarm stretches: its links cannot all be shorter."""
+    _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
+    child = np.flatnonzero(parent >= 0)
+    return float(np.hypot(*(pos[child] - pos[parent[child]]).T).max()) if len(child) else 0.0
+
+
 def _separate(pos: np.ndarray, eps: float = 1e-4) -> np.ndarray:
     """Nudge coincident points apart (deterministically) so a Voronoi diagram exists."""
     pos = np.asarray(pos, dtype=float).copy()

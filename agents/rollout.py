@@ -19,7 +19,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import OBS_SLICES
 from sandbox.core.world import ACTION_VECTORS
 
-from .links import HOLD, kept_thrust
+from .links import kept_thrust
 from .lloyd import step_model
 from .maddpg import ACTION_COUNT, soft_to_thrust
 from .rewards import (
@@ -69,7 +69,7 @@ class Episode:
         self.env, self.rng, self.m, self.gamma, self.pull = env, rng, max_agents, gamma, pull
         self.collision_cost = collision_cost
         self.model = step_model(env.scenario.dt) if keep_links else None
-        self.hold = HOLD * 2.0 * env.scenario.coverage_radius if compact else np.inf
+        self.compact = compact
         self.obs_d, _ = env.reset(seed=int(rng.integers(2**31)))
         n = len(env.possible_agents)
         self.kill_step = int(rng.integers(20, 130)) if (rng.random() < failure_prob and n > 2) else -1
@@ -119,7 +119,7 @@ class Episode:
         gap_before = self._gap_before() if self.option.gap else None  # by UAV index
         if self.model is not None:
             live = self.env.live_index
-            thrust[live] = kept_thrust(self.env, thrust[live], self.model, self.hold)
+            thrust[live] = kept_thrust(self.env, thrust[live], self.model, self.compact)
         pull = self.option.pull_to is not None and len(self.idx) > 0
         next_d, rew_d, term_d, _, info_d = self.env.step({f"uav_{i}": thrust[i] for i in self.idx})
         next_obs = np.zeros((self.m, self.size), dtype=np.float32)

@@ -183,9 +183,17 @@ def train(
             env, label = pick_env()
             ep_start = time.perf_counter()
             ep = Episode(
-                env, rng, m, cfg.failure_prob, cfg.reward, cfg.add_prob, cfg.gamma, cfg.pull, cfg.keep_links,
+                env,
+                rng,
+                m,
+                cfg.failure_prob,
+                cfg.reward,
+                cfg.add_prob,
+                cfg.gamma,
+                cfg.pull,
+                cfg.keep_links,
                 compact=cfg.compact_links,
-            )  # fmt: skip
+            )
             diag = dict.fromkeys(MADDPG_FIELDS[1:], 0.0) | {"n": 0}
             while not ep.done:
                 # collect: the shared actor's Gumbel-softmax weights for every live slot

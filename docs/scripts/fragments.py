@@ -263,18 +263,15 @@ def best_after(scenario: str, policy: str, actor: str | None = None, episodes: i
     """:func:`best`'s ascent (one group, any links) started from where ``policy`` ends each of ``episodes``
     episodes seeded 0, 1, ...: a ceiling never under the flights it starts from, and how far each flight's
     end is from a placement it can be improved to. The target must be fixed (the same at every reset)."""
+    from agents.evaluate import run_episode
     from agents.policies import make_policy
 
     sc = load(scenario)
     env = CoverageEnv(sc, reward_path="exact")
     pol, r, top = make_policy(policy, env, None if actor in (None, "-") else actor, seed=0), sc.coverage_radius, 0.0
     for seed in range(int(episodes)):
-        obs, _ = env.reset(seed=seed)
-        pol.reset(env, seed)
-        while env.agents:
-            obs, *_ = env.step(pol.act(env, obs))
+        flown = run_episode(env, pol, seed)["coverage"]
         target = env.target
-        flown = env.metrics()["connected_coverage"]
         x, v = _ascend(
             env.world.positions()[env.live_index].ravel(),
             lambda y, t=target: _best_component(y.reshape(-1, 2), t, r, np.inf),
@@ -309,35 +306,32 @@ def stretch(scenario: str, policy: str, actor: str | None = None, episodes: int 
     it (under half), and the longest link's mean share in each kind of ending; then the mean distance from a
     UAV to its nearest neighbour at the end, in disk diameters (under 1: disks overlap), the collisions a
     step and the connected coverage's share of the limit."""
-    from agents.lloyd import spanning_forest
+    from agents.evaluate import run_episode
+    from agents.lloyd import longest_link
     from agents.policies import make_policy
 
     sc = load(scenario)
     env = CoverageEnv(sc, reward_path="exact")
     pol, r = make_policy(policy, env, None if actor in (None, "-") else actor, seed=0), sc.coverage_radius
     kinds: dict[str, list[float]] = {"in": [], "edge": [], "off": []}
-    spacing, hits, share = [], 0, []
+    spacing, hits, share = [], [], []
     for seed in range(int(episodes)):
-        obs, _ = env.reset(seed=seed)
-        pol.reset(env, seed)
-        while env.agents:
-            obs, *_ = env.step(pol.act(env, obs))
-            hits += env.metrics()["collisions"]
+        res = run_episode(env, pol, seed)
+        hits.append(res["collisions"])
+        share.append(res["coverage"] / res["final_limit"])
         pos = env.world.positions()[env.live_index]
         gaps = np.hypot(*(pos[:, None] - pos[None]).transpose(2, 0, 1)) + np.diag(np.full(len(pos), np.inf))
         spacing.append(gaps.min(axis=1).mean() / (2 * r) if len(pos) > 1 else np.nan)
-        share.append(env.metrics()["connected_coverage"] / coverage_limit(len(pos), r, env.target.area))
         disks = shapely.buffer(shapely.points(pos), r, quad_segs=32)
         on = shapely.area(shapely.intersection(disks, env.target)) / shapely.area(disks)
-        _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
-        child = np.flatnonzero(parent >= 0)
-        longest = float(np.hypot(*(pos[child] - pos[parent[child]]).T).max()) / sc.comm_range if len(child) else 0.0
-        kinds["off" if on.min() < 0.5 else "edge" if on.min() < 0.98 else "in"].append(longest)
+        kinds["off" if on.min() < 0.5 else "edge" if on.min() < 0.98 else "in"].append(
+            longest_link(pos) / sc.comm_range
+        )
     out = {k: len(v) for k, v in kinds.items()}
     print(f"{scenario}, {policy}: " + "; ".join(
         f"{len(v)} of {episodes} {k} (longest link {100 * np.mean(v):.0f}% of the range)" if v else f"0 {k}"
         for k, v in kinds.items()))  # fmt: skip
-    print(f"  nearest neighbour {np.mean(spacing):.2f} disk diameters, {hits / (int(episodes) * sc.max_steps):.2f} "
+    print(f"  nearest neighbour {np.mean(spacing):.2f} disk diameters, {np.mean(hits):.2f} "
           f"collisions a step, {100 * np.mean(share):.1f}% of the limit")  # fmt: skip
     return out
 

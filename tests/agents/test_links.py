@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from agents.links import HOLD, SLACK, LinkKeptPolicy, keep_links
-from agents.lloyd import predicted, spanning_forest, step_model
+from agents.lloyd import longest_link, predicted, spanning_forest, step_model
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
 from sandbox.core.graph import comm_graph, components
@@ -100,10 +100,7 @@ def _longest_links(policy, steps=60):
     out = []
     for _ in range(steps):
         obs, *_ = env.step(policy.act(env, obs))
-        pos = env.world.positions()
-        _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
-        child = np.flatnonzero(parent >= 0)
-        out.append(np.hypot(*(pos[child] - pos[parent[child]]).T).max())
+        out.append(longest_link(env.world.positions()))
     return np.array(out)
 
 

@@ -186,3 +186,10 @@ def test_cocircular_points_still_partition_the_target():
     assert len(cells) == len(COCIRCULAR) and all(c.is_valid for c in cells)
     assert sum(c.area for c in cells) == pytest.approx(target.area, rel=1e-9)
     assert shapely.union_all(cells).symmetric_difference(target).area < 1e-9
+
+
+def test_longest_link_is_the_minimum_spanning_trees_longest_edge():
+    from agents.lloyd import longest_link
+
+    pos = np.array([[0.0, 0.0], [0.2, 0.0], [0.7, 0.0], [0.2, 0.3]])  # tree links 0.2, 0.3 and 0.5
+    assert longest_link(pos) == pytest.approx(0.5) and longest_link(pos[:1]) == 0.0

@@ -62,7 +62,7 @@ def test_keep_links_flies_the_asked_thrust_through_the_link_rule():
 
 
 def test_compact_keep_links_holds_each_link_within_3r_as_learned_compact_flies():
-    from agents.lloyd import spanning_forest
+    from agents.lloyd import longest_link
     from agents.rollout import thrust_to_weights
 
     grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(8))
@@ -76,10 +76,7 @@ def test_compact_keep_links_holds_each_link_within_3r_as_learned_compact_flies()
             pos = ep.env.world.state()[0]
             away = pos - pos.mean(axis=0)
             ep.step(thrust_to_weights(away / np.maximum(np.hypot(*away.T), 1e-9)[:, None]))
-            pos = ep.env.world.state()[0]
-            _, parent = spanning_forest(pos, np.inf, np.zeros(len(pos), dtype=int))
-            child = np.flatnonzero(parent >= 0)
-            out.append(np.hypot(*(pos[child] - pos[parent[child]]).T).max())
+            out.append(longest_link(ep.env.world.state()[0]))
         return np.array(out)
 
     assert longest(False)[-10:].min() > 0.45 and longest(True).max() <= 0.36 + 0.005
