@@ -11,7 +11,7 @@ as far as the free slots allow).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,6 +34,9 @@ from .rewards import (
     square_distances,
     target_points,
 )
+
+if TYPE_CHECKING:
+    from .config import TrainConfig
 
 #: The most UAVs one training episode adds (slots for them: ``max_agents`` beyond the swarm).
 MAX_ADDED = 4
@@ -86,6 +89,23 @@ class Episode:
         self._gap_after: dict[int, float] | None = None  # meet-gap's potentials after the last step
         if self.option.difference:  # the difference reward's points, which the pulls' holes are counted on too
             self.points = target_points(env)
+
+    @classmethod
+    def for_run(cls, env: CoverageEnv, rng: np.random.Generator, max_agents: int, cfg: TrainConfig) -> Episode:
+        """An episode of ``env`` with a training run's options (failures, additions, reward, links kept, costs)."""
+        return cls(
+            env,
+            rng,
+            max_agents,
+            cfg.failure_prob,
+            cfg.reward,
+            cfg.add_prob,
+            cfg.gamma,
+            cfg.pull,
+            cfg.keep_links,
+            cfg.collision_cost,
+            cfg.compact_links,
+        )
 
     @property
     def done(self) -> bool:

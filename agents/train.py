@@ -182,18 +182,7 @@ def train(
             algo.set_lr(cfg.lr + (cfg.lr_final - cfg.lr) * episode / max(1, cfg.episodes - 1))
             env, label = pick_env()
             ep_start = time.perf_counter()
-            ep = Episode(
-                env,
-                rng,
-                m,
-                cfg.failure_prob,
-                cfg.reward,
-                cfg.add_prob,
-                cfg.gamma,
-                cfg.pull,
-                cfg.keep_links,
-                compact=cfg.compact_links,
-            )
+            ep = Episode.for_run(env, rng, m, cfg)
             diag = dict.fromkeys(MADDPG_FIELDS[1:], 0.0) | {"n": 0}
             while not ep.done:
                 # collect: the shared actor's Gumbel-softmax weights for every live slot

@@ -240,22 +240,7 @@ def train_mappo(
             t_roll = time.perf_counter()
             picked = [pick_env(e) for e in range(k)]
             m = max(env.scenario.count for env, _ in picked) + (MAX_ADDED if cfg.add_prob else 0)
-            episodes = [
-                Episode(
-                    env,
-                    rng,
-                    m,
-                    cfg.failure_prob,
-                    cfg.reward,
-                    cfg.add_prob,
-                    cfg.gamma,
-                    cfg.pull,
-                    cfg.keep_links,
-                    cfg.collision_cost,
-                    cfg.compact_links,
-                )
-                for env, _ in picked
-            ]
+            episodes = [Episode.for_run(env, rng, m, cfg) for env, _ in picked]
             roll = collect(episodes, algo.act, rng, teacher, cfg.teacher_limit)
             steps = sum(ep.t for ep in episodes)
             total_steps += steps
