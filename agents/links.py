@@ -1,4 +1,4 @@
-"""``learned-links`` and ``learned-compact``: a learned actor flown with its comm links kept.
+"""``learned-links``, ``learned-compact`` and ``learned-compact-small``: a learned actor flown with its comm links kept.
 
 The learned actors learn to stay connected only through the reward, and at
 the edge of the comm range a link can break for a step or for good: on
@@ -30,6 +30,14 @@ swarm, spaced under 2r, is not held at all. What the hold costs: a link
 across a gap of the target wider than 3r, and a long thin swarm, which
 the actor keeps pushing apart, bunches under 2r against it (which is why
 ``learned-links`` stays the default).
+
+``learned-compact-small`` holds the links within 3r only while the swarm
+has at most :data:`SMALL` live UAVs, and flies as ``learned-links`` above
+that: the hold lifts the 3-UAV band cells and costs the swarms of 12 and
+more, and between the two the flights found no difference that counts
+(docs/training.md, "The 3r hold for small swarms only"). The swarm is
+counted every step, so a swarm that grows past :data:`SMALL` is let go,
+and one cut down to it is held.
 """
 
 from __future__ import annotations
@@ -53,6 +61,8 @@ SLACK = 0.01
 CONTACT = 0.01
 #: ``learned-compact``'s longest link, in disk diameters (2r)
 HOLD = 1.5
+#: the most live UAVs ``learned-compact-small`` holds within 3r
+SMALL = 8
 
 
 def keep_links(
@@ -136,13 +146,20 @@ def _leaving(nxt: np.ndarray, rest: np.ndarray, labels: np.ndarray, safe: float)
     return leaving, roots
 
 
-class LinkKeptPolicy:
-    """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`;
-    ``compact``: its links held within :data:`HOLD` disk diameters too (``learned-compact``)."""
+#: each link-keeping policy's name and the most live UAVs it holds within 3r
+HELD_UPTO = {"learned-links": 0, "learned-compact": np.inf, "learned-compact-small": SMALL}
 
-    def __init__(self, inner: LearnedPolicy, compact: bool = False) -> None:
-        self.inner, self.compact = inner, compact
-        self.name = self.label = "learned-compact" if compact else "learned-links"
+
+class LinkKeptPolicy:
+    """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`,
+    flown as ``name`` (:data:`HELD_UPTO`): with the links held within :data:`HOLD` disk diameters too while
+    the swarm has no more live UAVs than that policy holds."""
+
+    def __init__(self, inner: LearnedPolicy, name: str = "learned-links") -> None:
+        if name not in HELD_UPTO:
+            raise ValueError(f"{name!r} is not one of {', '.join(HELD_UPTO)}")
+        self.inner, self.upto = inner, HELD_UPTO[name]
+        self.name = self.label = name
         self._model: tuple[float, float, float, float, float] | None = None
         self._dt: float | None = None
 
@@ -172,7 +189,7 @@ class LinkKeptPolicy:
         if len(names) < 2 or not acts:
             return acts
         thrust = np.array([np.asarray(acts.get(a, np.zeros(2)), dtype=float) for a in names])
-        kept = kept_thrust(env, thrust, self._model, self.compact)
+        kept = kept_thrust(env, thrust, self._model, len(names) <= self.upto)
         return {a: kept[k].astype(np.float32) for k, a in enumerate(names) if a in acts}
 
 

@@ -22,13 +22,14 @@ POLICIES = (
     "learned-rally",
     "learned-links",
     "learned-compact",
+    "learned-compact-small",
     "lloyd",
     "lloyd-fine",
     "random",
     "idle",
 )
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
-ACTOR_POLICIES = ("learned", "learned-rally", "learned-links", "learned-compact")
+ACTOR_POLICIES = ("learned", "learned-rally", "learned-links", "learned-compact", "learned-compact-small")
 
 
 class Policy(Protocol):
@@ -137,10 +138,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .rally import RallyPolicy
 
         return RallyPolicy(LearnedPolicy.from_checkpoint(actor))
-    if name in ("learned-links", "learned-compact"):  # a learned actor (the default unless ``actor``) that keeps
-        from .links import LinkKeptPolicy  # its comm links, compact: each within 3r too
+    if name in ("learned-links", "learned-compact", "learned-compact-small"):  # a learned actor (the default
+        from .links import LinkKeptPolicy  # unless ``actor``) that keeps its comm links, compact: each within 3r too
 
-        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor), compact=name == "learned-compact")
+        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor), name)
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -1,9 +1,10 @@
-"""``learned-links`` and ``learned-compact``: an actor's thrust kept within its spanning-tree links (agents/links.py)."""
+"""``learned-links``, ``learned-compact`` and ``learned-compact-small``: an actor's thrust kept within its spanning-tree
+links (agents/links.py)."""
 
 import numpy as np
 import pytest
 
-from agents.links import HOLD, SLACK, LinkKeptPolicy, keep_links
+from agents.links import HOLD, SLACK, SMALL, LinkKeptPolicy, keep_links
 from agents.lloyd import longest_link, predicted, spanning_forest, step_model
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
@@ -91,26 +92,30 @@ def test_a_uav_touching_another_flies_as_the_actor_asks():
     assert np.array_equal(keep_links(pos, vel, labels, thrust, 0.5, MODEL, touching)[1], thrust[1])
 
 
-def _longest_links(policy, steps=60):
-    """The longest spanning-tree link of 8 UAVs on ``default`` (r 0.12, range 0.5), each step, under ``policy``."""
-    grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(8))
-    env = CoverageEnv(load("default").with_changes(spawn=grid))
+def _longest_links(policy, steps=60, n=8, kill_at=None):
+    """The longest spanning-tree link of ``n`` UAVs on ``default`` (r 0.12, range 0.5), each step, under ``policy``;
+    ``kill_at``: the step before which the last UAV is killed."""
+    grid = tuple((0.15 * (k % 4) - 0.2, 0.15 * (k // 4)) for k in range(n))
+    env = CoverageEnv(load("default").with_changes(count=n, spawn=grid))
     obs, _ = env.reset(seed=0)
     policy.reset(env, seed=0)
     out = []
-    for _ in range(steps):
+    for t in range(steps):
+        if t == kill_at:
+            env.kill(f"uav_{n - 1}")
+            obs = env.observe_all()
         obs, *_ = env.step(policy.act(env, obs))
-        out.append(longest_link(env.world.positions()))
+        out.append(longest_link(env.world.positions()[env.live_index]))
     return np.array(out)
 
 
 def test_compact_links_hold_a_scattering_swarm_within_3r_where_kept_links_let_it_stretch_to_the_range():
     assert HOLD * 2 * 0.12 == pytest.approx(0.36)
     stretched = _longest_links(LinkKeptPolicy(Scatter()))
-    compact = _longest_links(LinkKeptPolicy(Scatter(), compact=True))
+    compact = _longest_links(LinkKeptPolicy(Scatter(), "learned-compact"))
     assert stretched[-20:].min() > 0.45  # the range less its slack is 0.495
     assert compact.max() <= 0.36 + 0.005 and compact[-20:].min() > 0.33  # held at 3r, and spread up to it
-    assert LinkKeptPolicy(Scatter(), compact=True).name == "learned-compact"
+    assert LinkKeptPolicy(Scatter(), "learned-compact").name == "learned-compact"
 
 
 def test_a_compact_group_spaced_under_its_hold_flies_as_asked():
@@ -122,3 +127,22 @@ def test_a_compact_group_spaced_under_its_hold_flies_as_asked():
     apart = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # flying apart: held at 0.36, not at the range
     assert np.array_equal(keep_links(pos, vel, labels, apart, 0.5, MODEL), apart)
     assert not np.array_equal(keep_links(pos, vel, labels, apart, 0.5, MODEL, hold=0.36), apart)
+
+
+def test_compact_small_holds_a_swarm_of_up_to_SMALL_and_lets_a_larger_one_stretch():
+    def flown(name, n, kill_at=None):
+        return _longest_links(LinkKeptPolicy(Scatter(), name), steps=40, n=n, kill_at=kill_at)
+
+    assert SMALL == 8
+    small, large = flown("learned-compact-small", 8), flown("learned-compact-small", 9)
+    assert np.array_equal(small, flown("learned-compact", 8))  # up to SMALL: the 3r hold, step for step
+    assert np.array_equal(large, flown("learned-links", 9))  # above it: the comm range alone, step for step
+    assert small.max() <= 0.36 + 0.005 and large[-10:].min() > 0.45
+    cut = flown("learned-compact-small", 9, kill_at=20)  # counted every step: cut to 8, the swarm is held
+    assert np.array_equal(cut[:20], large[:20]) and cut[19] > 0.45
+    assert cut[-5:].max() <= 0.36 + 0.005
+
+
+def test_an_unknown_link_policy_is_refused():
+    with pytest.raises(ValueError, match="'learned-tight' is not one of learned-links, learned-compact"):
+        LinkKeptPolicy(Scatter(), "learned-tight")
