@@ -102,9 +102,10 @@ def check_actor(names: list[str], actor: str | None) -> None:
 
 
 def default_policy() -> str:
-    """``learned-links``: the default bundled actor (assets/default_actor.pt) flown with its comm links kept
-    (agents/links.py; chosen by the rule registered in docs/training.md, "Keeping the links at flight time")."""
-    return "learned-links"
+    """``learned-compact-small``: the default bundled actor (assets/default_actor.pt) flown with its comm links
+    kept, each within 3r too while the swarm has at most 8 live UAVs (agents/links.py; chosen by the rule
+    registered in docs/training.md, "Keeping the links at flight time" and "The 3r hold for small swarms only")."""
+    return "learned-compact-small"
 
 
 def bundled_twin(name: str) -> str | None:
