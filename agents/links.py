@@ -147,7 +147,7 @@ def _leaving(nxt: np.ndarray, rest: np.ndarray, labels: np.ndarray, safe: float)
 
 
 #: each link-keeping policy's name and the most live UAVs it holds within 3r
-HELD_UPTO = {"learned-links": 0, "learned-compact": np.inf, "learned-compact-small": SMALL}
+HELD_UPTO = {"learned-links": 0, "learned-compact": np.inf, "learned-compact-small": SMALL, "learned-sym": SMALL}
 
 
 class LinkKeptPolicy:

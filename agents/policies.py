@@ -23,13 +23,21 @@ POLICIES = (
     "learned-links",
     "learned-compact",
     "learned-compact-small",
+    "learned-sym",
     "lloyd",
     "lloyd-fine",
     "random",
     "idle",
 )
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
-ACTOR_POLICIES = ("learned", "learned-rally", "learned-links", "learned-compact", "learned-compact-small")
+ACTOR_POLICIES = (
+    "learned",
+    "learned-rally",
+    "learned-links",
+    "learned-compact",
+    "learned-compact-small",
+    "learned-sym",
+)
 
 
 class Policy(Protocol):
@@ -143,6 +151,11 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .links import LinkKeptPolicy  # unless ``actor``) that keeps its comm links, compact: each within 3r too
 
         return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor), name)
+    if name == "learned-sym":  # the actor averaged over the square's symmetries, flown as learned-compact-small
+        from .links import LinkKeptPolicy
+        from .symmetric import SymmetricPolicy
+
+        return LinkKeptPolicy(SymmetricPolicy(LearnedPolicy.from_checkpoint(actor)), name)
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 21 to 25 (those of sets 13-20 are in :mod:`drawn_shapes`), and
+"""The drawn shapes of held-out sets 21 to 26 (those of sets 13-20 are in :mod:`drawn_shapes`), and
 :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes, comm range)."""
 
 from __future__ import annotations
@@ -233,6 +233,53 @@ def _swiss() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]
     return _rings(shapely.difference(shapely.box(-0.75, -0.75, 0.75, 0.75), shapely.union_all(holes)))
 
 
+def _figure_eight() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """Two rings 0.4 out and 0.22 in, centred 0.38 north and south of the origin, overlapping: two holes."""
+    rings = [
+        shapely.difference(shapely.Point(0, y).buffer(0.4, quad_segs=12), shapely.Point(0, y).buffer(0.22))
+        for y in (-0.38, 0.38)
+    ]
+    return _rings(shapely.union_all(rings))
+
+
+def _letter_k() -> list[tuple[float, float]]:
+    """A K: a bar 0.22 wide from -0.8 to 0.8 on the west, two arms 0.2 wide from its middle to the north-east
+    and south-east corners."""
+    bar = shapely.box(-0.6, -0.8, -0.38, 0.8)
+    arms = [shapely.LineString([(-0.45, 0.0), (0.55, y)]).buffer(0.1, cap_style="flat") for y in (0.8, -0.8)]
+    return _outline(shapely.union_all([bar, *arms]))
+
+
+def _tri_holes() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A triangle (corners 0.85 from its centre, one north) with a round hole of radius 0.13 0.4 toward each corner."""
+    corners = [(0.85 * math.cos(a), 0.85 * math.sin(a)) for a in (math.pi / 2 + k * 2 * math.pi / 3 for k in range(3))]
+    holes = [shapely.Point(0.47 * x, 0.47 * y).buffer(0.13, quad_segs=8) for x, y in corners]
+    return _rings(shapely.difference(shapely.Polygon(corners), shapely.union_all(holes)))
+
+
+def _anchor() -> list[tuple[float, float]]:
+    """A shank 0.14 wide from -0.55 to 0.7, a stock 0.8 by 0.14 across its top, and a lower half ring 0.6 out
+    and 0.44 in centred 0.05 south of its top."""
+    shank, stock = shapely.box(-0.07, -0.55, 0.07, 0.7), shapely.box(-0.4, 0.5, 0.4, 0.64)
+    ring = shapely.difference(shapely.Point(0, 0.05).buffer(0.6, quad_segs=16), shapely.Point(0, 0.05).buffer(0.44))
+    arc = shapely.intersection(ring, shapely.box(-1, -1, 1, 0.05))
+    return _outline(shapely.union_all([shank, stock, arc]))
+
+
+def _l_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An L (1.5 tall, 1.4 wide, arms 0.7 thick) with an L-shaped hole that leaves a band 0.18 wide all round."""
+    outer = shapely.union(shapely.box(-0.75, -0.75, -0.05, 0.75), shapely.box(-0.75, -0.75, 0.65, -0.05))
+    return _rings(shapely.difference(outer, outer.buffer(-0.18, join_style="mitre")))
+
+
+def _pin() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A map pin: a disk of radius 0.45 centred 0.3 north with a hole of radius 0.18, on a point 0.85 south."""
+    head = shapely.union(
+        shapely.Point(0, 0.3).buffer(0.45, quad_segs=12), shapely.Polygon([(-0.36, 0.03), (0.36, 0.03), (0, -0.85)])
+    )
+    return _rings(shapely.difference(head, shapely.Point(0, 0.3).buffer(0.18, quad_segs=8)))
+
+
 #: held-out set 21's six shapes, drawn for it, as :data:`NEW_SHAPES`
 SET21_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "peanut": (_peanut(), [], 0.35),
@@ -279,5 +326,17 @@ SET25_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "chain": (*_chain(), 0.4),
     "swiss": (*_swiss(), 0.5),
 }
+#: held-out set 26's six shapes, drawn for it, as :data:`NEW_SHAPES`
+SET26_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "figure-eight": (*_figure_eight(), 0.4),
+    "letter-k": (_letter_k(), [], 0.4),
+    "tri-holes": (*_tri_holes(), 0.5),
+    "anchor": (_anchor(), [], 0.35),
+    "l-frame": (*_l_frame(), 0.45),
+    "pin": (*_pin(), 0.45),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES, 24: SET24_SHAPES, 25: SET25_SHAPES}
+DRAWN = {
+    **EARLIER, 21: SET21_SHAPES, 22: SET22_SHAPES, 23: SET23_SHAPES, 24: SET24_SHAPES, 25: SET25_SHAPES,
+    26: SET26_SHAPES,
+}  # fmt: skip

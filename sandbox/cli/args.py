@@ -121,7 +121,7 @@ def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> N
         "--actor",
         default=None,
         metavar="PATH",
-        help="checkpoint for --policy learned, learned-rally, learned-links, learned-compact or learned-compact-small",
+        help="checkpoint for --policy learned, learned-rally, learned-links, learned-compact, learned-compact-small or learned-sym",
     )
 
 

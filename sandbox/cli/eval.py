@@ -20,7 +20,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--actor",
         default=None,
         metavar="PATH",
-        help="checkpoint for --policy learned or learned-rally/-links/-compact/-compact-small (default: the bundled actor)",
+        help="checkpoint for --policy learned or learned-rally/-links/-compact/-compact-small/-sym (default: the bundled actor)",
     )
     p.add_argument("--episodes", type=int, default=20, help="episodes to run, 1..10000 (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (>= 0); episode e uses seed+e")

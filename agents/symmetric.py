@@ -1,0 +1,108 @@
+"""A learned actor flown as the mean of its views under the square's eight symmetries.
+
+A trained actor is not equivariant: nothing in its training makes its
+thrust turn with the world. On a target that is the same after a half
+turn, ZF6 soup's swarm still crowds whichever end lies west (docs/training.md,
+"A westward drift"). :class:`SymmetricPolicy` flies, for each UAV, the mean
+over the eight symmetries ``g`` of the square (turns by 0, 90, 180 and 270
+degrees, each with and without a mirror) of ``g^-1 thrust(T_g o)``: the
+actor's thrust for the observation ``o`` as the same UAV would see it in
+the world turned by ``g``, turned back. ``T_g`` (:func:`view_maps`) turns
+every vector of the observation (its own position and velocity, the
+target's centroid, the neighbours' offsets and velocities, the meeting
+point, its cell's centroid), the target's bounding box, and the eight
+directions of the target sensor and the sectors of the gap and open views;
+the rest are scalars. Because the ``T_g`` form a group, the thrust flown is
+exactly equivariant under them: turn a UAV's view by ``g`` and its thrust
+turns by ``g`` (tests in ``tests/agents/test_symmetric.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import torch
+
+from sandbox.core.env import CoverageEnv
+from sandbox.core.observation import GAP_BANDS, GAP_SECTORS, OBS_SIZE, OBS_SLICES, SENSOR_DIRS, SENSOR_RINGS
+
+from .learned import LearnedPolicy
+
+_TURN = np.array([[0, -1], [1, 0]])
+_MIRROR = np.array([[-1, 0], [0, 1]])
+#: the square's eight symmetries as 2x2 signed permutation matrices: turns by 0-270 degrees, then each mirrored
+D4 = np.array([np.linalg.matrix_power(_TURN, k) @ m for m in (np.eye(2, dtype=int), _MIRROR) for k in range(4)])
+#: the observation's 2-vectors (x, y pairs) that turn with the world
+VECTORS = ("self_pos", "self_vel", "target_centroid", "meeting_point", "cell_centroid")
+
+
+def _directions(m: np.ndarray, count: int, offset: float) -> np.ndarray:
+    """Where each of ``count`` directions (from east, counter-clockwise, the k-th at ``(k + offset)`` steps of
+    360/count degrees) goes under ``m``: the index of its image."""
+    step = 2 * math.pi / count
+    ang = (np.arange(count) + offset) * step
+    img = np.stack([np.cos(ang), np.sin(ang)], axis=1) @ m.T
+    return np.round(np.mod(np.arctan2(img[:, 1], img[:, 0]), 2 * math.pi) / step - offset).astype(int) % count
+
+
+def view_maps(m: np.ndarray, size: int = OBS_SIZE) -> tuple[np.ndarray, np.ndarray]:
+    """``(src, sign)`` with ``T_g o = o[..., src] * sign`` for the symmetry ``m`` (one of :data:`D4`): each
+    column of the turned view is a column of the view, its sign flipped where a coordinate's is."""
+    src, sign = np.arange(size), np.ones(size)
+
+    def vector(start: int) -> None:
+        for i in range(2):
+            j = int(np.flatnonzero(m[i])[0])
+            src[start + i], sign[start + i] = start + j, m[i, j]
+
+    for key in VECTORS:
+        vector(OBS_SLICES[key].start)
+    b = OBS_SLICES["target_box"].start  # xmin, ymin, xmax, ymax: a negated axis swaps its min and max
+    for i in range(2):
+        j = int(np.flatnonzero(m[i])[0])
+        lo, hi = (b + j, b + 2 + j) if m[i, j] > 0 else (b + 2 + j, b + j)
+        src[b + i], src[b + 2 + i], sign[b + i], sign[b + 2 + i] = lo, hi, m[i, j], m[i, j]
+    nb = OBS_SLICES["neighbours"].start
+    for k in range((OBS_SLICES["neighbours"].stop - nb) // 5):  # dx, dy, dvx, dvy, present per slot
+        vector(nb + 5 * k)
+        vector(nb + 5 * k + 2)
+    sensor = _directions(m, SENSOR_DIRS, 0.0)  # sample points at k x 45 degrees, one ring after another
+    s0 = OBS_SLICES["target_sensor"].start + 1
+    for ring in range(len(SENSOR_RINGS)):
+        src[s0 + ring * SENSOR_DIRS + sensor] = s0 + ring * SENSOR_DIRS + np.arange(SENSOR_DIRS)
+    sectors = _directions(m, GAP_SECTORS, 0.5)  # sector k spans k x 45 to (k + 1) x 45 degrees
+    bands = len(GAP_BANDS)
+    g0, o0 = OBS_SLICES["gaps"].start, OBS_SLICES["open_near"].start
+    for band in range(bands):
+        src[g0 + sectors * bands + band] = g0 + np.arange(GAP_SECTORS) * bands + band
+    src[o0 + sectors] = o0 + np.arange(GAP_SECTORS)
+    return src, sign
+
+
+class SymmetricPolicy(LearnedPolicy):
+    """A learned actor whose thrust is the mean of its eight turned views' thrusts, each turned back."""
+
+    def __init__(self, inner: LearnedPolicy) -> None:
+        super().__init__(inner.actor, inner.meta, inner.source)
+        self.name = self.label = "learned-sym"
+        maps = [view_maps(m) for m in D4]
+        self._src = torch.from_numpy(np.stack([s for s, _ in maps]))
+        self._sign = torch.from_numpy(np.stack([g for _, g in maps]).astype(np.float32))
+        self._back = torch.from_numpy(D4.astype(np.float32))  # row thrust @ m turns a turned thrust back
+
+    @torch.no_grad()
+    def symmetric_thrust(self, obs: np.ndarray) -> np.ndarray:
+        """(n, 2) the mean over :data:`D4` of each turned view's thrust, turned back, for ``obs`` (n, OBS_SIZE)."""
+        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
+        views = o[:, self._src].transpose(0, 1) * self._sign[:, None, :]  # (8, n, size)
+        thrust = self.actor.thrust(views)  # (8, n, 2), each in its turned frame
+        return torch.einsum("gni,gij->nj", thrust, self._back).div(len(D4)).numpy()
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        names = [a for a in env.agents if a in obs]
+        if not names:
+            return {}
+        thrust = self.symmetric_thrust(np.stack([obs[a] for a in names]))
+        return {a: thrust[k] for k, a in enumerate(names)}
