@@ -281,3 +281,19 @@ def test_steer_counts_no_thrust_for_an_idle_swarm_and_still_with_every_thrust_cu
     idle = np.mean([run_episode(env, make_policy("idle", env), k)["coverage"] for k in range(5)])
     assert line.endswith(f"{100 * idle / coverage_limit(s):.1f}% with thrusts under 2 made stay")
     assert float(line.split(": ")[1].split("%")[0]) > 90  # as flown it covers the target
+
+
+def test_drift_turns_a_target_and_counts_where_the_swarm_ends():
+    from sandbox.core.catalog import load
+
+    drift = _script("drift")
+    s = load("paper-exp1-n4").with_changes(max_steps=12)
+    quarter = drift.turned(s, drift.TURNS["quarter"])
+    assert np.isclose(quarter.target_polygon().area, s.target_polygon().area)
+    x0, y0, x1, y1 = s.target_polygon().bounds
+    assert np.allclose(quarter.target_polygon().bounds, (-y1, x0, -y0, x1))  # a quarter turn counter-clockwise
+    far = np.array([[-5.0, 0.0], [5.0, 0.0], [0.0, 50.0]])
+    counts = drift.counts_near(s, "lloyd", 2, far)
+    assert counts.sum() == 4 and counts[2] == 0  # each live UAV nearest one point; none nearest the far one
+    assert "share of the limit at steps 12" in drift.over_time(s, "lloyd", 1)
+    assert drift.main(["ends-near", "paper-exp1-n4", "lloyd", "1", "0,0", "half"]) == 2
