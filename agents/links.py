@@ -37,7 +37,8 @@ that: the hold lifts the 3-UAV band cells and costs the swarms of 12 and
 more, and between the two the flights found no difference that counts
 (docs/training.md, "The 3r hold for small swarms only"). The swarm is
 counted every step, so a swarm that grows past :data:`SMALL` is let go,
-and one cut down to it is held.
+and one cut down to it is held. ``learned-sym`` keeps the links of the
+actor flown over the square's symmetries (agents/symmetric.py) the same way.
 """
 
 from __future__ import annotations
