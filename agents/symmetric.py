@@ -27,6 +27,7 @@ import torch
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import GAP_BANDS, GAP_SECTORS, OBS_SIZE, OBS_SLICES, SENSOR_DIRS, SENSOR_RINGS
+from sandbox.core.world import ACTION_VECTORS
 
 from .learned import LearnedPolicy
 
@@ -91,6 +92,23 @@ class SymmetricPolicy(LearnedPolicy):
         self._src = torch.from_numpy(np.stack([s for s, _ in maps]))
         self._sign = torch.from_numpy(np.stack([g for _, g in maps]).astype(np.float32))
         self._back = torch.from_numpy(D4.astype(np.float32))  # row thrust @ m turns a turned thrust back
+        #: per symmetry, the action each turned view's action is in the world as it is (the four moves turn
+        #: back, stay and the step toward the meeting point are themselves)
+        self._acts = [np.arange(self.actor.actions) for _ in D4]
+        for perm, m in zip(self._acts, D4):
+            back = ACTION_VECTORS[:4] @ m  # each move's direction, turned back (row @ m = m^T column)
+            perm[:4] = [int(np.flatnonzero((ACTION_VECTORS[:4] == d).all(1))[0]) for d in back]
+
+    @torch.no_grad()
+    def weights(self, obs: np.ndarray) -> np.ndarray:
+        """The weights flown over the actions for each row of ``obs``: each turned view's weights, its moves
+        turned back, averaged over :data:`D4` (the inspector's bars; their mean thrust is the thrust flown)."""
+        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
+        views = (o[:, self._src].transpose(0, 1) * self._sign[:, None, :]).numpy()
+        out = np.zeros((len(o), self.actor.actions))
+        for view, perm in zip(views, self._acts):
+            out[:, perm] += super().weights(view)
+        return out / len(D4)
 
     @torch.no_grad()
     def symmetric_thrust(self, obs: np.ndarray) -> np.ndarray:

@@ -7,6 +7,7 @@ import torch
 from agents.learned import LearnedPolicy
 from agents.links import kept_thrust
 from agents.lloyd import step_model
+from agents.maddpg import mean_thrust
 from agents.policies import make_policy
 from agents.symmetric import D4, SymmetricPolicy, view_maps
 from sandbox.core.catalog import load
@@ -40,6 +41,18 @@ def test_the_flown_thrust_turns_with_the_view():
     with torch.no_grad():
         plain = policy.actor.thrust(torch.from_numpy(o)).numpy()
     assert not np.allclose(plain, base, atol=1e-3)  # the actor alone is not equivariant
+
+
+def test_the_inspector_shows_the_flown_weights_whose_mean_thrust_is_the_thrust_flown():
+    policy = SymmetricPolicy(LearnedPolicy.from_checkpoint(None))
+    o = RNG.normal(size=(6, OBS_SIZE)).astype(np.float32)
+    o[:, OBS_SLICES["fleet_share"]] = 0.5  # groups short of the fleet: the sixth step is on offer
+    w = policy.weights(o)
+    assert np.allclose(w.sum(1), 1.0) and w.shape == (6, policy.actor.actions)
+    with torch.no_grad():
+        flown = mean_thrust(torch.log(torch.from_numpy(w)), torch.from_numpy(o), policy.actor.toward).numpy()
+    assert np.allclose(flown, policy.symmetric_thrust(o), atol=1e-5)
+    assert not np.allclose(w, LearnedPolicy.weights(policy, o), atol=1e-3)  # not the actor's own weights
 
 
 def _observe(target, spawn):
