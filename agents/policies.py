@@ -110,10 +110,11 @@ def check_actor(names: list[str], actor: str | None) -> None:
 
 
 def default_policy() -> str:
-    """``learned-compact-small``: the default bundled actor (assets/default_actor.pt) flown with its comm links
-    kept, each within 3r too while the swarm has at most 8 live UAVs (agents/links.py; chosen by the rule
-    registered in docs/training.md, "Keeping the links at flight time" and "The 3r hold for small swarms only")."""
-    return "learned-compact-small"
+    """``learned-sym``: the default bundled actor (assets/default_actor.pt) flown as the mean of its views under
+    the square's eight symmetries (agents/symmetric.py), its comm links kept and held within 3r too while the
+    swarm has at most 8 live UAVs (agents/links.py); chosen by the rule registered in docs/training.md ("Keeping
+    the links at flight time", "The 3r hold for small swarms only" and "A westward drift")."""
+    return "learned-sym"
 
 
 def bundled_twin(name: str) -> str | None:

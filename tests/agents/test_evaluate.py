@@ -175,10 +175,9 @@ def test_the_end_state_check_counts_components_and_the_share_of_the_limit():
         assert both <= min(r["one_component_fraction"], r["at_recover_to_of_limit_fraction"])
 
 
-def test_eval_without_a_policy_flies_the_default_actor_with_links_kept_and_small_swarms_held(capsys):
+def test_eval_without_a_policy_flies_the_default_actor_over_the_square_symmetries(capsys):
     assert run_eval(["paper-exp1-n4", "--episodes", "1", "--json", "--fast"]) == 0
-    plain = json.loads(capsys.readouterr().out)
-    assert plain["policy"] == "learned-compact-small"
-    assert run_eval(["paper-exp1-n4", "--policy", "learned-compact", "--episodes", "1", "--json", "--fast"]) == 0
-    held = json.loads(capsys.readouterr().out)
-    assert plain["coverage_mean"] == held["coverage_mean"]  # 4 UAVs: held within 3r, as learned-compact flies
+    default = json.loads(capsys.readouterr().out)
+    assert default["policy"] == "learned-sym"
+    assert run_eval(["paper-exp1-n4", "--policy", "learned-sym", "--episodes", "1", "--json", "--fast"]) == 0
+    assert json.loads(capsys.readouterr().out)["coverage_mean"] == default["coverage_mean"]
