@@ -283,7 +283,7 @@ def test_steer_counts_no_thrust_for_an_idle_swarm_and_still_with_every_thrust_cu
     assert float(line.split(": ")[1].split("%")[0]) > 90  # as flown it covers the target
 
 
-def test_drift_turns_a_target_and_counts_where_the_swarm_ends():
+def test_drift_turns_a_target_and_counts_where_the_swarm_ends(capsys):
     from sandbox.core.catalog import load
 
     drift = _script("drift")
@@ -296,4 +296,6 @@ def test_drift_turns_a_target_and_counts_where_the_swarm_ends():
     counts = drift.counts_near(s, "lloyd", 2, far)
     assert counts.sum() == 4 and counts[2] == 0  # each live UAV nearest one point; none nearest the far one
     assert "share of the limit at steps 12" in drift.over_time(s, "lloyd", 1)
+    assert drift.main(["over-time", "paper-exp1-n4", "idle", "1", "40", "kill_random:step=35,count=2"]) == 0
+    assert "steps 30/40: 0.0 / 0.0%" in capsys.readouterr().out  # idle: nothing covered, alive or not
     assert drift.main(["ends-near", "paper-exp1-n4", "lloyd", "1", "0,0", "half"]) == 2
