@@ -72,10 +72,13 @@ class LearnedPolicy:
         return torch.isinf(self.actor.flown_logits(torch.from_numpy(np.asarray(obs, dtype=np.float32)))).numpy()
 
     @torch.no_grad()
+    def flown_thrust(self, obs: np.ndarray) -> np.ndarray:
+        """(n, 2) the thrust flown for each row of ``obs`` (a six-action actor's sixth step reads it)."""
+        return self.actor.thrust(torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()
+
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         names = [a for a in env.agents if a in obs]
         if not names:
             return {}
-        o = torch.from_numpy(np.stack([obs[a] for a in names]).astype(np.float32))
-        thrust = self.actor.thrust(o).numpy()  # a six-action actor's step reads o
+        thrust = self.flown_thrust(np.stack([obs[a] for a in names]))
         return {a: thrust[k] for k, a in enumerate(names)}

@@ -148,15 +148,12 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .rally import RallyPolicy
 
         return RallyPolicy(LearnedPolicy.from_checkpoint(actor))
-    if name in ("learned-links", "learned-compact", "learned-compact-small"):  # a learned actor (the default
-        from .links import LinkKeptPolicy  # unless ``actor``) that keeps its comm links, compact: each within 3r too
+    if name in ("learned-links", "learned-compact", "learned-compact-small", "learned-sym"):  # a learned actor
+        from .links import LinkKeptPolicy  # (the default unless ``actor``) that keeps its comm links (compact:
+        from .symmetric import SymmetricPolicy  # each within 3r too; sym: averaged over the square's symmetries)
 
-        return LinkKeptPolicy(LearnedPolicy.from_checkpoint(actor), name)
-    if name == "learned-sym":  # the actor averaged over the square's symmetries, flown as learned-compact-small
-        from .links import LinkKeptPolicy
-        from .symmetric import SymmetricPolicy
-
-        return LinkKeptPolicy(SymmetricPolicy(LearnedPolicy.from_checkpoint(actor)), name)
+        inner = LearnedPolicy.from_checkpoint(actor)
+        return LinkKeptPolicy(SymmetricPolicy(inner) if name == "learned-sym" else inner, name)
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -20,12 +20,10 @@ turns by ``g`` (tests in ``tests/agents/test_symmetric.py``).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import torch
 
-from sandbox.core.env import CoverageEnv
 from sandbox.core.observation import GAP_BANDS, GAP_SECTORS, OBS_SIZE, OBS_SLICES, SENSOR_DIRS, SENSOR_RINGS
 from sandbox.core.world import ACTION_VECTORS
 
@@ -99,28 +97,23 @@ class SymmetricPolicy(LearnedPolicy):
             back = ACTION_VECTORS[:4] @ m  # each move's direction, turned back (row @ m = m^T column)
             perm[:4] = [int(np.flatnonzero((ACTION_VECTORS[:4] == d).all(1))[0]) for d in back]
 
+    def _views(self, obs: np.ndarray) -> torch.Tensor:
+        """(8, n, size) the turned views of ``obs`` (n, size), one per symmetry of :data:`D4`."""
+        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
+        return o[:, self._src].transpose(0, 1) * self._sign[:, None, :]
+
     @torch.no_grad()
     def weights(self, obs: np.ndarray) -> np.ndarray:
         """The weights flown over the actions for each row of ``obs``: each turned view's weights, its moves
         turned back, averaged over :data:`D4` (the inspector's bars; their mean thrust is the thrust flown)."""
-        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
-        views = (o[:, self._src].transpose(0, 1) * self._sign[:, None, :]).numpy()
-        out = np.zeros((len(o), self.actor.actions))
-        for view, perm in zip(views, self._acts):
+        out = np.zeros((len(obs), self.actor.actions))
+        for view, perm in zip(self._views(obs).numpy(), self._acts):
             out[:, perm] += super().weights(view)
         return out / len(D4)
 
     @torch.no_grad()
-    def symmetric_thrust(self, obs: np.ndarray) -> np.ndarray:
-        """(n, 2) the mean over :data:`D4` of each turned view's thrust, turned back, for ``obs`` (n, OBS_SIZE)."""
-        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
-        views = o[:, self._src].transpose(0, 1) * self._sign[:, None, :]  # (8, n, size)
-        thrust = self.actor.thrust(views)  # (8, n, 2), each in its turned frame
+    def flown_thrust(self, obs: np.ndarray) -> np.ndarray:
+        """(n, 2) the mean over :data:`D4` of each turned view's thrust, turned back, for ``obs`` (n, OBS_SIZE);
+        what :meth:`LearnedPolicy.act` flies."""
+        thrust = self.actor.thrust(self._views(obs))  # (8, n, 2), each in its turned frame
         return torch.einsum("gni,gij->nj", thrust, self._back).div(len(D4)).numpy()
-
-    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
-        names = [a for a in env.agents if a in obs]
-        if not names:
-            return {}
-        thrust = self.symmetric_thrust(np.stack([obs[a] for a in names]))
-        return {a: thrust[k] for k, a in enumerate(names)}

@@ -35,9 +35,9 @@ def test_the_eight_views_form_the_square_symmetry_group():
 def test_the_flown_thrust_turns_with_the_view():
     policy = SymmetricPolicy(LearnedPolicy.from_checkpoint(None))
     o = RNG.normal(size=(6, OBS_SIZE)).astype(np.float32)
-    base = policy.symmetric_thrust(o)
+    base = policy.flown_thrust(o)
     for m in D4:
-        assert np.allclose(policy.symmetric_thrust(turned(o, m)), base @ m.T, atol=1e-6)
+        assert np.allclose(policy.flown_thrust(turned(o, m)), base @ m.T, atol=1e-6)
     with torch.no_grad():
         plain = policy.actor.thrust(torch.from_numpy(o)).numpy()
     assert not np.allclose(plain, base, atol=1e-3)  # the actor alone is not equivariant
@@ -51,7 +51,7 @@ def test_the_inspector_shows_the_flown_weights_whose_mean_thrust_is_the_thrust_f
     assert np.allclose(w.sum(1), 1.0) and w.shape == (6, policy.actor.actions)
     with torch.no_grad():
         flown = mean_thrust(torch.log(torch.from_numpy(w)), torch.from_numpy(o), policy.actor.toward).numpy()
-    assert np.allclose(flown, policy.symmetric_thrust(o), atol=1e-5)
+    assert np.allclose(flown, policy.flown_thrust(o), atol=1e-5)
     assert not np.allclose(w, LearnedPolicy.weights(policy, o), atol=1e-3)  # not the actor's own weights
 
 
@@ -85,7 +85,7 @@ def test_a_turned_world_is_seen_as_the_turned_view(k):
     assert np.allclose(turned(o, m)[:, OBS_SLICES["cell_centroid"]], ot[:, OBS_SLICES["cell_centroid"]], atol=0.1)
 
 
-def test_learned_sym_flies_the_symmetric_thrust_through_the_small_swarm_hold():
+def test_learned_sym_flies_the_flown_thrust_through_the_small_swarm_hold():
     env = CoverageEnv(load("paper-exp1-n4"))
     policy = make_policy("learned-sym", env)
     obs, _ = env.reset(seed=1)
@@ -93,7 +93,7 @@ def test_learned_sym_flies_the_symmetric_thrust_through_the_small_swarm_hold():
     assert policy.name == "learned-sym" and isinstance(policy.inner, SymmetricPolicy)
     for _ in range(20):
         names = [f"uav_{g}" for g in env.live_index.tolist()]
-        flown = policy.inner.symmetric_thrust(np.stack([obs[a] for a in names]))
+        flown = policy.inner.flown_thrust(np.stack([obs[a] for a in names]))
         want = kept_thrust(env, flown, step_model(env.scenario.dt), compact=True)  # 4 UAVs: held within 3r
         acts = policy.act(env, obs)
         assert np.allclose(np.stack([acts[a] for a in names]), want, atol=1e-6)
