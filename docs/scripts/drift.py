@@ -41,8 +41,8 @@ def turned(s: Scenario, m: np.ndarray) -> Scenario:
 def flights(s: Scenario, policy: str, n: int):
     """Per seed 0..n-1: (the connected coverage's share of the limit after each step, the live positions at the end)."""
     env = CoverageEnv(s)
+    pol = make_policy(policy, env)  # built once (a checkpoint loads once); reset seeds it for each episode
     for seed in range(n):
-        pol = make_policy(policy, env)
         obs, _ = env.reset(seed=seed)
         pol.reset(env, seed=seed)
         shares = []
