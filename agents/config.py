@@ -95,6 +95,7 @@ class TrainConfig:
     teacher_limit: float = 1.0  # the teacher labels the swarms whose limit (min(1, N pi r^2 / area)) is at least this
     anchor: str = ""  # MAPPO: a frozen actor file whose thrust the rows the teacher leaves are held to
     anchor_coef: float = 0.0  # weight of the squared gap to ``anchor``'s thrust (0: none)
+    symmetric: bool = False  # MAPPO: the policy's mean thrust is the actor's, averaged over the square's symmetries
 
     @classmethod
     def for_algo(cls, algo: str, **kw: object) -> TrainConfig:
@@ -216,6 +217,10 @@ class TrainConfig:
             raise UserError(f"--actions: unknown action set {self.actions!r} (choose from {', '.join(ACTION_MODES)})")
         if self.actions != "soft5" and (self.algo != "mappo" or self.dist != "gaussian"):
             raise UserError(f"--actions: {self.actions} is for --algo mappo with --dist gaussian")
+        if self.symmetric and (self.algo != "mappo" or self.dist != "gaussian"):
+            raise UserError(
+                "--symmetric: averages the Gaussian policy's mean thrust, so it is for --algo mappo --dist gaussian"
+            )
         if self.random_mix not in RANDOM_MIXES:
             raise UserError(f"--random-mix: unknown mix {self.random_mix!r} (choose from {', '.join(RANDOM_MIXES)})")
         if self.algo != "mappo" and self.eval_every:

@@ -18,14 +18,18 @@ from sandbox.core.scenario import Scenario
 from .evaluate import coverage_limit, run_episode
 from .learned import LearnedPolicy
 from .maddpg import Actor
+from .symmetric import SymmetricPolicy
 
 #: columns of ``eval.csv``
 EVAL_FIELDS = ("episode", "scenario", "coverage", "of_limit", "collisions")
 
 
-def evaluate_actor(actor: Actor, scenarios: dict[str, Scenario], episodes: int, episode: int) -> list[dict[str, Any]]:
-    """One row per scenario: the deterministic actor's mean figures over ``episodes`` seeded episodes."""
-    policy = LearnedPolicy(actor)
+def evaluate_actor(
+    actor: Actor, scenarios: dict[str, Scenario], episodes: int, episode: int, symmetric: bool = False
+) -> list[dict[str, Any]]:
+    """One row per scenario: the deterministic actor's mean figures over ``episodes`` seeded episodes (flown over
+    the square's symmetries, :class:`agents.symmetric.SymmetricPolicy`, with ``symmetric``)."""
+    policy = SymmetricPolicy(LearnedPolicy(actor)) if symmetric else LearnedPolicy(actor)
     was_training = actor.training
     actor.eval()
     rows = []

@@ -29,6 +29,7 @@ from sandbox.core.env import OBS_SIZE
 
 from .config import STD_MAX
 from .maddpg import ACTION_COUNT, ACTION_MODES, Actor, mlp
+from .symmetric import symmetric_thrust
 
 
 class CentralValue(nn.Module):
@@ -126,8 +127,9 @@ class MAPPO:
         dist: str = "gaussian",
         std_max: float = STD_MAX,
         mode: str = "soft5",
+        symmetric: bool = False,
     ) -> None:
-        self.dist = dist
+        self.dist, self.symmetric = dist, symmetric
         self.actor = Actor(hidden=hidden, actions=ACTION_MODES[mode], mode=mode)
         self.value, self.norm = CentralValue(hidden=hidden), ValueNorm()
         self.std = ThrustStd(cap=std_max)
@@ -137,6 +139,11 @@ class MAPPO:
 
     def parameters(self) -> list[nn.Parameter]:
         return [*self.actor.parameters(), *self.value.parameters(), *self.std.parameters()]
+
+    def mean_thrust(self, obs: torch.Tensor) -> torch.Tensor:
+        """The Gaussian policy's mean for ``obs`` (..., O): the actor's thrust, or with ``symmetric`` its mean over
+        the square's eight symmetries (:func:`agents.symmetric.symmetric_thrust`, what ``learned-sym`` flies)."""
+        return symmetric_thrust(self.actor, obs) if self.symmetric else self.actor.thrust(obs)
 
     def set_lr(self, lr: float) -> None:
         for g in self.opt.param_groups:
@@ -153,15 +160,14 @@ class MAPPO:
         from .rollout import thrust_to_weights
 
         obs_t = torch.from_numpy(obs)
-        logits = self.actor(obs_t)
         if self.dist == "categorical":
-            logp_all = F.log_softmax(logits, dim=-1).numpy()
+            logp_all = F.log_softmax(self.actor(obs_t), dim=-1).numpy()
             g = -np.log(-np.log(rng.uniform(1e-10, 1.0, size=logp_all.shape)))
             a = np.argmax(logp_all + g, axis=-1)
             logp = np.take_along_axis(logp_all, a[..., None], -1)[..., 0]
             weights = np.eye(ACTION_COUNT, dtype=np.float32)[a]
         else:
-            mean, log_std = self.actor.thrust(obs_t, logits).numpy(), self.std().numpy()
+            mean, log_std = self.mean_thrust(obs_t).numpy(), self.std().numpy()
             noise = rng.standard_normal(mean.shape).astype(np.float32)
             a = mean + np.exp(log_std) * noise
             logp = (-0.5 * noise**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
@@ -170,13 +176,12 @@ class MAPPO:
 
     def log_prob_entropy(self, obs: torch.Tensor, act: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Log-probability of the stored actions and the policy's entropy, both (B, M)."""
-        logits = self.actor(obs)
         if self.dist == "categorical":
-            logp_all = F.log_softmax(logits, dim=-1)
+            logp_all = F.log_softmax(self.actor(obs), dim=-1)
             logp = logp_all.gather(-1, act.long().unsqueeze(-1)).squeeze(-1)
             return logp, -(logp_all.exp() * logp_all).sum(-1)
         log_std = self.std()
-        z = (act - self.actor.thrust(obs, logits)) / log_std.exp()
+        z = (act - self.mean_thrust(obs)) / log_std.exp()
         logp = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         entropy = (log_std + 0.5 * math.log(2 * math.pi * math.e)).sum().expand_as(logp)
         return logp, entropy

@@ -20,6 +20,7 @@ turns by ``g`` (tests in ``tests/agents/test_symmetric.py``).
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 import torch
@@ -80,16 +81,35 @@ def view_maps(m: np.ndarray, size: int = OBS_SIZE) -> tuple[np.ndarray, np.ndarr
     return src, sign
 
 
+@cache
+def view_tables() -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """``(src (8, O), sign (8, O), m (8, 2, 2))``: :func:`view_maps` of every symmetry of :data:`D4`, as tensors."""
+    maps = [view_maps(m) for m in D4]
+    src = torch.from_numpy(np.stack([s for s, _ in maps]))
+    sign = torch.from_numpy(np.stack([g for _, g in maps]).astype(np.float32))
+    return src, sign, torch.from_numpy(D4.astype(np.float32))
+
+
+def turned_views(obs: torch.Tensor) -> torch.Tensor:
+    """(8, ..., O) ``T_g o`` for every symmetry ``g`` of :data:`D4` and every row of ``obs`` (..., O)."""
+    src, sign, _ = view_tables()
+    return obs[..., src].movedim(-2, 0) * sign.view(8, *[1] * (obs.dim() - 1), -1)
+
+
+def symmetric_thrust(actor: torch.nn.Module, obs: torch.Tensor) -> torch.Tensor:
+    """(..., 2) ``1/8 sum_g g^-1 thrust(T_g o)`` for ``obs`` (..., O): the mean over :data:`D4` of ``actor``'s
+    thrust for each turned view, turned back (a row thrust times ``m`` is ``m^T`` = ``m^-1`` applied to it).
+    Differentiable: what ``learned-sym`` flies, and what ``train --symmetric`` trains."""
+    thrust = actor.thrust(turned_views(obs))  # (8, ..., 2), each in its turned frame
+    return torch.einsum("g...i,gij->...j", thrust, view_tables()[2]) / len(D4)
+
+
 class SymmetricPolicy(LearnedPolicy):
     """A learned actor whose thrust is the mean of its eight turned views' thrusts, each turned back."""
 
     def __init__(self, inner: LearnedPolicy) -> None:
         super().__init__(inner.actor, inner.meta, inner.source)
         self.name = self.label = "learned-sym"
-        maps = [view_maps(m) for m in D4]
-        self._src = torch.from_numpy(np.stack([s for s, _ in maps]))
-        self._sign = torch.from_numpy(np.stack([g for _, g in maps]).astype(np.float32))
-        self._back = torch.from_numpy(D4.astype(np.float32))  # row thrust @ m turns a turned thrust back
         #: per symmetry, the action each turned view's action is in the world as it is (the four moves turn
         #: back, stay and the step toward the meeting point are themselves)
         self._acts = [np.arange(self.actor.actions) for _ in D4]
@@ -97,23 +117,16 @@ class SymmetricPolicy(LearnedPolicy):
             back = ACTION_VECTORS[:4] @ m  # each move's direction, turned back (row @ m = m^T column)
             perm[:4] = [int(np.flatnonzero((ACTION_VECTORS[:4] == d).all(1))[0]) for d in back]
 
-    def _views(self, obs: np.ndarray) -> torch.Tensor:
-        """(8, n, size) the turned views of ``obs`` (n, size), one per symmetry of :data:`D4`."""
-        o = torch.from_numpy(np.asarray(obs, dtype=np.float32))
-        return o[:, self._src].transpose(0, 1) * self._sign[:, None, :]
-
     @torch.no_grad()
     def weights(self, obs: np.ndarray) -> np.ndarray:
         """The weights flown over the actions for each row of ``obs``: each turned view's weights, its moves
         turned back, averaged over :data:`D4` (the inspector's bars; their mean thrust is the thrust flown)."""
         out = np.zeros((len(obs), self.actor.actions))
-        for view, perm in zip(self._views(obs).numpy(), self._acts):
+        for view, perm in zip(turned_views(torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy(), self._acts):
             out[:, perm] += super().weights(view)
         return out / len(D4)
 
     @torch.no_grad()
     def flown_thrust(self, obs: np.ndarray) -> np.ndarray:
-        """(n, 2) the mean over :data:`D4` of each turned view's thrust, turned back, for ``obs`` (n, OBS_SIZE);
-        what :meth:`LearnedPolicy.act` flies."""
-        thrust = self.actor.thrust(self._views(obs))  # (8, n, 2), each in its turned frame
-        return torch.einsum("gni,gij->nj", thrust, self._back).div(len(D4)).numpy()
+        """(n, 2) :func:`symmetric_thrust` of ``obs`` (n, OBS_SIZE); what :meth:`LearnedPolicy.act` flies."""
+        return symmetric_thrust(self.actor, torch.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()

@@ -8,7 +8,9 @@ scenarios (shipped files, or random targets with probability
 with the shared actor sampling every live UAV's action
 (:mod:`agents.vec_rollout`), computes GAE advantages and returns, updates
 the value normalisation, and takes ``epochs`` passes of ``minibatches``
-clipped-PPO steps over the rollout's frames. No demonstrations and no
+clipped-PPO steps over the rollout's frames (with ``symmetric``, the
+policy's mean thrust is the actor's averaged over the square's eight
+symmetries, as ``learned-sym`` flies it). No demonstrations and no
 teacher (the checkpoints' ``meta`` say so), unless ``teacher_coef`` is set:
 then the teacher labels the full swarms' states in the rollout and the
 squared gap to its thrust joins the loss (``meta`` names the teacher); with
@@ -93,6 +95,7 @@ def train_mappo(
     from .lloyd import LloydPolicy
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss, thrust_gap
     from .rollout import MAX_ADDED, Episode
+    from .symmetric import symmetric_thrust
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
     from .vec_rollout import collect
     from .warm_start import warm_start
@@ -116,7 +119,7 @@ def train_mappo(
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(cfg.seed)
-    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, cfg.actions)
+    algo = MAPPO(cfg.hidden, cfg.lr, cfg.dist, cfg.std_max, cfg.actions, cfg.symmetric)
     done, rows, updates, evals, total_steps, elapsed0, cpu0 = 0, [], [], [], 0, 0.0, 0.0
     warm = warm_start(algo if st is None else None, cfg) if cfg.warm_start else None
     if st is not None:
@@ -201,6 +204,7 @@ def train_mappo(
                 "additions": cfg.add_prob,
                 "links_kept": cfg.keep_links,
                 "links_compact": cfg.compact_links,
+                "symmetric": cfg.symmetric,
             },
             "reward": cfg.reward,
             "dist": cfg.dist,
@@ -269,7 +273,8 @@ def train_mappo(
                 free = free * (1.0 - labelled)
             if anchor is not None:
                 with torch.no_grad():
-                    guides.append(("anchor_loss", cfg.anchor_coef, anchor.thrust(frames.obs), free))
+                    held = symmetric_thrust(anchor, frames.obs) if cfg.symmetric else anchor.thrust(frames.obs)
+                    guides.append(("anchor_loss", cfg.anchor_coef, held, free))
             n_frames = len(frames.obs)
             size = max(1, n_frames // cfg.minibatches)
             t_upd, n_upd, parts_sum, grad_sum = time.perf_counter(), 0, {}, 0.0
@@ -280,7 +285,7 @@ def train_mappo(
                     loss, parts = ppo_loss(
                         algo, Minibatch(*(x[idx] for x in frames)), cfg.clip, cfg.ent_coef, cfg.vf_coef
                     )
-                    mu = algo.actor.thrust(frames.obs[idx]) if guides else None  # one forward for every pull
+                    mu = algo.mean_thrust(frames.obs[idx]) if guides else None  # one forward for every pull
                     for key, weight, target, marked in guides:
                         gap = thrust_gap(mu, target[idx], marked[idx])
                         loss = loss + weight * gap
@@ -329,7 +334,7 @@ def train_mappo(
             recent = rows[-100:]
             bar.set_postfix(cov=f"{100 * np.mean([r['final_coverage'] for r in recent]):.1f}%", refresh=False)
             if cfg.eval_every and (done % cfg.eval_every == 0 or done == cfg.episodes):
-                evals.extend(evaluate_actor(algo.actor, eval_set, cfg.eval_episodes, done))
+                evals.extend(evaluate_actor(algo.actor, eval_set, cfg.eval_episodes, done, cfg.symmetric))
             stopping = bool(caught) or (stop_after is not None and done >= stop_after and done < cfg.episodes)
             if done in marks or stopping:
                 save(done)

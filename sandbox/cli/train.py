@@ -216,6 +216,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="weight of the squared gap to --anchor's mean thrust, in [0, 100] (default 0: no anchor)",
     )
     p.add_argument(
+        "--symmetric",
+        action="store_true",
+        default=d.symmetric,
+        help="MAPPO: train the actor as learned-sym flies it: the policy's mean thrust (sampled around, and pulled by "
+        "--teacher and --anchor) is the mean over the square's eight turns and mirrors of the actor's thrust for each "
+        "turned view, turned back",
+    )
+    p.add_argument(
         "--keep-links",
         action="store_true",
         default=d.keep_links,

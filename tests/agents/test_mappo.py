@@ -149,6 +149,33 @@ def test_mappo_resume_equals_an_uninterrupted_run(tmp_path):
     assert drop(read_log(straight / "log.csv")) == drop(read_log(split / "log.csv"))
 
 
+def test_a_symmetric_run_samples_around_and_learns_the_thrust_learned_sym_flies(tmp_path):
+    from agents.symmetric import D4, SymmetricPolicy, symmetric_thrust, view_maps
+
+    algo = MAPPO((16, 16), symmetric=True)
+    obs = np.random.default_rng(0).normal(size=(3, 4, OBS_SIZE)).astype(np.float32)
+    flown = SymmetricPolicy(LearnedPolicy(algo.actor)).flown_thrust(obs.reshape(-1, OBS_SIZE)).reshape(3, 4, 2)
+    assert np.allclose(algo.mean_thrust(torch.from_numpy(obs)).detach().numpy(), flown, atol=1e-6)
+    for m in D4:  # the policy itself turns with the view: a turned view's thrust is the thrust turned
+        src, sign = view_maps(m)
+        turned = torch.from_numpy((obs[..., src] * sign).astype(np.float32))
+        assert np.allclose(algo.mean_thrust(turned).detach().numpy(), flown @ m.T, atol=1e-5)
+    a, _, logp, _ = algo.act(obs, np.ones((3, 4), np.float32), np.random.default_rng(1))
+    assert np.allclose(algo.log_prob_entropy(torch.from_numpy(obs), torch.from_numpy(a))[0].detach().numpy(), logp,
+                       atol=1e-5)  # fmt: skip
+    runs = {name: tmp_path / name for name in ("sym", "sym-again", "plain")}
+    for name, out in runs.items():
+        kw = dict(anchor="assets/scratch_actor.pt", anchor_coef=1.0, eval_every=4, eval_episodes=1)
+        train_mappo(_cfg(4, symmetric=name != "plain", **kw), out, progress=False)
+    weights = {name: load_actor(out / "actor.pt")[0].state_dict() for name, out in runs.items()}
+    assert all(torch.equal(weights["sym"][k], weights["sym-again"][k]) for k in weights["sym"])  # reproducible
+    assert not all(torch.equal(weights["sym"][k], weights["plain"][k]) for k in weights["sym"])
+    meta = load_actor(runs["sym"] / "actor.pt")[1]
+    assert meta["mix"]["symmetric"] is True and load_actor(runs["plain"] / "actor.pt")[1]["mix"]["symmetric"] is False
+    actor = load_actor(runs["sym"] / "actor.pt")[0]
+    assert not torch.allclose(symmetric_thrust(actor, torch.from_numpy(obs)), actor.thrust(torch.from_numpy(obs)))
+
+
 def test_train_cli_selects_mappo_and_refuses_what_only_the_other_learner_has(tmp_path, capsys):
     out = tmp_path / "run"
     argv = ["train", "paper-exp1-n4", "--algo", "mappo", "--episodes", "2", "--envs", "2", "--hidden", "8"]
@@ -159,6 +186,7 @@ def test_train_cli_selects_mappo_and_refuses_what_only_the_other_learner_has(tmp
         (["--algo", "mappo", "--demo-episodes", "3"], "--demo-episodes: the imitation recipe is MADDPG's"),
         (["--algo", "mappo", "--clip", "0"], "--clip: must be in (0, 1]"),
         (["--algo", "maddpg", "--eval-every", "5"], "--eval-every: the periodic evaluation is MAPPO's"),
+        (["--algo", "mappo", "--dist", "categorical", "--symmetric"], "--symmetric: averages the Gaussian policy's"),
     ]:
         rc = main(["train", "paper-exp1-n4", "--episodes", "2", "--out", str(tmp_path / "x"), *extra])
         err = capsys.readouterr().err.strip()
