@@ -1,0 +1,64 @@
+"""The drawn shapes of held-out set 27 (those of sets 13-26 are in :mod:`drawn_shapes` and
+:mod:`drawn_shapes_21`), and :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes,
+comm range)."""
+
+from __future__ import annotations
+
+import math
+
+import shapely
+import shapely.affinity
+from drawn_shapes import _outline, _rings
+from drawn_shapes_21 import DRAWN as EARLIER
+
+
+def _track() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A running track turned 25 degrees: a stadium 1.7 long and 0.8 across (a box with round ends) less the
+    stadium 0.2 inside it."""
+    stadium = shapely.LineString([(-0.45, 0), (0.45, 0)]).buffer(0.4, quad_segs=12)
+    band = shapely.difference(stadium, stadium.buffer(-0.2, quad_segs=12))
+    return _rings(shapely.affinity.rotate(band, 25, origin=(0, 0)))
+
+
+def _plus_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A plus sign with arms 0.55 wide reaching 0.8 out, hollowed to leave a band 0.17 wide all round."""
+    plus = shapely.union(shapely.box(-0.8, -0.275, 0.8, 0.275), shapely.box(-0.275, -0.8, 0.275, 0.8))
+    return _rings(shapely.difference(plus, plus.buffer(-0.17, join_style="mitre")))
+
+
+def _star_ring() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A six-pointed star (points 0.85 out, notches 0.48 out, a point north) with a round hole of radius 0.2."""
+    corners = [
+        ((0.85 if k % 2 == 0 else 0.48) * math.cos(a), (0.85 if k % 2 == 0 else 0.48) * math.sin(a))
+        for k, a in enumerate(math.pi / 2 + k * math.pi / 6 for k in range(12))
+    ]
+    return _rings(shapely.difference(shapely.Polygon(corners), shapely.Point(0, 0).buffer(0.2, quad_segs=8)))
+
+
+def _two_frames() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """Two square frames 0.9 on a side with bands 0.18 wide, south-west and north-east, overlapping in a square
+    0.1 across at the corner where they meet."""
+    frames = []
+    for x0, y0 in ((-0.85, -0.85), (-0.05, -0.05)):
+        box = shapely.box(x0, y0, x0 + 0.9, y0 + 0.9)
+        frames.append(shapely.difference(box, box.buffer(-0.18, join_style="mitre")))
+    return _rings(shapely.union_all(frames))
+
+
+def _tilted_bar() -> list[tuple[float, float]]:
+    """A bar 0.32 wide with round ends, from (-0.7, -0.45) to (0.7, 0.45)."""
+    return _outline(shapely.LineString([(-0.7, -0.45), (0.7, 0.45)]).buffer(0.16, quad_segs=8))
+
+
+#: held-out set 27's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
+SET27_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "track": (*_track(), 0.45),
+    "letter-m": ([(-0.75, -0.75), (-0.75, 0.75), (-0.5, 0.75), (0.0, 0.15), (0.5, 0.75), (0.75, 0.75),
+                  (0.75, -0.75), (0.5, -0.75), (0.5, 0.3), (0.0, -0.3), (-0.5, 0.3), (-0.5, -0.75)], [], 0.4),
+    "plus-frame": (*_plus_frame(), 0.45),
+    "star-ring": (*_star_ring(), 0.5),
+    "two-frames": (*_two_frames(), 0.4),
+    "tilted-bar": (_tilted_bar(), [], 0.35),
+}  # fmt: skip
+#: the drawn shapes of each held-out set that has them
+DRAWN = {**EARLIER, 27: SET27_SHAPES}
