@@ -24,6 +24,7 @@ POLICIES = (
     "learned-compact",
     "learned-compact-small",
     "learned-sym",
+    "learned-polish",
     "lloyd",
     "lloyd-fine",
     "random",
@@ -37,6 +38,7 @@ ACTOR_POLICIES = (
     "learned-compact",
     "learned-compact-small",
     "learned-sym",
+    "learned-polish",
 )
 
 
@@ -154,6 +156,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
         inner = LearnedPolicy.from_checkpoint(actor)
         return LinkKeptPolicy(SymmetricPolicy(inner) if name == "learned-sym" else inner, name)
+    if name == "learned-polish":  # learned-sym until the swarm settles, then gradient ascent on its coverage
+        from .polish import PolishedPolicy
+
+        return PolishedPolicy(make_policy("learned-sym", env, actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -1,0 +1,131 @@
+"""A learned placement finished by gradient ascent on the area the swarm covers (``learned-polish``).
+
+The learned actor brings a swarm onto its target and spreads it, but where
+it settles is a few points of the limit under the nearest placement that
+covers more: 8 UAVs of r 0.12 joined by 4 more at step 75 settle at
+87-90% of the limit, and gradient ascent on the covered area from those
+very placements reaches 90-92% (docs/training.md, "Finishing the placement
+by gradient ascent"). :class:`PolishedPolicy` flies the inner policy until
+the swarm is one component and its connected coverage has stopped rising,
+then moves every UAV up the gradient of the area the union of the disks
+covers on the target (Eq. 5's covered set, the one Eq. 6 pays for once the
+swarm is one component):
+
+    dA / dp_i = integral over { s on the circle of D_i : s in T, s in no D_j (j != i) } of n(s) ds
+
+the outward normal summed over the part of UAV i's circle that lies on the
+target and under no other disk (:func:`area_gradient`, at :data:`POINTS`
+points of the circle). Each UAV aims its rest point, where it would stop
+if it stayed from then on, at ``p_i + STEP * dA/dp_i``: the thrust that puts
+the rest point there in one step (the linear step model of
+:func:`agents.lloyd.step_model`), capped at full thrust, then kept by the
+inner policy's link rule (:func:`agents.links.kept_thrust`). A change of
+the live swarm (a kill, an addition) or a split hands control back to the
+inner policy until the swarm has settled again.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import shapely
+
+from sandbox.core.env import CoverageEnv
+
+from .links import LinkKeptPolicy, kept_thrust
+from .lloyd import step_model
+
+#: points of each disk's circle at which the exposed boundary is counted
+POINTS = 64
+#: the rest point's offset per unit of dA/dp (length per unit of length): the ascent's step
+STEP = 0.3
+#: the swarm has settled when its connected coverage has not risen by more than STALL of its limit ...
+STALL = 0.002
+#: ... for this many steps
+WINDOW = 10
+
+_ANGLES = np.linspace(0.0, 2.0 * np.pi, POINTS, endpoint=False)
+_NORMALS = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
+
+
+def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> np.ndarray:
+    """(n, 2) ``dA / dp_i`` for disks of ``radius`` at ``pos`` (n, 2), A the area of their union on ``target``:
+    each circle's outward normal summed over its points on the target and under no other disk, times the arc
+    each point stands for. Zero for a disk inside the target whose circle no other disk touches."""
+    pos = np.asarray(pos, dtype=float)
+    ring = pos[:, None, :] + radius * _NORMALS[None]  # (n, POINTS, 2)
+    gap = np.linalg.norm(ring[:, :, None, :] - pos[None, None, :, :], axis=-1)  # (n, POINTS, n)
+    gap[np.arange(len(pos)), :, np.arange(len(pos))] = np.inf  # a disk does not hide its own circle
+    exposed = (gap > radius).all(axis=-1) & shapely.contains_xy(target, ring[..., 0], ring[..., 1])
+    return exposed.astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
+
+
+class PolishedPolicy:
+    """``inner`` (a link-keeping learned policy) until the swarm settles, then gradient ascent on its coverage."""
+
+    def __init__(self, inner: LinkKeptPolicy, name: str = "learned-polish") -> None:
+        self.inner, self.name, self.label = inner, name, name
+        self._model = step_model(0.1)
+        self._dt = 0.1
+        self.reset_state()
+
+    @property
+    def meta(self) -> dict[str, Any]:
+        return self.inner.meta
+
+    def weights(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.weights(obs)
+
+    def action_labels(self) -> tuple[str, ...]:
+        return self.inner.action_labels()
+
+    def withheld(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.withheld(obs)
+
+    def reset_state(self) -> None:
+        """Forget the swarm: the inner policy flies until it settles."""
+        self.polishing, self._live, self._best, self._since = False, None, -1.0, 0
+        self._target, self._prepared = None, None
+
+    def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
+        self.inner.reset(env, seed)
+        self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
+        self.reset_state()
+
+    def _watch(self, env: CoverageEnv) -> None:
+        """Polish once the swarm is one component whose connected coverage has stalled for :data:`WINDOW` steps,
+        counted from its last change; a change of the live swarm or a split starts the count again."""
+        m, live = env.metrics(), tuple(env.live_index.tolist())
+        if live != self._live or m.get("components", 2) != 1:
+            self._live, self._best, self._since, self.polishing = live, m.get("connected_coverage", 0.0), 0, False
+            return
+        if self.polishing:
+            return
+        limit = min(1.0, len(live) * np.pi * env.scenario.coverage_radius**2 / env.target.area)
+        if m["connected_coverage"] > self._best + STALL * limit:
+            self._best, self._since = m["connected_coverage"], 0
+        else:
+            self._since += 1
+        self.polishing = self._since >= WINDOW
+
+    def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
+        self._watch(env)
+        if not self.polishing:
+            return self.inner.act(env, obs)
+        if self._dt != env.scenario.dt:
+            self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
+        if self._target is not env.target:  # a prepared copy: the env's own target is left as it is
+            self._target, self._prepared = env.target, shapely.from_wkb(shapely.to_wkb(env.target))
+            shapely.prepare(self._prepared)
+        a, b, c, d, coast = self._model
+        live = env.live_index
+        positions, velocities = env.world.state()
+        pos, vel = positions[live], velocities[live]
+        goal = pos + STEP * area_gradient(pos, env.scenario.coverage_radius, self._prepared)
+        thrust = (goal - pos - (a + coast * c) * vel) / (b + coast * d)  # the rest point lands on the goal
+        norm = np.linalg.norm(thrust, axis=1, keepdims=True)
+        thrust = np.where(norm > 1.0, thrust / np.maximum(norm, 1e-12), thrust)
+        kept = kept_thrust(env, thrust, self._model, len(live) <= self.inner.upto)
+        names = set(obs)
+        return {f"uav_{g}": kept[k].astype(np.float32) for k, g in enumerate(live.tolist()) if f"uav_{g}" in names}
