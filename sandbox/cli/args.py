@@ -121,7 +121,8 @@ def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> N
         "--actor",
         default=None,
         metavar="PATH",
-        help="checkpoint for --policy learned, learned-rally, learned-links, learned-compact, learned-compact-small or learned-sym",
+        help="checkpoint for --policy learned, learned-rally, learned-links, learned-compact, learned-compact-small, "
+        "learned-sym or learned-polish",
     )
 
 
