@@ -300,3 +300,14 @@ def test_drift_turns_a_target_and_counts_where_the_swarm_ends(capsys):
     assert drift.main(["over-time", "paper-exp1-n4", "idle", "1", "40", "kill_random:step=35,count=2"]) == 0
     assert "steps 30/40: 0.0 / 0.0%" in capsys.readouterr().out  # idle: nothing covered, alive or not
     assert drift.main(["ends-near", "paper-exp1-n4", "lloyd", "1", "0,0", "half"]) == 2
+
+
+def test_polish_probe_climbs_from_where_learned_sym_settles(capsys):
+    probe = _script("polish_probe")
+    assert probe.main(["ascent", "1"]) == 0
+    line = capsys.readouterr().out.strip()
+    flown, climbed = (
+        float(part.split()[-1].rstrip("%")) for part in line.split(": ")[1].split(" of the")[0].split(", ")
+    )
+    assert climbed > flown + 0.5, line  # 8 + 4 UAVs settle under a placement the gradient reaches
+    assert probe.main(["ascent"]) == 2
