@@ -7,9 +7,10 @@ covers more: 8 UAVs of r 0.12 joined by 4 more at step 75 settle at
 very placements reaches 90-92% (docs/training.md, "Finishing the placement
 by gradient ascent"). :class:`PolishedPolicy` flies the inner policy until
 the swarm is one component and its connected coverage has stopped rising,
-then moves every UAV up the gradient of the area the union of the disks
-covers on the target (Eq. 5's covered set, the one Eq. 6 pays for once the
-swarm is one component):
+then moves every UAV up the gradient of ``A = mu(z)``, the area of Eq. 6's
+covered target ``z = T & pi`` with ``pi`` Eq. 5's union of the disks of the
+whole swarm (one component, so every UAV's reward of Eq. 9 is ``A`` over
+``mu(T)``, times its collision factor):
 
     dA / dp_i = integral over { s on the circle of D_i : s in T, s in no D_j (j != i) } of n(s) ds
 
@@ -20,8 +21,9 @@ if it stayed from then on, at ``p_i + STEP * dA/dp_i``: the thrust that puts
 the rest point there in one step (the linear step model of
 :func:`agents.lloyd.step_model`), capped at full thrust, then kept by the
 inner policy's link rule (:func:`agents.links.kept_thrust`). A change of
-the live swarm (a kill, an addition) or a split hands control back to the
-inner policy until the swarm has settled again.
+the live swarm (a kill, an addition), a split or a target moved (edited in
+the app, or a moving target's step: such a target is never polished) hands
+control back to the inner policy until the swarm has settled again.
 """
 
 from __future__ import annotations
@@ -86,7 +88,7 @@ class PolishedPolicy:
     def reset_state(self) -> None:
         """Forget the swarm: the inner policy flies until it settles."""
         self.polishing, self._live, self._best, self._since = False, None, -1.0, 0
-        self._target, self._prepared = None, None
+        self._watched = None
 
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
         self.inner.reset(env, seed)
@@ -95,10 +97,11 @@ class PolishedPolicy:
 
     def _watch(self, env: CoverageEnv) -> None:
         """Polish once the swarm is one component whose connected coverage has stalled for :data:`WINDOW` steps,
-        counted from its last change; a change of the live swarm or a split starts the count again."""
+        counted from its last change; a change of the live swarm, a split or a new target starts the count again."""
         m, live = env.metrics(), tuple(env.live_index.tolist())
-        if live != self._live or m.get("components", 2) != 1:
+        if live != self._live or m.get("components", 2) != 1 or env.target is not self._watched:
             self._live, self._best, self._since, self.polishing = live, m.get("connected_coverage", 0.0), 0, False
+            self._watched = env.target
             return
         if self.polishing:
             return
@@ -115,14 +118,11 @@ class PolishedPolicy:
             return self.inner.act(env, obs)
         if self._dt != env.scenario.dt:
             self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
-        if self._target is not env.target:  # a prepared copy: the env's own target is left as it is
-            self._target, self._prepared = env.target, shapely.from_wkb(shapely.to_wkb(env.target))
-            shapely.prepare(self._prepared)
         a, b, c, d, coast = self._model
         live = env.live_index
         positions, velocities = env.world.state()
         pos, vel = positions[live], velocities[live]
-        goal = pos + STEP * area_gradient(pos, env.scenario.coverage_radius, self._prepared)
+        goal = pos + STEP * area_gradient(pos, env.scenario.coverage_radius, env.target)
         thrust = (goal - pos - (a + coast * c) * vel) / (b + coast * d)  # the rest point lands on the goal
         norm = np.linalg.norm(thrust, axis=1, keepdims=True)
         thrust = np.where(norm > 1.0, thrust / np.maximum(norm, 1e-12), thrust)
