@@ -67,7 +67,7 @@ class PolishedPolicy:
     """``inner`` (a link-keeping learned policy) until the swarm settles, then gradient ascent on its coverage."""
 
     def __init__(self, inner: LinkKeptPolicy, name: str = "learned-polish") -> None:
-        self.inner, self.name, self.label = inner, name, name
+        self.inner, self.name = inner, name
         self._model = step_model(0.1)
         self._dt = 0.1
         self.reset_state()
@@ -75,6 +75,11 @@ class PolishedPolicy:
     @property
     def meta(self) -> dict[str, Any]:
         return self.inner.meta
+
+    @property
+    def label(self) -> str:
+        """The HUD's name: says when the swarm is being polished rather than flown by the actor."""
+        return f"{self.name} (polishing)" if self.polishing else self.name
 
     def weights(self, obs: np.ndarray) -> np.ndarray:
         return self.inner.weights(obs)

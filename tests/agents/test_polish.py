@@ -42,7 +42,7 @@ def test_polish_flies_learned_sym_until_the_swarm_settles_then_raises_what_it_co
     s = with_faults(load("paper-exp1-n8"), ["add:step=75,at=0;0/0.08;0/0;0.08/0.08;0.08"])
     env_a, env_b = CoverageEnv(s), CoverageEnv(s)
     polish, sym = make_policy("learned-polish", env_a), make_policy("learned-sym", env_b)
-    assert isinstance(polish, PolishedPolicy) and polish.label == "learned-polish"
+    assert isinstance(polish, PolishedPolicy) and polish.name == polish.label == "learned-polish"
     obs_a, _ = env_a.reset(seed=0)
     obs_b, _ = env_b.reset(seed=0)
     polish.reset(env_a, seed=0)
@@ -57,7 +57,9 @@ def test_polish_flies_learned_sym_until_the_swarm_settles_then_raises_what_it_co
             assert acts_a.keys() == acts_b.keys() and all(np.array_equal(acts_a[k], acts_b[k]) for k in acts_a)
         obs_a, *_ = env_a.step(acts_a)
         obs_b, *_ = env_b.step(acts_b)
-    assert started is not None and any(polishing[75:]) and polishing[-1]
+    assert (
+        started is not None and any(polishing[75:]) and polishing[-1] and polish.label == "learned-polish (polishing)"
+    )
     assert not any(polishing[76:86])  # the 4 UAVs added at step 75 hand control back until the swarm settles anew
     share = [e.metrics()["connected_coverage"] / coverage_limit(s, int(e.metrics()["alive"])) for e in (env_a, env_b)]
     assert share[0] > share[1] + 0.01 and share[0] >= 0.9, share
