@@ -6,8 +6,7 @@ covers more: 8 UAVs of r 0.12 joined by 4 more at step 75 settle at
 87-90% of the limit, and gradient ascent on the covered area from those
 very placements reaches 90-92% (docs/training.md, "Finishing the placement
 by gradient ascent"). :class:`PolishedPolicy` flies the inner policy until
-the swarm is one component and its connected coverage has stopped rising,
-then moves every UAV up the gradient of ``A = mu(z)``, the area of Eq. 6's
+the swarm is one component that has come to rest, then moves every UAV up the gradient of ``A = mu(z)``, the area of Eq. 6's
 covered target ``z = T & pi`` with ``pi`` Eq. 5's union of the disks of the
 whole swarm (one component, so every UAV's reward of Eq. 9 is ``A`` over
 ``mu(T)``, times its collision factor):
@@ -42,8 +41,8 @@ from .lloyd import step_model
 POINTS = 64
 #: the rest point's offset per unit of dA/dp (length per unit of length): the ascent's step
 STEP = 0.3
-#: the swarm has settled when its connected coverage has not risen by more than STALL of its limit ...
-STALL = 0.002
+#: the swarm has settled when the mean speed of its UAVs has stayed under SETTLED (world units a second) ...
+SETTLED = 0.1
 #: ... for this many steps
 WINDOW = 10
 
@@ -92,8 +91,7 @@ class PolishedPolicy:
 
     def reset_state(self) -> None:
         """Forget the swarm: the inner policy flies until it settles."""
-        self.polishing, self._live, self._best, self._since = False, None, -1.0, 0
-        self._watched = None
+        self.polishing, self._live, self._watched, self._since = False, None, None, 0
 
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
         self.inner.reset(env, seed)
@@ -101,20 +99,18 @@ class PolishedPolicy:
         self.reset_state()
 
     def _watch(self, env: CoverageEnv) -> None:
-        """Polish once the swarm is one component whose connected coverage has stalled for :data:`WINDOW` steps,
-        counted from its last change; a change of the live swarm, a split or a new target starts the count again."""
-        m, live = env.metrics(), tuple(env.live_index.tolist())
-        if live != self._live or m.get("components", 2) != 1 or env.target is not self._watched:
-            self._live, self._best, self._since, self.polishing = live, m.get("connected_coverage", 0.0), 0, False
-            self._watched = env.target
+        """Polish once the swarm is one component whose UAVs have moved at a mean speed under :data:`SETTLED`
+        for :data:`WINDOW` steps (the actor's fixed point); a change of the live swarm, a split or a moved
+        target starts the count again. A swarm still travelling along a band, or patrolling it, is never
+        polished: its coverage is not at a fixed point for the ascent to finish."""
+        live = tuple(env.live_index.tolist())
+        if live != self._live or env.metrics().get("components", 2) != 1 or env.target is not self._watched:
+            self._live, self._watched, self._since, self.polishing = live, env.target, 0, False
             return
         if self.polishing:
             return
-        limit = min(1.0, len(live) * np.pi * env.scenario.coverage_radius**2 / env.target.area)
-        if m["connected_coverage"] > self._best + STALL * limit:
-            self._best, self._since = m["connected_coverage"], 0
-        else:
-            self._since += 1
+        speed = float(np.linalg.norm(env.world.state()[1][env.live_index], axis=1).mean())
+        self._since = self._since + 1 if speed < SETTLED else 0
         self.polishing = self._since >= WINDOW
 
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:

@@ -3,9 +3,12 @@
 python docs/scripts/polish_probe.py ascent N     # learned-sym's 8 + 4 end states, then free gradient ascent
 python docs/scripts/polish_probe.py added N C..  # the gradient times C added to learned-sym's thrust
 python docs/scripts/polish_probe.py pulses N     # the gradient's goals flown by lloyd-fine's pulses from step 110/125
+python docs/scripts/polish_probe.py rest N FILES...    # learned-sym's mean speed and asked-for thrust every 20 steps
+python docs/scripts/polish_probe.py starts N FILES...  # learned-polish's share of the limit, and the step it polishes from
 
 Each flies ``paper-exp1-n8`` with 4 UAVs added at step 75 (the README's 8 + 4 recovery) on seeds 0..N-1 and
-prints the final connected coverage's share of the limit per seed. ``ascent`` then moves the end positions up
+prints the final connected coverage's share of the limit per seed; ``rest`` and ``starts`` fly the 8 + 4 recovery
+and then each of FILES. ``ascent`` then moves the end positions up
 :func:`agents.polish.area_gradient` with no dynamics (a step of 0.05 grown by a fifth on each gain of area and
 halved on each loss, until it is under 1e-4 or 400 steps) and prints the share the positions reach.
 """
@@ -13,6 +16,7 @@ halved on each loss, until it is under 1e-4 or 400 steps) and prints the share t
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -107,8 +111,53 @@ class Pulses(LloydPolicy):
         return super().act(env, obs) if self.t > self.at else self.sym.act(env, obs)
 
 
+def rest(s, n: int) -> list[str]:
+    """Per seed, every 20 steps from step 20: the share of the limit, the live UAVs' mean speed and the mean
+    thrust learned-sym's actor asks for (before its links are kept)."""
+    env = CoverageEnv(s)
+    policy = make_policy("learned-sym", env)
+    lines = []
+    for seed in range(n):
+        obs, _ = env.reset(seed=seed)
+        policy.reset(env, seed=seed)
+        row = []
+        for t in range(s.max_steps):
+            if t and t % 20 == 0:
+                asked = policy.inner.flown_thrust(np.stack([obs[a] for a in env.agents if a in obs]))
+                speed = np.linalg.norm(env.world.state()[1][env.live_index], axis=1).mean()
+                row.append(
+                    f"{t}: {100 * share(env, s):.0f}% v {speed:.2f} u {np.linalg.norm(asked, axis=1).mean():.2f}"
+                )
+            obs, *_ = env.step(policy.act(env, obs))
+        lines.append(f"seed {seed}: " + ", ".join(row))
+    return lines
+
+
+def starts(s, n: int) -> str:
+    """learned-polish's mean share of the limit over seeds 0..n-1 and, per seed, the step it starts to polish."""
+    env = CoverageEnv(s)
+    policy, shares, first = make_policy("learned-polish", env), [], []
+    for seed in range(n):
+        obs, _ = env.reset(seed=seed)
+        policy.reset(env, seed=seed)
+        began = None
+        for t in range(s.max_steps):
+            obs, *_ = env.step(policy.act(env, obs))
+            began = t if began is None and policy.polishing else began
+        shares.append(share(env, s))
+        first.append("-" if began is None else str(began))
+    return f"{100 * np.mean(shares):.1f}%, polishing from steps {' '.join(first)}"
+
+
 def main(argv: list[str]) -> int:
     s = with_faults(load("paper-exp1-n8"), [FAULT])
+    if len(argv) >= 2 and argv[0] in ("rest", "starts"):
+        for name, cell in [("8 + 4", s)] + [(Path(f).stem, load(f)) for f in argv[2:]]:
+            if argv[0] == "rest":
+                print("\n".join(f"{name} {line}" for line in rest(cell, int(argv[1]))))
+            else:
+                print(f"{name}: {starts(cell, int(argv[1]))}")
+        return 0
     if len(argv) == 2 and argv[0] == "ascent":
         ascent(s, int(argv[1]))
         return 0
