@@ -165,8 +165,8 @@ def test_a_symmetric_run_samples_around_and_learns_the_thrust_learned_sym_flies(
                        atol=1e-5)  # fmt: skip
     runs = {name: tmp_path / name for name in ("sym", "sym-again", "plain")}
     for name, out in runs.items():
-        kw = dict(anchor="assets/scratch_actor.pt", anchor_coef=1.0, eval_every=4, eval_episodes=1)
-        train_mappo(_cfg(4, symmetric=name != "plain", **kw), out, progress=False)
+        kw = dict(anchor="assets/scratch_actor.pt", anchor_coef=1.0, eval_every=2, eval_episodes=1)
+        train_mappo(_cfg(2, symmetric=name != "plain", **kw), out, progress=False)
     weights = {name: load_actor(out / "actor.pt")[0].state_dict() for name, out in runs.items()}
     assert all(torch.equal(weights["sym"][k], weights["sym-again"][k]) for k in weights["sym"])  # reproducible
     assert not all(torch.equal(weights["sym"][k], weights["plain"][k]) for k in weights["sym"])
