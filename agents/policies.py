@@ -112,11 +112,13 @@ def check_actor(names: list[str], actor: str | None) -> None:
 
 
 def default_policy() -> str:
-    """``learned-sym``: the default bundled actor (assets/default_actor.pt) flown as the mean of its views under
+    """``learned-polish``: the default bundled actor (assets/default_actor.pt) flown as the mean of its views under
     the square's eight symmetries (agents/symmetric.py), its comm links kept and held within 3r too while the
-    swarm has at most 8 live UAVs (agents/links.py); chosen by the rule registered in docs/training.md ("Keeping
-    the links at flight time", "The 3r hold for small swarms only" and "A westward drift")."""
-    return "learned-sym"
+    swarm has at most 8 live UAVs (agents/links.py), and, once the swarm is one component at rest, every UAV
+    moved up the gradient of the covered area (agents/polish.py); chosen by the rule registered in
+    docs/training.md ("Keeping the links at flight time", "The 3r hold for small swarms only", "A westward
+    drift" and "Finishing the placement by gradient ascent")."""
+    return "learned-polish"
 
 
 def bundled_twin(name: str) -> str | None:

@@ -113,9 +113,9 @@ def check_writable(path: str | os.PathLike[str], arg: str) -> Path:
 
 def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> None:
     """``--policy`` and ``--actor``."""
-    from agents.policies import POLICIES
+    from agents.policies import POLICIES, default_policy
 
-    shown = default or "learned-links, the default actor with its comm links kept"
+    shown = default or f"{default_policy()}, the default actor with the rules docs/training.md chose"
     p.add_argument("--policy", default=default, help=f"{', '.join(POLICIES)} (default: {shown})")
     p.add_argument(
         "--actor",
