@@ -55,11 +55,12 @@ def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> n
     each circle's outward normal summed over its points on the target and under no other disk, times the arc
     each point stands for. Zero for a disk inside the target whose circle no other disk touches."""
     pos = np.asarray(pos, dtype=float)
-    ring = pos[:, None, :] + radius * _NORMALS[None]  # (n, POINTS, 2)
-    gap = np.linalg.norm(ring[:, :, None, :] - pos[None, None, :, :], axis=-1)  # (n, POINTS, n)
-    gap[np.arange(len(pos)), :, np.arange(len(pos))] = np.inf  # a disk does not hide its own circle
-    exposed = (gap > radius).all(axis=-1) & shapely.contains_xy(target, ring[..., 0], ring[..., 1])
-    return exposed.astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
+    n = len(pos)
+    ring = (pos[:, None, :] + radius * _NORMALS[None]).reshape(-1, 2)  # (n POINTS, 2), circle after circle
+    gap2 = (ring**2).sum(1)[:, None] + (pos**2).sum(1)[None, :] - 2.0 * ring @ pos.T  # squared, to every centre
+    gap2.reshape(n, POINTS, n)[np.arange(n), :, np.arange(n)] = np.inf  # a disk does not hide its own circle
+    exposed = (gap2 > radius**2).all(axis=1) & shapely.contains_xy(target, ring[:, 0], ring[:, 1])
+    return exposed.reshape(n, POINTS).astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
 
 
 class PolishedPolicy:
