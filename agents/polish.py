@@ -55,12 +55,16 @@ def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> n
     each circle's outward normal summed over its points on the target and under no other disk, times the arc
     each point stands for. Zero for a disk inside the target whose circle no other disk touches."""
     pos = np.asarray(pos, dtype=float)
-    n = len(pos)
-    ring = (pos[:, None, :] + radius * _NORMALS[None]).reshape(-1, 2)  # (n POINTS, 2), circle after circle
-    gap2 = (ring**2).sum(1)[:, None] + (pos**2).sum(1)[None, :] - 2.0 * ring @ pos.T  # squared, to every centre
-    gap2.reshape(n, POINTS, n)[np.arange(n), :, np.arange(n)] = np.inf  # a disk does not hide its own circle
-    exposed = (gap2 > radius**2).all(axis=1) & shapely.contains_xy(target, ring[:, 0], ring[:, 1])
-    return exposed.reshape(n, POINTS).astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
+    ring = pos[:, None, :] + radius * _NORMALS[None]  # (n, POINTS, 2)
+    near = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1) < (2.0 * radius) ** 2  # only these disks can overlap
+    np.fill_diagonal(near, False)  # a disk does not hide its own circle
+    hidden = np.zeros(ring.shape[:2], dtype=bool)
+    if (k := int(near.sum(1).max(initial=0))) > 0:  # each disk's overlapping neighbours, padded to the most any has
+        nb = np.argsort(~near, axis=1, kind="stable")[:, :k]
+        gap2 = ((ring[:, :, None, :] - pos[nb][:, None, :, :]) ** 2).sum(-1)  # (n, POINTS, k)
+        hidden = ((gap2 <= radius**2) & np.take_along_axis(near, nb, axis=1)[:, None, :]).any(-1)
+    exposed = ~hidden & shapely.contains_xy(target, ring[..., 0], ring[..., 1])
+    return exposed.astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
 
 
 class PolishedPolicy:
