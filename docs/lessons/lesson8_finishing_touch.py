@@ -1,0 +1,52 @@
+"""Lesson 8: the finishing touch: a learned swarm that settles, and the same swarm finished by gradient ascent.
+
+Eight UAVs of r 0.12 on the paper's target, four more added at step 75
+(the README's 8 + 4 recovery): twelve disks can just cover the target,
+so where each one sits matters. Left: the default actor flown
+`learned-sym`; the swarm takes in the newcomers and comes to rest a few
+points under the 90% bar. Right: `learned-polish` (agents/polish.py),
+the same actor until the swarm is at rest, then every UAV moved up the
+gradient of the area the swarm covers: disks that overlap ease apart,
+disks that hang over the edge slide in. Same seed, same start.
+
+    python docs/lessons/lesson8_finishing_touch.py
+"""
+
+from common import HERE, SIZE, save_gif
+
+POLICIES = ("learned-sym", "learned-polish")
+FAULT = "add:step=75,at=0;0/0.08;0/0;0.08/0.08;0.08"
+STEPS = 150
+SEED = 0
+
+
+def session(policy: str):
+    """A Session on ``paper-exp1-n8`` with the four additions at step 75, flying ``policy``."""
+    from agents.policies import make_policy
+    from sandbox.cli.args import with_faults
+    from sandbox.core.catalog import load
+    from sandbox.session import Session
+
+    s = with_faults(load("paper-exp1-n8"), [FAULT]).with_changes(name="8 UAVs, 4 more at step 75")
+    return Session(s, policy=lambda env: make_policy(policy, env, seed=SEED), seed=SEED)
+
+
+def main() -> None:
+    from agents.evaluate import coverage_limit
+    from sandbox.plots import series_plot
+    from sandbox.viewer.media import panel_frames
+
+    runs = [session(p) for p in POLICIES]
+    half = (SIZE[0] // 2, SIZE[1] // 2)
+    frames = list(panel_frames(runs, POLICIES, STEPS, half, progress=False))
+    save_gif("lesson8-finishing-touch.gif", frames, fps=10.0)
+    series = {p: [m["connected_coverage"] for m in sb.history] for p, sb in zip(POLICIES, runs, strict=True)}
+    series_plot(HERE / "lesson8-finishing-touch.png", series, title=f"8 UAVs, 4 more at step 75, seed {SEED}")
+    for p, sb in zip(POLICIES, runs, strict=True):
+        m = sb.metrics()
+        share = m["connected_coverage"] / coverage_limit(sb.env.scenario, int(m["alive"]))
+        print(f"{p}: final connected coverage {100 * m['connected_coverage']:.1f}%, {100 * share:.1f}% of the limit")
+
+
+if __name__ == "__main__":
+    main()
