@@ -151,7 +151,27 @@ def _leaving(nxt: np.ndarray, rest: np.ndarray, labels: np.ndarray, safe: float)
 HELD_UPTO = {"learned-links": 0, "learned-compact": np.inf, "learned-compact-small": SMALL, "learned-sym": SMALL}
 
 
-class LinkKeptPolicy:
+class InnerActorView:
+    """What a policy built on a learned one shows of it: its checkpoint's ``meta``, and for the inspector the
+    actor's own weights, action names and withheld actions (what it asked for before any rule changed it)."""
+
+    inner: Any
+
+    @property
+    def meta(self) -> dict[str, Any]:
+        return self.inner.meta
+
+    def weights(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.weights(obs)
+
+    def action_labels(self) -> tuple[str, ...]:
+        return self.inner.action_labels()
+
+    def withheld(self, obs: np.ndarray) -> np.ndarray:
+        return self.inner.withheld(obs)
+
+
+class LinkKeptPolicy(InnerActorView):
     """A learned actor (the default unless one is given) whose thrust goes through :func:`keep_links`,
     flown as ``name`` (:data:`HELD_UPTO`): with the links held within :data:`HOLD` disk diameters too while
     the swarm has no more live UAVs than that policy holds."""
@@ -164,23 +184,9 @@ class LinkKeptPolicy:
         self._model: tuple[float, float, float, float, float] | None = None
         self._dt: float | None = None
 
-    @property
-    def meta(self) -> dict[str, Any]:
-        return self.inner.meta
-
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
         self.inner.reset(env, seed)
         self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
-
-    # the inspector shows the actor's own weights: what it asked for before the links were kept
-    def weights(self, obs: np.ndarray) -> np.ndarray:
-        return self.inner.weights(obs)
-
-    def action_labels(self) -> tuple[str, ...]:
-        return self.inner.action_labels()
-
-    def withheld(self, obs: np.ndarray) -> np.ndarray:
-        return self.inner.withheld(obs)
 
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         acts = self.inner.act(env, obs)

@@ -34,7 +34,7 @@ import shapely
 
 from sandbox.core.env import CoverageEnv
 
-from .links import LinkKeptPolicy, kept_thrust
+from .links import InnerActorView, LinkKeptPolicy, kept_thrust
 from .lloyd import step_model
 
 #: points of each disk's circle at which the exposed boundary is counted
@@ -67,7 +67,7 @@ def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> n
     return exposed.astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
 
 
-class PolishedPolicy:
+class PolishedPolicy(InnerActorView):
     """``inner`` (a link-keeping learned policy) until the swarm settles, then gradient ascent on its coverage."""
 
     def __init__(self, inner: LinkKeptPolicy, name: str = "learned-polish") -> None:
@@ -77,22 +77,9 @@ class PolishedPolicy:
         self.reset_state()
 
     @property
-    def meta(self) -> dict[str, Any]:
-        return self.inner.meta
-
-    @property
     def label(self) -> str:
         """The HUD's name: says when the swarm is being polished rather than flown by the actor."""
         return f"{self.name} (polishing)" if self.polishing else self.name
-
-    def weights(self, obs: np.ndarray) -> np.ndarray:
-        return self.inner.weights(obs)
-
-    def action_labels(self) -> tuple[str, ...]:
-        return self.inner.action_labels()
-
-    def withheld(self, obs: np.ndarray) -> np.ndarray:
-        return self.inner.withheld(obs)
 
     def reset_state(self) -> None:
         """Forget the swarm: the inner policy flies until it settles."""
