@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out set 27 (those of sets 13-26 are in :mod:`drawn_shapes` and
+"""The drawn shapes of held-out sets 27 and 28 (those of sets 13-26 are in :mod:`drawn_shapes` and
 :mod:`drawn_shapes_21`), and :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes,
 comm range)."""
 
@@ -50,6 +50,42 @@ def _tilted_bar() -> list[tuple[float, float]]:
     return _outline(shapely.LineString([(-0.7, -0.45), (0.7, 0.45)]).buffer(0.16, quad_segs=8))
 
 
+def _t_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A T (a top bar 1.6 by 0.5, a stem 0.5 wide down to -0.85), hollowed to leave a band 0.16 wide all round."""
+    tee = shapely.union(shapely.box(-0.8, 0.35, 0.8, 0.85), shapely.box(-0.25, -0.85, 0.25, 0.35))
+    return _rings(shapely.difference(tee, tee.buffer(-0.16, join_style="mitre")))
+
+
+def _quarter_ring() -> list[tuple[float, float]]:
+    """A quarter of a ring (radii 1.25 and 1.55) centred at (-0.8, -0.8), near the south-west corner."""
+    ring = shapely.difference(
+        shapely.Point(-0.8, -0.8).buffer(1.55, quad_segs=24), shapely.Point(-0.8, -0.8).buffer(1.25)
+    )
+    return _outline(shapely.intersection(ring, shapely.box(-0.8, -0.8, 0.9, 0.9)))
+
+
+def _oval_holes() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An ellipse (semi-axes 0.85 and 0.45) with four round holes of radius 0.1 in a row along its long axis."""
+    oval = shapely.affinity.scale(shapely.Point(0, 0).buffer(1.0, quad_segs=16), 0.85, 0.45)
+    holes = [shapely.Point(x, 0).buffer(0.1, quad_segs=8) for x in (-0.5, -0.17, 0.17, 0.5)]
+    return _rings(shapely.difference(oval, shapely.union_all(holes)))
+
+
+def _crosshair() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A ring (radii 0.55 and 0.75) crossed by a plus of bars 0.16 wide reaching 0.9 out: four holes."""
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.75, quad_segs=16), shapely.Point(0, 0).buffer(0.55))
+    bars = shapely.union(shapely.box(-0.9, -0.08, 0.9, 0.08), shapely.box(-0.08, -0.9, 0.08, 0.9))
+    return _rings(shapely.union(ring, bars))
+
+
+def _arrow_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """An arrow pointing north-east (a shaft 0.5 wide and a head 1.1 wide), hollowed to a band 0.15 wide."""
+    arrow = shapely.Polygon([(-0.25, -0.8), (0.25, -0.8), (0.25, 0.1), (0.55, 0.1), (0.0, 0.8), (-0.55, 0.1),
+                             (-0.25, 0.1)])  # fmt: skip
+    band = shapely.difference(arrow, arrow.buffer(-0.15, join_style="mitre"))
+    return _rings(shapely.affinity.rotate(band, -45, origin=(0, 0)))
+
+
 #: held-out set 27's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
 SET27_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "track": (*_track(), 0.45),
@@ -60,5 +96,15 @@ SET27_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "two-frames": (*_two_frames(), 0.4),
     "tilted-bar": (_tilted_bar(), [], 0.35),
 }  # fmt: skip
+#: held-out set 28's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
+SET28_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "letter-w": ([(-0.85, 0.7), (-0.6, 0.7), (-0.38, -0.25), (-0.12, 0.45), (0.12, 0.45), (0.38, -0.25), (0.6, 0.7),
+                  (0.85, 0.7), (0.5, -0.75), (0.26, -0.75), (0.0, 0.0), (-0.26, -0.75), (-0.5, -0.75)], [], 0.4),
+    "t-frame": (*_t_frame(), 0.45),
+    "quarter-ring": (_quarter_ring(), [], 0.4),
+    "oval-holes": (*_oval_holes(), 0.5),
+    "crosshair": (*_crosshair(), 0.45),
+    "arrow-frame": (*_arrow_frame(), 0.4),
+}  # fmt: skip
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 27: SET27_SHAPES}
+DRAWN = {**EARLIER, 27: SET27_SHAPES, 28: SET28_SHAPES}
