@@ -6,7 +6,8 @@ python docs/scripts/polish_probe.py pulses N     # the gradient's goals flown by
 python docs/scripts/polish_probe.py rest N FILES...    # learned-sym's mean speed and asked-for thrust every 20 steps
 python docs/scripts/polish_probe.py starts N FILES...  # learned-polish's share of the limit, and the step it polishes from
 
-Each flies ``paper-exp1-n8`` with 4 UAVs added at step 75 (the README's 8 + 4 recovery) on seeds 0..N-1 and
+Each flies ``paper-exp1-n8`` with 4 UAVs added at step 75 (the README's 8 + 4 recovery) on seeds 0..N-1, on the
+exact reward path as ``eval`` does (so its seeds are ``eval --seed 0``'s episodes), and
 prints the final connected coverage's share of the limit per seed; ``rest`` and ``starts`` fly the 8 + 4 recovery
 and then each of FILES. ``ascent`` then moves the end positions up
 :func:`agents.polish.area_gradient` with no dynamics (a step of 0.05 grown by a fifth on each gain of area and
@@ -42,7 +43,7 @@ def share(env: CoverageEnv, s) -> float:
 
 def fly(s, policy, n: int):
     """Per seed: the env at the end of the flight (reused: read it before the next seed)."""
-    env = CoverageEnv(s)
+    env = CoverageEnv(s, reward_path="exact")
     for seed in range(n):
         obs, _ = env.reset(seed=seed)
         policy.reset(env, seed=seed)
@@ -114,7 +115,7 @@ class Pulses(LloydPolicy):
 def rest(s, n: int) -> list[str]:
     """Per seed, every 20 steps from step 20: the share of the limit, the live UAVs' mean speed and the mean
     thrust learned-sym's actor asks for (before its links are kept)."""
-    env = CoverageEnv(s)
+    env = CoverageEnv(s, reward_path="exact")
     policy = make_policy("learned-sym", env)
     lines = []
     for seed in range(n):
@@ -135,7 +136,7 @@ def rest(s, n: int) -> list[str]:
 
 def starts(s, n: int) -> str:
     """learned-polish's mean share of the limit over seeds 0..n-1 and, per seed, the step it starts to polish."""
-    env = CoverageEnv(s)
+    env = CoverageEnv(s, reward_path="exact")
     policy, shares, first = make_policy("learned-polish", env), [], []
     for seed in range(n):
         obs, _ = env.reset(seed=seed)
