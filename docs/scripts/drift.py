@@ -3,7 +3,9 @@
 python docs/scripts/drift.py over-time SCENARIO POLICY N [STEPS [FAULT]]  # share of the limit over time, peaks
 python docs/scripts/drift.py ends-near SCENARIO POLICY N X,Y;X,Y... [TURN]  # UAVs nearest each point at the end
 
-Both fly the default actor as POLICY on seeds 0..N-1. ``over-time`` prints the connected coverage's share
+Both fly the default actor as POLICY on seeds 0..N-1, on the env's default (fast, raster) reward path, so
+their shares are the raster's and their episodes are not ``eval``'s of the same seeds (``eval`` flies the exact
+path). ``over-time`` prints the connected coverage's share
 of the limit of the UAVs then alive at steps 30, 60, 100, 150, 200 and the last, and the episodes' mean
 peak; STEPS replaces the scenario's episode length and FAULT (a ``--fault`` spec, such as
 ``add:step=75,at=0;0/0.08;0``) adds a fault, so a recovery can be flown on past step 150. ``ends-near`` counts, at the last step, how many live
