@@ -4,12 +4,13 @@ The learned actor brings a swarm onto its target and spreads it, but where
 it settles is a few points of the limit under the nearest placement that
 covers more: 8 UAVs of r 0.12 joined by 4 more at step 75 settle at
 87-90% of the limit, and gradient ascent on the covered area from those
-very placements reaches 89.7-91.7% (docs/training.md, "Finishing the placement
-by gradient ascent"). :class:`PolishedPolicy` flies the inner policy until
-the swarm is one component that has come to rest, then moves every UAV up the gradient of ``A = mu(z)``, the area of Eq. 6's
-covered target ``z = T & pi`` with ``pi`` Eq. 5's union of the disks of the
-whole swarm (one component, so every UAV's reward of Eq. 9 is ``A`` over
-``mu(T)``, times its collision factor):
+very placements reaches 89.7-91.7% (docs/training.md, "Finishing the
+placement by gradient ascent"). :class:`PolishedPolicy` flies the inner
+policy until the swarm is one component that has come to rest, then
+moves every UAV up the gradient of ``A = mu(z)``, the area of Eq. 6's
+covered target ``z = T & pi`` with ``pi`` Eq. 5's union of the disks of
+the whole swarm (one component, so every UAV's reward of Eq. 9 is ``A``
+over ``mu(T)``, times its collision factor):
 
     dA / dp_i = integral over { s on the circle of D_i : s in T, s in no D_j (j != i) } of n(s) ds
 
