@@ -31,6 +31,7 @@ Each step, :class:`LloydPolicy`
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -42,6 +43,7 @@ from sandbox.core.env import CoverageEnv
 from sandbox.core.world import ACTION_VECTORS, MASS, RETENTION, STAY, SUBSTEPS, THRUST
 
 
+@functools.cache
 def step_model(dt: float) -> tuple[float, float, float, float, float]:
     """Coefficients of one env step of the pymunk integrator, per axis.
 

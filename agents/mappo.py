@@ -29,7 +29,7 @@ from sandbox.core.env import OBS_SIZE
 
 from .config import STD_MAX
 from .maddpg import ACTION_COUNT, ACTION_MODES, Actor, mlp
-from .symmetric import symmetric_thrust
+from .symmetric import mean_thrust
 
 
 class CentralValue(nn.Module):
@@ -143,7 +143,7 @@ class MAPPO:
     def mean_thrust(self, obs: torch.Tensor) -> torch.Tensor:
         """The Gaussian policy's mean for ``obs`` (..., O): the actor's thrust, or with ``symmetric`` its mean over
         the square's eight symmetries (:func:`agents.symmetric.symmetric_thrust`, what ``learned-sym`` flies)."""
-        return symmetric_thrust(self.actor, obs) if self.symmetric else self.actor.thrust(obs)
+        return mean_thrust(self.actor, obs, self.symmetric)
 
     def set_lr(self, lr: float) -> None:
         for g in self.opt.param_groups:
@@ -174,14 +174,17 @@ class MAPPO:
             weights = thrust_to_weights(a.reshape(-1, 2)).reshape(*a.shape[:-1], ACTION_COUNT)
         return a, weights, logp.astype(np.float32), self.values(obs, alive)
 
-    def log_prob_entropy(self, obs: torch.Tensor, act: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Log-probability of the stored actions and the policy's entropy, both (B, M)."""
+    def log_prob_entropy(
+        self, obs: torch.Tensor, act: torch.Tensor, mean: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Log-probability of the stored actions and the policy's entropy, both (B, M); ``mean``: the Gaussian's
+        :meth:`mean_thrust` of ``obs`` when the caller has it already."""
         if self.dist == "categorical":
             logp_all = F.log_softmax(self.actor(obs), dim=-1)
             logp = logp_all.gather(-1, act.long().unsqueeze(-1)).squeeze(-1)
             return logp, -(logp_all.exp() * logp_all).sum(-1)
         log_std = self.std()
-        z = (act - self.mean_thrust(obs)) / log_std.exp()
+        z = (act - (self.mean_thrust(obs) if mean is None else mean)) / log_std.exp()
         logp = (-0.5 * z**2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         entropy = (log_std + 0.5 * math.log(2 * math.pi * math.e)).sum().expand_as(logp)
         return logp, entropy
@@ -324,17 +327,18 @@ class Minibatch(NamedTuple):
 
 
 def ppo_loss(
-    algo: MAPPO, b: Minibatch, clip: float, ent_coef: float, vf_coef: float
+    algo: MAPPO, b: Minibatch, clip: float, ent_coef: float, vf_coef: float, mean: torch.Tensor | None = None
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """Clipped surrogate + value loss (normalised targets, clipped like MAPPO) - entropy bonus, over live rows.
 
     Advantages are normalised over the minibatch's live rows. Returns the
     loss and its parts (policy loss, value loss, entropy, approximate KL,
-    clip fraction) as floats for the log.
+    clip fraction) as floats for the log. ``mean``: the Gaussian's mean
+    thrust of ``b.obs``, when the caller has computed it for another term.
     """
     live = b.alive > 0
     n = live.sum().clamp(min=1)
-    logp, entropy = algo.log_prob_entropy(b.obs, b.act)
+    logp, entropy = algo.log_prob_entropy(b.obs, b.act, mean)
     adv = b.adv[live]
     adv = (b.adv - adv.mean()) / (adv.std() + 1e-8) if adv.numel() > 1 else b.adv
     log_ratio = logp - b.logp

@@ -14,32 +14,18 @@ import numpy as np
 from sandbox.core.env import CoverageEnv
 from sandbox.core.world import STAY
 
-POLICIES = (
-    "learned",
-    "mappo",
-    "maddpg",
-    "imitation",
+#: the policies that fly a learned actor through a rule (the default actor unless ``--actor`` names one)
+_RULED = (
     "learned-rally",
     "learned-links",
     "learned-compact",
     "learned-compact-small",
     "learned-sym",
     "learned-polish",
-    "lloyd",
-    "lloyd-fine",
-    "random",
-    "idle",
 )
+POLICIES = ("learned", "mappo", "maddpg", "imitation", *_RULED, "lloyd", "lloyd-fine", "random", "idle")
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
-ACTOR_POLICIES = (
-    "learned",
-    "learned-rally",
-    "learned-links",
-    "learned-compact",
-    "learned-compact-small",
-    "learned-sym",
-    "learned-polish",
-)
+ACTOR_POLICIES = ("learned", *_RULED)
 
 
 class Policy(Protocol):

@@ -73,8 +73,6 @@ class PolishedPolicy(InnerActorView):
 
     def __init__(self, inner: LinkKeptPolicy, name: str = "learned-polish") -> None:
         self.inner, self.name = inner, name
-        self._model = step_model(0.1)
-        self._dt = 0.1
         self.reset_state()
 
     @property
@@ -88,7 +86,6 @@ class PolishedPolicy(InnerActorView):
 
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
         self.inner.reset(env, seed)
-        self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
         self.reset_state()
 
     def _watch(self, env: CoverageEnv) -> None:
@@ -110,9 +107,7 @@ class PolishedPolicy(InnerActorView):
         self._watch(env)
         if not self.polishing:
             return self.inner.act(env, obs)
-        if self._dt != env.scenario.dt:
-            self._dt, self._model = env.scenario.dt, step_model(env.scenario.dt)
-        a, b, c, d, coast = self._model
+        a, b, c, d, coast = model = step_model(env.scenario.dt)  # cached per dt
         live = env.live_index
         positions, velocities = env.world.state()
         pos, vel = positions[live], velocities[live]
@@ -120,6 +115,6 @@ class PolishedPolicy(InnerActorView):
         thrust = (goal - pos - (a + coast * c) * vel) / (b + coast * d)  # the rest point lands on the goal
         norm = np.linalg.norm(thrust, axis=1, keepdims=True)
         thrust = np.where(norm > 1.0, thrust / np.maximum(norm, 1e-12), thrust)
-        kept = kept_thrust(env, thrust, self._model, len(live) <= self.inner.upto)
+        kept = kept_thrust(env, thrust, model, len(live) <= self.inner.upto)
         names = set(obs)
         return {f"uav_{g}": kept[k].astype(np.float32) for k, g in enumerate(live.tolist()) if f"uav_{g}" in names}

@@ -104,6 +104,12 @@ def symmetric_thrust(actor: torch.nn.Module, obs: torch.Tensor) -> torch.Tensor:
     return torch.einsum("g...i,gij->...j", thrust, view_tables()[2]) / len(D4)
 
 
+def mean_thrust(actor: torch.nn.Module, obs: torch.Tensor, symmetric: bool) -> torch.Tensor:
+    """``actor``'s thrust for ``obs``, or with ``symmetric`` its :func:`symmetric_thrust`: the mean thrust of a
+    policy trained with ``train --symmetric`` (the learner's and its anchor's)."""
+    return symmetric_thrust(actor, obs) if symmetric else actor.thrust(obs)
+
+
 class SymmetricPolicy(LearnedPolicy):
     """A learned actor whose thrust is the mean of its eight turned views' thrusts, each turned back."""
 

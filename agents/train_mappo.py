@@ -95,7 +95,7 @@ def train_mappo(
     from .lloyd import LloydPolicy
     from .mappo import MAPPO, Minibatch, explained_variance, gae, ppo_loss, thrust_gap
     from .rollout import MAX_ADDED, Episode
-    from .symmetric import symmetric_thrust
+    from .symmetric import mean_thrust
     from .targets import WIDE_MIXES, random_scenario, wide_scenario
     from .vec_rollout import collect
     from .warm_start import warm_start
@@ -273,8 +273,9 @@ def train_mappo(
                 free = free * (1.0 - labelled)
             if anchor is not None:
                 with torch.no_grad():
-                    held = symmetric_thrust(anchor, frames.obs) if cfg.symmetric else anchor.thrust(frames.obs)
-                    guides.append(("anchor_loss", cfg.anchor_coef, held, free))
+                    guides.append(
+                        ("anchor_loss", cfg.anchor_coef, mean_thrust(anchor, frames.obs, cfg.symmetric), free)
+                    )
             n_frames = len(frames.obs)
             size = max(1, n_frames // cfg.minibatches)
             t_upd, n_upd, parts_sum, grad_sum = time.perf_counter(), 0, {}, 0.0
@@ -282,10 +283,11 @@ def train_mappo(
                 order = torch.from_numpy(rng.permutation(n_frames))
                 for lo in range(0, n_frames - size + 1, size):
                     idx = order[lo : lo + size]
-                    loss, parts = ppo_loss(
-                        algo, Minibatch(*(x[idx] for x in frames)), cfg.clip, cfg.ent_coef, cfg.vf_coef
-                    )
                     mu = algo.mean_thrust(frames.obs[idx]) if guides else None  # one forward for every pull
+                    shared = mu if cfg.dist == "gaussian" else None  # and for the Gaussian's log-probabilities
+                    loss, parts = ppo_loss(
+                        algo, Minibatch(*(x[idx] for x in frames)), cfg.clip, cfg.ent_coef, cfg.vf_coef, shared
+                    )
                     for key, weight, target, marked in guides:
                         gap = thrust_gap(mu, target[idx], marked[idx])
                         loss = loss + weight * gap

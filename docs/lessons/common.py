@@ -12,13 +12,14 @@ HERE = Path(__file__).resolve().parent
 SIZE = (480, 480)
 
 
-def session(scenario, policy="lloyd", seed=0, **changes):
-    """A Session on a shipped scenario (optionally changed), flying a named policy."""
+def session(scenario, policy="lloyd", seed=0, faults=(), **changes):
+    """A Session on a shipped scenario (optionally changed, with ``--fault`` specs), flying a named policy."""
     from agents.policies import make_policy
+    from sandbox.cli.args import with_faults
     from sandbox.core.catalog import load
     from sandbox.session import Session
 
-    s = load(scenario)
+    s = with_faults(load(scenario), list(faults)) if faults else load(scenario)
     if changes:
         s = s.with_changes(**changes)
     return Session(s, policy=lambda env: make_policy(policy, env, seed=seed), seed=seed)

@@ -12,7 +12,7 @@ disks that hang over the edge slide in. Same seed, same start.
     python docs/lessons/lesson8_finishing_touch.py
 """
 
-from common import HERE, SIZE, save_gif
+from common import HERE, SIZE, save_gif, session
 
 POLICIES = ("learned-sym", "learned-polish")
 FAULT = "add:step=75,at=0;0/0.08;0/0;0.08/0.08;0.08"
@@ -20,23 +20,12 @@ STEPS = 150
 SEED = 0
 
 
-def session(policy: str):
-    """A Session on ``paper-exp1-n8`` with the four additions at step 75, flying ``policy``."""
-    from agents.policies import make_policy
-    from sandbox.cli.args import with_faults
-    from sandbox.core.catalog import load
-    from sandbox.session import Session
-
-    s = with_faults(load("paper-exp1-n8"), [FAULT]).with_changes(name="8 UAVs, 4 more at step 75")
-    return Session(s, policy=lambda env: make_policy(policy, env, seed=SEED), seed=SEED)
-
-
 def main() -> None:
     from agents.evaluate import coverage_limit
     from sandbox.plots import series_plot
     from sandbox.viewer.media import panel_frames
 
-    runs = [session(p) for p in POLICIES]
+    runs = [session("paper-exp1-n8", p, SEED, faults=[FAULT], name="8 UAVs, 4 more at step 75") for p in POLICIES]
     half = (SIZE[0] // 2, SIZE[1] // 2)
     frames = list(panel_frames(runs, POLICIES, STEPS, half, progress=False))
     save_gif("lesson8-finishing-touch.gif", frames, fps=10.0)
