@@ -22,6 +22,7 @@ _RULED = (
     "learned-compact-small",
     "learned-sym",
     "learned-polish",
+    "learned-hold",
 )
 POLICIES = ("learned", "mappo", "maddpg", "imitation", *_RULED, "lloyd", "lloyd-fine", "random", "idle")
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
@@ -148,6 +149,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .polish import PolishedPolicy
 
         return PolishedPolicy(make_policy("learned-sym", env, actor))
+    if name == "learned-hold":  # learned-polish that also holds a patrolling swarm at its best placement
+        from .polish import HeldPolicy
+
+        return HeldPolicy(make_policy("learned-sym", env, actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

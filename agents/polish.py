@@ -47,6 +47,12 @@ SETTLED = 0.1
 #: ... for this many steps
 WINDOW = 10
 
+#: learned-hold: a patrolling swarm is held once its best connected coverage has not risen by a factor 1 + GAIN ...
+GAIN = 1e-3
+#: ... for this many steps; it flies back to where it was best until every UAV is within TOL radii of it
+STALE = 40
+TOL = 0.02
+
 _ANGLES = np.linspace(0.0, 2.0 * np.pi, POINTS, endpoint=False)
 _NORMALS = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
 
@@ -82,7 +88,8 @@ class PolishedPolicy(InnerActorView):
 
     def reset_state(self) -> None:
         """Forget the swarm: the inner policy flies until it settles."""
-        self.polishing, self._live, self._watched, self._since = False, None, None, 0
+        self._live, self._watched = None, None
+        self._restart()
 
     def reset(self, env: CoverageEnv, seed: int | None = None) -> None:
         self.inner.reset(env, seed)
@@ -95,13 +102,26 @@ class PolishedPolicy(InnerActorView):
         polished: its coverage is not at a fixed point for the ascent to finish."""
         live = tuple(env.live_index.tolist())
         if live != self._live or env.metrics().get("components", 2) != 1 or env.target is not self._watched:
-            self._live, self._watched, self._since, self.polishing = live, env.target, 0, False
+            self._live, self._watched = live, env.target
+            self._restart()
             return
         if self.polishing:
             return
         speed = float(np.linalg.norm(env.world.state()[1][env.live_index], axis=1).mean())
         self._since = self._since + 1 if speed < SETTLED else 0
-        self.polishing = self._since >= WINDOW
+        self.polishing = self._since >= WINDOW or self._stalled(env)
+
+    def _restart(self) -> None:
+        """A new live swarm, a split or a moved target: the inner policy flies until the swarm settles again."""
+        self._since, self.polishing = 0, False
+
+    def _stalled(self, env: CoverageEnv) -> bool:
+        """Whether to polish a swarm that has not come to rest (never, here)."""
+        return False
+
+    def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
+        """Where each live UAV's rest point is aimed: one step up the gradient of the covered area."""
+        return pos + STEP * area_gradient(pos, env.scenario.coverage_radius, env.target)
 
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         self._watch(env)
@@ -111,10 +131,58 @@ class PolishedPolicy(InnerActorView):
         live = env.live_index
         positions, velocities = env.world.state()
         pos, vel = positions[live], velocities[live]
-        goal = pos + STEP * area_gradient(pos, env.scenario.coverage_radius, env.target)
+        goal = self._goal(env, pos)
         thrust = (goal - pos - (a + coast * c) * vel) / (b + coast * d)  # the rest point lands on the goal
         norm = np.linalg.norm(thrust, axis=1, keepdims=True)
         thrust = np.where(norm > 1.0, thrust / np.maximum(norm, 1e-12), thrust)
         kept = kept_thrust(env, thrust, model, len(live) <= self.inner.upto)
         names = set(obs)
         return {f"uav_{g}": kept[k].astype(np.float32) for k, g in enumerate(live.tolist()) if f"uav_{g}" in names}
+
+
+class HeldPolicy(PolishedPolicy):
+    """``learned-polish`` that also holds a swarm that never comes to rest (``learned-hold``).
+
+    Small swarms patrol a band they cannot settle on: 3 UAVs of r 0.08 on a hollow pentagon or an anchor keep
+    moving at mean speeds of 0.2-1.0 to the last step, covering 99.8% of the limit at one moment and 72% at
+    another, so :class:`PolishedPolicy`'s rest rule never starts the ascent. Here, once the swarm's best
+    connected coverage since it became one live component has not risen by a factor ``1 + GAIN`` for
+    :data:`STALE` steps, each UAV aims its rest point at where it was when the swarm was best, and once every
+    UAV is within ``TOL * r`` of it, the gradient ascent starts from there. A swarm that comes to rest is
+    polished from where it rests, as :class:`PolishedPolicy` does."""
+
+    def __init__(self, inner: LinkKeptPolicy, name: str = "learned-hold") -> None:
+        super().__init__(inner, name)
+
+    @property
+    def label(self) -> str:
+        """The HUD's name: says when the swarm flies back to its best placement, and when it is polished."""
+        if self._best_at is not None and self.polishing:
+            return f"{self.name} (back to its best)"
+        return super().label
+
+    def _restart(self) -> None:
+        super()._restart()
+        self._best, self._best_pos, self._best_at, self._stale = -1.0, None, None, 0
+
+    def _stalled(self, env: CoverageEnv) -> bool:
+        """Track the best connected coverage and where the swarm was then; stalled after :data:`STALE` steps
+        without a rise by the factor ``1 + GAIN``, and the placement to go back to is kept."""
+        coverage = float(env.metrics()["connected_coverage"])
+        if coverage > self._best:
+            self._stale = 0 if coverage > self._best * (1.0 + GAIN) else self._stale + 1
+            self._best, self._best_pos = coverage, env.world.positions()[env.live_index].copy()
+        else:
+            self._stale += 1
+        if self._stale < STALE:
+            return False
+        self._best_at = self._best_pos
+        return True
+
+    def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
+        if self._best_at is None:
+            return super()._goal(env, pos)
+        goal = self._best_at
+        if np.abs(goal - pos).max() < TOL * env.scenario.coverage_radius:
+            self._best_at = None  # arrived: the ascent takes over from the next step
+        return goal
