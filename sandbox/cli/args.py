@@ -113,16 +113,13 @@ def check_writable(path: str | os.PathLike[str], arg: str) -> Path:
 
 def add_policy_args(p: argparse.ArgumentParser, default: str | None = None) -> None:
     """``--policy`` and ``--actor``."""
-    from agents.policies import POLICIES, default_policy
+    from agents.policies import ACTOR_POLICIES, POLICIES, default_policy
 
     shown = default or f"{default_policy()}, the default actor with the rules docs/training.md chose"
     p.add_argument("--policy", default=default, help=f"{', '.join(POLICIES)} (default: {shown})")
+    flown = f"{', '.join(ACTOR_POLICIES[:-1])} or {ACTOR_POLICIES[-1]}"
     p.add_argument(
-        "--actor",
-        default=None,
-        metavar="PATH",
-        help="checkpoint for --policy learned, learned-rally, learned-links, learned-compact, learned-compact-small, "
-        "learned-sym or learned-polish",
+        "--actor", default=None, metavar="PATH", help=f"checkpoint for --policy {flown} (default: the bundled actor)"
     )
 
 

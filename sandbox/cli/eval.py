@@ -4,25 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from .args import add_fault_args
+from .args import add_fault_args, add_policy_args
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    from agents.policies import POLICIES, default_policy
-
     p.add_argument("scenario", nargs="?", default=None, help="scenario file or shipped name (default: default)")
-    p.add_argument(
-        "--policy",
-        default=None,
-        help=f"{', '.join(POLICIES)} (default: {default_policy()}, the default actor with the rules docs/training.md chose)",
-    )
-    p.add_argument(
-        "--actor",
-        default=None,
-        metavar="PATH",
-        help="checkpoint for --policy learned or learned-rally/-links/-compact/-compact-small/-sym/-polish (default: the "
-        "bundled actor)",
-    )
+    add_policy_args(p)
     p.add_argument("--episodes", type=int, default=20, help="episodes to run, 1..10000 (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (>= 0); episode e uses seed+e")
     add_fault_args(p)

@@ -1,11 +1,12 @@
-"""``learned-polish``: learned-sym until the swarm settles, then gradient ascent on the covered area (agents/polish.py)."""
+"""``learned-polish``: learned-sym until the swarm settles, then gradient ascent on the covered area; ``learned-hold``:
+the same, and a patrolling swarm flown back to its best placement (agents/polish.py)."""
 
 import numpy as np
 import shapely
 
 from agents.evaluate import coverage_limit
 from agents.policies import make_policy
-from agents.polish import POINTS, PolishedPolicy, area_gradient
+from agents.polish import POINTS, STALE, TOL, HeldPolicy, PolishedPolicy, area_gradient
 from sandbox.cli.args import with_faults
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
@@ -63,3 +64,75 @@ def test_polish_flies_learned_sym_until_the_swarm_settles_then_raises_what_it_co
     assert not any(polishing[76:86])  # the 4 UAVs added at step 75 hand control back until the swarm settles anew
     share = [e.metrics()["connected_coverage"] / coverage_limit(s, int(e.metrics()["alive"])) for e in (env_a, env_b)]
     assert share[0] > share[1] + 0.01 and share[0] >= 0.9, share
+
+
+#: 3 UAVs of r 0.08 on a hollow pentagon (held-out set 24's): the learned swarm travels round the frame to the end
+PENTAGON = """
+name = "hollow pentagon, 3 UAVs of r 0.08"
+[world]
+bounds = [-1.0, -1.0, 1.0, 1.0]
+dt = 0.1
+[agents]
+count = 3
+coverage_radius = 0.08
+comm_range = 0.45
+body_radius = 0.03
+spawn = "random"
+[target]
+polygon = [[0.808, 0.263], [0.5, -0.688], [-0.5, -0.688], [-0.808, 0.263], [0.0, 0.85]]
+holes = [[[-0.428, -0.139], [-0.0, -0.45], [0.428, -0.139], [0.265, 0.364], [-0.265, 0.364]]]
+placement = "fixed"
+rotation = "fixed"
+[episode]
+max_steps = 150
+"""
+
+
+def test_hold_goes_back_to_the_best_placement_of_a_patrolling_swarm_then_polishes(tmp_path):
+    path = tmp_path / "pentagon.toml"
+    path.write_text(PENTAGON)
+    s = load(str(path))
+    env_a, env_b = CoverageEnv(s, reward_path="exact"), CoverageEnv(s, reward_path="exact")
+    hold, polish = make_policy("learned-hold", env_a), make_policy("learned-polish", env_b)
+    assert isinstance(hold, HeldPolicy) and hold.label == "learned-hold"
+    obs_a, _ = env_a.reset(seed=2)
+    obs_b, _ = env_b.reset(seed=2)
+    hold.reset(env_a, seed=2)
+    polish.reset(env_b, seed=2)
+    labels, best, best_pos, trace = [], 0.0, None, []
+    for _ in range(s.max_steps):
+        acts_a, acts_b = hold.act(env_a, obs_a), polish.act(env_b, obs_b)
+        labels.append(hold.label)
+        if not hold.polishing:  # until it holds, it flies learned-polish action for action
+            assert acts_a.keys() == acts_b.keys() and all(np.array_equal(acts_a[k], acts_b[k]) for k in acts_a)
+        obs_a, *_ = env_a.step(acts_a)
+        obs_b, *_ = env_b.step(acts_b)
+        c = env_a.metrics()["connected_coverage"]
+        trace.append(c)
+        if not hold.polishing and c > best:
+            best, best_pos = c, env_a.world.positions().copy()
+    back = labels.index("learned-hold (back to its best)")
+    assert back >= STALE and trace[back - 1] < best  # held after a stall, away from where it was best
+    first = labels.index("learned-hold (polishing)")
+    assert first > back and set(labels[first:]) == {"learned-hold (polishing)"}
+    arrived = env_a.world.positions()  # the ascent moves a swarm whose disks all lie on the band no further
+    assert np.abs(arrived - best_pos).max() < 3 * TOL * s.coverage_radius
+    share = [e.metrics()["connected_coverage"] / coverage_limit(s, 3) for e in (env_a, env_b)]
+    assert share[0] >= 0.99 and share[0] > share[1] + 0.05 and trace[-1] >= best - 1e-9, share
+
+
+def test_hold_forgets_the_best_placement_when_the_swarm_changes(tmp_path):
+    path = tmp_path / "pentagon.toml"
+    path.write_text(PENTAGON)
+    s = with_faults(load(str(path)), ["add:step=100,at=0;-0.57"])
+    env = CoverageEnv(s, reward_path="exact")
+    hold = make_policy("learned-hold", env)
+    obs, _ = env.reset(seed=2)
+    hold.reset(env, seed=2)
+    held = []
+    for _ in range(s.max_steps):
+        obs, *_ = env.step(hold.act(env, obs))
+        held.append((hold.polishing, hold._best_at is not None, len(env.live_index)))
+    added = [n for _, _, n in held].index(4)  # the fourth UAV flies from the step after
+    assert 95 <= added <= 100 and any(p for p, _, _ in held[:added])
+    assert not any(p or back for p, back, _ in held[added + 1 : added + 11])  # the new swarm is flown by learned-sym
