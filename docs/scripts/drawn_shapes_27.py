@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 27 and 28 (those of sets 13-26 are in :mod:`drawn_shapes` and
+"""The drawn shapes of held-out sets 27 to 29 (those of sets 13-26 are in :mod:`drawn_shapes` and
 :mod:`drawn_shapes_21`), and :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes,
 comm range)."""
 
@@ -86,6 +86,50 @@ def _arrow_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, fl
     return _rings(shapely.affinity.rotate(band, -45, origin=(0, 0)))
 
 
+def _letter_a() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A capital A 1.5 tall: two legs 0.3 wide meeting at the top, a bar across, the triangle above it a hole."""
+    outer = shapely.Polygon([(-0.75, -0.75), (-0.42, -0.75), (-0.3, -0.35), (0.3, -0.35), (0.42, -0.75),
+                             (0.75, -0.75), (0.12, 0.75), (-0.12, 0.75)])  # fmt: skip
+    hole = shapely.Polygon([(-0.19, -0.05), (0.19, -0.05), (0.0, 0.42)])
+    return _rings(shapely.difference(outer, hole))
+
+
+def _zigzag() -> list[tuple[float, float]]:
+    """A band 0.3 wide along a zigzag of four legs from (-0.75, -0.55) to (0.75, -0.55), its corners rounded."""
+    line = shapely.LineString([(-0.75, -0.55), (-0.375, 0.55), (0.0, -0.55), (0.375, 0.55), (0.75, -0.55)])
+    return _outline(line.buffer(0.15, quad_segs=8, cap_style="flat"))
+
+
+def _octagon_bar() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A regular octagon 0.85 out, hollowed to a band 0.18 wide, crossed east to west by a bar 0.18 wide."""
+    octagon = shapely.Polygon([(0.85 * math.cos(math.pi / 8 + k * math.pi / 4), 0.85 * math.sin(math.pi / 8 + k * math.pi / 4))
+                               for k in range(8)])  # fmt: skip
+    frame = shapely.difference(octagon, octagon.buffer(-0.18, join_style="mitre"))
+    return _rings(shapely.union(frame, shapely.intersection(octagon, shapely.box(-1.0, -0.09, 1.0, 0.09))))
+
+
+def _ring_chain() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """Three rings (radii 0.18 and 0.34) in a row, centred 0.55 apart, overlapping where they meet."""
+    rings = [shapely.difference(shapely.Point(x, 0.1).buffer(0.34, quad_segs=16), shapely.Point(x, 0.1).buffer(0.18))
+             for x in (-0.55, 0.0, 0.55)]  # fmt: skip
+    return _rings(shapely.union_all(rings))
+
+
+def _parallelogram_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A parallelogram 1.2 wide and 1.2 tall leaning east by 0.5, hollowed to leave a band 0.2 wide."""
+    shape = shapely.Polygon([(-0.85, -0.6), (0.35, -0.6), (0.85, 0.6), (-0.35, 0.6)])
+    return _rings(shapely.difference(shape, shape.buffer(-0.2, join_style="mitre")))
+
+
+def _letter_g() -> list[tuple[float, float]]:
+    """A G: three quarters and more of a ring (radii 0.5 and 0.75) open to the east, with a bar in from the south
+    end of the opening to the centre."""
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.75, quad_segs=24), shapely.Point(0, 0).buffer(0.5))
+    opening = shapely.Polygon([(0, 0), (1.0, 0.0), (1.0, 0.75)])
+    bar = shapely.box(0.05, -0.12, 0.75, 0.1)
+    return _outline(shapely.union(shapely.difference(ring, opening), bar))
+
+
 #: held-out set 27's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
 SET27_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "track": (*_track(), 0.45),
@@ -106,5 +150,14 @@ SET28_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "crosshair": (*_crosshair(), 0.45),
     "arrow-frame": (*_arrow_frame(), 0.4),
 }  # fmt: skip
+#: held-out set 29's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
+SET29_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "letter-a": (*_letter_a(), 0.4),
+    "zigzag": (_zigzag(), [], 0.45),
+    "octagon-bar": (*_octagon_bar(), 0.45),
+    "ring-chain": (*_ring_chain(), 0.4),
+    "parallelogram-frame": (*_parallelogram_frame(), 0.45),
+    "letter-g": (_letter_g(), [], 0.4),
+}
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 27: SET27_SHAPES, 28: SET28_SHAPES}
+DRAWN = {**EARLIER, 27: SET27_SHAPES, 28: SET28_SHAPES, 29: SET29_SHAPES}
