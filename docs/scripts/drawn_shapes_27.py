@@ -108,11 +108,12 @@ def _octagon_bar() -> tuple[list[tuple[float, float]], list[list[tuple[float, fl
     return _rings(shapely.union(frame, shapely.intersection(octagon, shapely.box(-1.0, -0.09, 1.0, 0.09))))
 
 
-def _ring_chain() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
-    """Three rings (radii 0.18 and 0.34) in a row, centred 0.55 apart, overlapping where they meet."""
-    rings = [shapely.difference(shapely.Point(x, 0.1).buffer(0.34, quad_segs=16), shapely.Point(x, 0.1).buffer(0.18))
-             for x in (-0.55, 0.0, 0.55)]  # fmt: skip
-    return _rings(shapely.union_all(rings))
+def _ring_in_square() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A square frame (half side 0.8, a band 0.15 wide) with a ring (radii 0.52 and 0.68) inside it, the two
+    meeting at the middle of each side: five holes."""
+    square = shapely.difference(shapely.box(-0.8, -0.8, 0.8, 0.8), shapely.box(-0.65, -0.65, 0.65, 0.65))
+    ring = shapely.difference(shapely.Point(0, 0).buffer(0.68, quad_segs=16), shapely.Point(0, 0).buffer(0.52))
+    return _rings(shapely.union(square, ring))
 
 
 def _parallelogram_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
@@ -155,7 +156,7 @@ SET29_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "letter-a": (*_letter_a(), 0.4),
     "zigzag": (_zigzag(), [], 0.45),
     "octagon-bar": (*_octagon_bar(), 0.45),
-    "ring-chain": (*_ring_chain(), 0.4),
+    "ring-in-square": (*_ring_in_square(), 0.45),
     "parallelogram-frame": (*_parallelogram_frame(), 0.45),
     "letter-g": (_letter_g(), [], 0.4),
 }
