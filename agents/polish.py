@@ -1,4 +1,5 @@
-"""A learned placement finished by gradient ascent on the area the swarm covers (``learned-polish``).
+"""A learned placement finished by gradient ascent on the area the swarm covers (``learned-polish``), and held
+at its best where the swarm never comes to rest (``learned-hold``).
 
 The learned actor brings a swarm onto its target and spreads it, but where
 it settles is a few points of the limit under the nearest placement that
@@ -24,6 +25,10 @@ inner policy's link rule (:func:`agents.links.kept_thrust`). A change of
 the live swarm (a kill, an addition), a split or a target moved (edited in
 the app, or a moving target's step: such a target is never polished) hands
 control back to the inner policy until the swarm has settled again.
+
+:class:`HeldPolicy` adds a second way in for a swarm that patrols a band and never comes to rest: once its
+best connected coverage has stalled for :data:`STALE` steps, it flies back to where it was then and the
+ascent starts from there (docs/training.md, "Holding a patrolling swarm at its best placement").
 """
 
 from __future__ import annotations
@@ -180,6 +185,7 @@ class HeldPolicy(PolishedPolicy):
         return True
 
     def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
+        """Where the swarm was best while it flies back there, then the gradient ascent's goal."""
         if self._best_at is None:
             return super()._goal(env, pos)
         goal = self._best_at
