@@ -23,6 +23,7 @@ _RULED = (
     "learned-sym",
     "learned-polish",
     "learned-hold",
+    "learned-fill",
 )
 POLICIES = ("learned", "mappo", "maddpg", "imitation", *_RULED, "lloyd", "lloyd-fine", "random", "idle")
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
@@ -154,6 +155,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
         from .polish import HeldPolicy
 
         return HeldPolicy(make_policy("learned-sym", env, actor))
+    if name == "learned-fill":  # learned-hold whose ascent also sends a disk that covers nothing to the nearest gap
+        from .polish import FilledPolicy
+
+        return FilledPolicy(make_policy("learned-sym", env, actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

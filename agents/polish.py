@@ -57,15 +57,17 @@ GAIN = 1e-3
 #: ... for this many steps; it flies back to where it was best until every UAV is within TOL radii of it
 STALE = 40
 TOL = 0.02
+#: learned-fill: a disk whose own share of the target is under this fraction of a disk's area is idle
+IDLE = 0.01
 
 _ANGLES = np.linspace(0.0, 2.0 * np.pi, POINTS, endpoint=False)
 _NORMALS = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
 
 
-def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> np.ndarray:
-    """(n, 2) ``dA / dp_i`` for disks of ``radius`` at ``pos`` (n, 2), A the area of their union on ``target``:
-    each circle's outward normal summed over its points on the target and under no other disk, times the arc
-    each point stands for. Zero for a disk inside the target whose circle no other disk touches."""
+def exposed_points(pos: np.ndarray, radius: float, target: shapely.Geometry) -> np.ndarray:
+    """(n, POINTS) whether each of the :data:`POINTS` points of each disk's circle lies on ``target`` and under
+    no other disk (disks of ``radius`` at ``pos``, (n, 2)): the part of the boundary of their union on the
+    target that each disk holds."""
     pos = np.asarray(pos, dtype=float)
     ring = pos[:, None, :] + radius * _NORMALS[None]  # (n, POINTS, 2)
     near = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1) < (2.0 * radius) ** 2  # only these disks can overlap
@@ -75,7 +77,17 @@ def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> n
         nb = np.argsort(~near, axis=1, kind="stable")[:, :k]
         gap2 = ((ring[:, :, None, :] - pos[nb][:, None, :, :]) ** 2).sum(-1)  # (n, POINTS, k)
         hidden = ((gap2 <= radius**2) & np.take_along_axis(near, nb, axis=1)[:, None, :]).any(-1)
-    exposed = ~hidden & shapely.contains_xy(target, ring[..., 0], ring[..., 1])
+    return ~hidden & shapely.contains_xy(target, ring[..., 0], ring[..., 1])
+
+
+def area_gradient(pos: np.ndarray, radius: float, target: shapely.Geometry) -> np.ndarray:
+    """(n, 2) ``dA / dp_i`` for disks of ``radius`` at ``pos`` (n, 2), A the area of their union on ``target``:
+    each circle's outward normal summed over its points on the target and under no other disk, times the arc
+    each point stands for. Zero for a disk inside the target whose circle no other disk touches."""
+    return _gradient(exposed_points(pos, radius, target), radius)
+
+
+def _gradient(exposed: np.ndarray, radius: float) -> np.ndarray:
     return exposed.astype(float) @ _NORMALS * (2.0 * np.pi * radius / POINTS)
 
 
@@ -126,7 +138,8 @@ class PolishedPolicy(InnerActorView):
 
     def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
         """Where each live UAV's rest point is aimed: one step up the gradient of the covered area."""
-        return pos + STEP * area_gradient(pos, env.scenario.coverage_radius, env.target)
+        self._exposed = exposed_points(pos, env.scenario.coverage_radius, env.target)
+        return pos + STEP * _gradient(self._exposed, env.scenario.coverage_radius)
 
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         self._watch(env)
@@ -191,4 +204,34 @@ class HeldPolicy(PolishedPolicy):
         goal = self._best_at
         if np.abs(goal - pos).max() < TOL * env.scenario.coverage_radius:
             self._best_at = None  # arrived: the ascent takes over from the next step
+        return goal
+
+
+class FilledPolicy(HeldPolicy):
+    """``learned-hold`` whose ascent also moves a disk that covers nothing of its own (``learned-fill``).
+
+    The gradient of a disk whose circle has no exposed point on the target (wholly off it, or wholly under
+    other disks) is zero, so the ascent leaves it where it is: 12 UAVs of r 0.08 on a hexagonal frame end
+    with one of them over the frame's hole in two of five episodes. Here such a UAV, if the part of the
+    target only its disk covers is under :data:`IDLE` of a disk's area, aims its rest point at the nearest
+    point of the target that no other disk covers."""
+
+    def __init__(self, inner: LinkKeptPolicy, name: str = "learned-fill") -> None:
+        super().__init__(inner, name)
+
+    def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
+        """:class:`HeldPolicy`'s goal, an idle disk's aimed at the nearest gap instead."""
+        back = self._best_at is not None  # flying back to the best placement: no ascent this step
+        goal = super()._goal(env, pos)
+        if back or self._exposed.any(1).all():  # no disk idle
+            return goal
+        r, target = env.scenario.coverage_radius, env.target
+        disks = shapely.buffer(shapely.points(pos), r, quad_segs=16)
+        for i in np.flatnonzero(~self._exposed.any(1)):
+            others = shapely.union_all(np.delete(disks, i))
+            if shapely.difference(shapely.intersection(disks[i], target), others).area >= IDLE * np.pi * r * r:
+                continue  # a disk over a piece of the target smaller than itself: its circle is off the target
+            gap = shapely.difference(target, others)
+            if not gap.is_empty:
+                goal[i] = shapely.get_coordinates(shapely.shortest_line(gap, shapely.Point(pos[i])))[0]
         return goal
