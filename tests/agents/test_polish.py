@@ -6,7 +6,7 @@ import shapely
 
 from agents.evaluate import coverage_limit
 from agents.policies import make_policy
-from agents.polish import POINTS, STALE, TOL, HeldPolicy, PolishedPolicy, area_gradient
+from agents.polish import POINTS, STALE, TOL, FilledPolicy, HeldPolicy, PolishedPolicy, area_gradient, exposed_points
 from sandbox.cli.args import with_faults
 from sandbox.core.catalog import load
 from sandbox.core.env import CoverageEnv
@@ -136,3 +136,52 @@ def test_hold_forgets_the_best_placement_when_the_swarm_changes(tmp_path):
     added = [n for _, _, n in held].index(4)  # the fourth UAV flies from the step after
     assert 95 <= added <= 100 and any(p for p, _, _ in held[:added])
     assert not any(p or back for p, back, _ in held[added + 1 : added + 11])  # the new swarm is flown by learned-sym
+
+
+#: 12 UAVs of r 0.08 on a hexagonal frame (held-out set 22's): seed 4 of learned-hold ends with one disk over the hole
+HEX_FRAME = """
+name = "hexagonal frame, 12 UAVs of r 0.08"
+[world]
+bounds = [-1.0, -1.0, 1.0, 1.0]
+dt = 0.1
+[agents]
+count = 12
+coverage_radius = 0.08
+comm_range = 0.5
+body_radius = 0.03
+spawn = "random"
+[target]
+polygon = [[0.425, -0.736], [-0.425, -0.736], [-0.85, 0.0], [-0.425, 0.736], [0.425, 0.736], [0.85, 0.0]]
+holes = [[[0.0, 0.45], [-0.39, 0.225], [-0.39, -0.225], [-0.0, -0.45], [0.39, -0.225], [0.39, 0.225]]]
+placement = "fixed"
+rotation = "fixed"
+[episode]
+max_steps = 150
+"""
+
+
+def test_fill_sends_a_disk_that_covers_nothing_to_the_target(tmp_path):
+    path = tmp_path / "hex.toml"
+    path.write_text(HEX_FRAME)
+    s = load(str(path))
+    ends = {}
+    for name in ("learned-hold", "learned-fill"):
+        env = CoverageEnv(s, reward_path="exact")
+        policy = make_policy(name, env)
+        obs, _ = env.reset(seed=4)
+        policy.reset(env, seed=4)
+        for _ in range(s.max_steps):
+            obs, *_ = env.step(policy.act(env, obs))
+        idle = ~exposed_points(env.world.positions(), s.coverage_radius, env.target).any(1)
+        ends[name] = (env.metrics()["connected_coverage"] / coverage_limit(s, 12), int(idle.sum()), policy)
+    assert isinstance(ends["learned-fill"][2], FilledPolicy)
+    assert ends["learned-hold"][1] == 1 and ends["learned-hold"][0] < 0.93  # one disk wholly over the hole
+    assert ends["learned-fill"][1] == 0 and ends["learned-fill"][0] >= 0.99  # it moved onto the band
+
+
+def test_exposed_points_are_the_circle_points_on_the_target_under_no_other_disk():
+    pos = np.array([[0.0, 0.0], [0.1, 0.0], [2.0, 2.0]])  # two overlapping disks on the box, one far off it
+    e = exposed_points(pos, 0.08, BOX)
+    assert e.shape == (3, POINTS) and not e[2].any()
+    assert 0 < e[0].sum() < POINTS and e[0].sum() == e[1].sum()  # each hides the same arc of the other
+    assert np.allclose(area_gradient(pos, 0.08, BOX)[:2].sum(0), 0.0, atol=1e-12)  # pushed apart, symmetrically
