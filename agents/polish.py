@@ -227,11 +227,24 @@ class FilledPolicy(HeldPolicy):
             return goal
         r, target = env.scenario.coverage_radius, env.target
         disks = shapely.buffer(shapely.points(pos), r, quad_segs=16)
-        for i in np.flatnonzero(~self._exposed.any(1)):
-            others = shapely.union_all(np.delete(disks, i))
-            if shapely.difference(shapely.intersection(disks[i], target), others).area >= IDLE * np.pi * r * r:
+        idle = np.flatnonzero(~self._exposed.any(1))
+        gap2 = ((pos[idle][:, None, :] - pos[None, :, :]) ** 2).sum(-1)  # (idle, n)
+        gap2[np.arange(len(idle)), idle] = np.inf  # a disk does not cut itself away
+        order = np.argsort(gap2, axis=1, kind="stable")  # each idle disk's others, nearest first
+        own = shapely.intersection(disks[idle], target)  # the part of the target only the disk covers, cut down
+        for k in range(len(pos) - 1):  # by one more disk at a time, for the disks it still has and that overlap it
+            cut = ~shapely.is_empty(own) & (np.take_along_axis(gap2, order[:, k : k + 1], 1)[:, 0] < (2.0 * r) ** 2)
+            if not cut.any():
+                break
+            own[cut] = shapely.difference(own[cut], disks[order[cut, k]])
+        gap = None  # the target no disk covers, found once a step: an idle disk's gap is it and the disk's own part
+        for i, part in zip(idle, own, strict=True):
+            if part.area >= IDLE * np.pi * r * r:
                 continue  # a disk over a piece of the target smaller than itself: its circle is off the target
-            gap = shapely.difference(target, others)
-            if not gap.is_empty:
-                goal[i] = shapely.get_coordinates(shapely.shortest_line(gap, shapely.Point(pos[i])))[0]
+            if gap is None:
+                gap = shapely.difference(target, shapely.union_all(disks))
+            here = shapely.Point(pos[i])
+            ends = [shapely.get_coordinates(shapely.shortest_line(g, here))[0] for g in (gap, part) if not g.is_empty]
+            if ends:  # the nearest point of the target that no other disk covers
+                goal[i] = min(ends, key=lambda q: float(((q - pos[i]) ** 2).sum()))
         return goal
