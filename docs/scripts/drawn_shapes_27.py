@@ -1,4 +1,4 @@
-"""The drawn shapes of held-out sets 27 to 29 (those of sets 13-26 are in :mod:`drawn_shapes` and
+"""The drawn shapes of held-out sets 27 to 30 (those of sets 13-26 are in :mod:`drawn_shapes` and
 :mod:`drawn_shapes_21`), and :data:`DRAWN`, every set's: world [-1, 1]^2, each shape (outer ring, holes,
 comm range)."""
 
@@ -131,6 +131,41 @@ def _letter_g() -> list[tuple[float, float]]:
     return _outline(shapely.union(shapely.difference(ring, opening), bar))
 
 
+def _star_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A five-pointed star (points 0.85 out, notches 0.4 out, a point north), hollowed to a band 0.14 wide."""
+    star = shapely.Polygon([((0.85 if k % 2 == 0 else 0.4) * math.sin(k * math.pi / 5),
+                             (0.85 if k % 2 == 0 else 0.4) * math.cos(k * math.pi / 5)) for k in range(10)])  # fmt: skip
+    return _rings(shapely.difference(star, star.buffer(-0.14, join_style="mitre")))
+
+
+def _brackets() -> list[tuple[float, float]]:
+    """Two square brackets, [ and ], each 1.3 tall with arms 0.2 thick, joined by a bar 0.16 thick across."""
+    left = shapely.difference(shapely.box(-0.8, -0.65, -0.2, 0.65), shapely.box(-0.6, -0.45, -0.2, 0.45))
+    right = shapely.affinity.scale(left, -1.0, 1.0, origin=(0, 0))
+    return _outline(shapely.union_all([left, right, shapely.box(-0.6, -0.08, 0.6, 0.08)]))
+
+
+def _double_l() -> list[tuple[float, float]]:
+    """Two L-shaped bands 0.18 wide, one inside the other 0.12 apart, joined at the corner by a square."""
+    outer = shapely.difference(shapely.box(-0.8, -0.8, 0.8, 0.8), shapely.box(-0.62, -0.62, 0.8, 0.8))
+    inner = shapely.difference(shapely.box(-0.5, -0.5, 0.8, 0.8), shapely.box(-0.32, -0.32, 0.8, 0.8))
+    return _outline(shapely.union_all([outer, inner, shapely.box(-0.8, -0.8, -0.32, -0.32)]))
+
+
+def _steps_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A staircase of three steps 0.5 wide and 0.5 high, its outline hollowed to a band 0.16 wide."""
+    steps = shapely.union_all([shapely.box(-0.75 + 0.5 * k, -0.75, -0.25 + 0.5 * k, -0.25 + 0.5 * k) for k in range(3)])
+    return _rings(shapely.difference(steps, steps.buffer(-0.16, join_style="mitre")))
+
+
+def _trapezoid_frame() -> tuple[list[tuple[float, float]], list[list[tuple[float, float]]]]:
+    """A trapezoid (1.7 across the bottom, 0.9 across the top, 1.2 tall) hollowed to a band 0.17 wide, with a
+    bar 0.17 wide down its middle: two holes."""
+    shape = shapely.Polygon([(-0.85, -0.6), (0.85, -0.6), (0.45, 0.6), (-0.45, 0.6)])
+    frame = shapely.difference(shape, shape.buffer(-0.17, join_style="mitre"))
+    return _rings(shapely.union(frame, shapely.intersection(shape, shapely.box(-0.085, -1.0, 0.085, 1.0))))
+
+
 #: held-out set 27's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
 SET27_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
     "track": (*_track(), 0.45),
@@ -160,5 +195,15 @@ SET29_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, 
     "parallelogram-frame": (*_parallelogram_frame(), 0.45),
     "letter-g": (_letter_g(), [], 0.4),
 }
+#: held-out set 30's six shapes, drawn for it, as :data:`drawn_shapes.NEW_SHAPES`
+SET30_SHAPES: dict[str, tuple[list[tuple[float, float]], list[list[tuple[float, float]]], float]] = {
+    "star-frame": (*_star_frame(), 0.4),
+    "brackets": (_brackets(), [], 0.45),
+    "double-l": (_double_l(), [], 0.4),
+    "steps-frame": (*_steps_frame(), 0.45),
+    "trapezoid-frame": (*_trapezoid_frame(), 0.45),
+    "letter-n": ([(-0.7, -0.75), (-0.7, 0.75), (-0.45, 0.75), (0.45, -0.3), (0.45, 0.75), (0.7, 0.75), (0.7, -0.75),
+                  (0.45, -0.75), (-0.45, 0.3), (-0.45, -0.75)], [], 0.4),
+}  # fmt: skip
 #: the drawn shapes of each held-out set that has them
-DRAWN = {**EARLIER, 27: SET27_SHAPES, 28: SET28_SHAPES, 29: SET29_SHAPES}
+DRAWN = {**EARLIER, 27: SET27_SHAPES, 28: SET28_SHAPES, 29: SET29_SHAPES, 30: SET30_SHAPES}

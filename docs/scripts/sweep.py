@@ -26,11 +26,12 @@ python docs/scripts/sweep.py write-held26 DIR  # held-out set 26: 6 new shapes x
 python docs/scripts/sweep.py write-held27 DIR  # held-out set 27: 6 new shapes x (3, 0.15), (12, 0.08), (16, 0.06), (32, 0.08)
 python docs/scripts/sweep.py write-held28 DIR  # held-out set 28: 6 new shapes x (3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)
 python docs/scripts/sweep.py write-held29 DIR  # held-out set 29: 6 new shapes x (3, 0.06), (12, 0.06), (16, 0.15), (32, 0.08)
+python docs/scripts/sweep.py write-held30 DIR  # held-out set 30: 6 new shapes x (3, 0.08), (12, 0.08), (16, 0.15), (32, 0.06)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 29 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET29_SHAPES`, sets 21-26 in
-``drawn_shapes_21.py``, sets 27 to 29 in ``drawn_shapes_27.py``) are no shipped
+sets 13 to 30 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET30_SHAPES`, sets 21-26 in
+``drawn_shapes_21.py``, sets 27 to 30 in ``drawn_shapes_27.py``) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -57,7 +58,7 @@ from drawn_shapes_21 import (
     SET25_SHAPES,
     SET26_SHAPES,
 )
-from drawn_shapes_27 import DRAWN, SET27_SHAPES, SET28_SHAPES, SET29_SHAPES
+from drawn_shapes_27 import DRAWN, SET27_SHAPES, SET28_SHAPES, SET29_SHAPES, SET30_SHAPES
 
 from sandbox.core.catalog import load
 from sandbox.core.scenario import Scenario
@@ -132,6 +133,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held27": (tuple(SET27_SHAPES), [(3, 0.15), (12, 0.08), (16, 0.06), (32, 0.08)]),
     "write-held28": (tuple(SET28_SHAPES), [(3, 0.08), (12, 0.15), (16, 0.06), (32, 0.15)]),
     "write-held29": (tuple(SET29_SHAPES), [(3, 0.06), (12, 0.06), (16, 0.15), (32, 0.08)]),
+    "write-held30": (tuple(SET30_SHAPES), [(3, 0.08), (12, 0.08), (16, 0.15), (32, 0.06)]),
 }  # fmt: skip
 
 
