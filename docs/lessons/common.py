@@ -31,3 +31,13 @@ def save_gif(name, frames, fps=10.0):
     path = write_frames(HERE / name, frames, fps)
     print(f"wrote {path.relative_to(HERE.parent.parent)} ({len(frames)} frames, {path.stat().st_size // 1024} KB)")
     return path
+
+
+def report_finals(runs, policies):
+    """Print each run's final connected coverage, of the target and of the limit of its live swarm."""
+    from agents.evaluate import coverage_limit
+
+    for p, sb in zip(policies, runs, strict=True):
+        m = sb.metrics()
+        share = m["connected_coverage"] / coverage_limit(sb.env.scenario, int(m["alive"]))
+        print(f"{p}: final connected coverage {100 * m['connected_coverage']:.1f}%, {100 * share:.1f}% of the limit")

@@ -12,7 +12,7 @@ disks that hang over the edge slide in. Same seed, same start.
     python docs/lessons/lesson8_finishing_touch.py
 """
 
-from common import HERE, SIZE, save_gif, session
+from common import HERE, SIZE, report_finals, save_gif, session
 
 POLICIES = ("learned-sym", "learned-polish")
 FAULT = "add:step=75,at=0;0/0.08;0/0;0.08/0.08;0.08"
@@ -21,7 +21,6 @@ SEED = 0
 
 
 def main() -> None:
-    from agents.evaluate import coverage_limit
     from sandbox.plots import series_plot
     from sandbox.viewer.media import panel_frames
 
@@ -31,10 +30,7 @@ def main() -> None:
     save_gif("lesson8-finishing-touch.gif", frames, fps=10.0)
     series = {p: [m["connected_coverage"] for m in sb.history] for p, sb in zip(POLICIES, runs, strict=True)}
     series_plot(HERE / "lesson8-finishing-touch.png", series, title=f"8 UAVs, 4 more at step 75, seed {SEED}")
-    for p, sb in zip(POLICIES, runs, strict=True):
-        m = sb.metrics()
-        share = m["connected_coverage"] / coverage_limit(sb.env.scenario, int(m["alive"]))
-        print(f"{p}: final connected coverage {100 * m['connected_coverage']:.1f}%, {100 * share:.1f}% of the limit")
+    report_finals(runs, POLICIES)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ the gradient ascent finishes from there. Same seed, same start.
     python docs/lessons/lesson9_holding_the_best.py
 """
 
-from common import HERE, SIZE, save_gif, session
+from common import HERE, SIZE, report_finals, save_gif, session
 
 POLICIES = ("learned-polish", "learned-hold")
 PENTAGON = ((0.808, 0.263), (0.5, -0.688), (-0.5, -0.688), (-0.808, 0.263), (0.0, 0.85))
@@ -38,10 +38,7 @@ def main() -> None:
     series_plot(
         HERE / "lesson9-holding-the-best.png", series, ylabel="connected coverage (% of the limit)", title=title
     )
-    for p, sb in zip(POLICIES, runs, strict=True):
-        m = sb.metrics()
-        share = m["connected_coverage"] / coverage_limit(sb.env.scenario, int(m["alive"]))
-        print(f"{p}: final connected coverage {100 * m['connected_coverage']:.1f}%, {100 * share:.1f}% of the limit")
+    report_finals(runs, POLICIES)
 
 
 if __name__ == "__main__":

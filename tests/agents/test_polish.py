@@ -66,32 +66,22 @@ def test_polish_flies_learned_sym_until_the_swarm_settles_then_raises_what_it_co
     assert share[0] > share[1] + 0.01 and share[0] >= 0.9, share
 
 
-#: 3 UAVs of r 0.08 on a hollow pentagon (held-out set 24's): the learned swarm travels round the frame to the end
-PENTAGON = """
-name = "hollow pentagon, 3 UAVs of r 0.08"
-[world]
-bounds = [-1.0, -1.0, 1.0, 1.0]
-dt = 0.1
-[agents]
-count = 3
-coverage_radius = 0.08
-comm_range = 0.45
-body_radius = 0.03
-spawn = "random"
-[target]
-polygon = [[0.808, 0.263], [0.5, -0.688], [-0.5, -0.688], [-0.808, 0.263], [0.0, 0.85]]
-holes = [[[-0.428, -0.139], [-0.0, -0.45], [0.428, -0.139], [0.265, 0.364], [-0.265, 0.364]]]
-placement = "fixed"
-rotation = "fixed"
-[episode]
-max_steps = 150
-"""
+def band(outer, hole, count, radius, comm_range):
+    """A held-out set's band cell as docs/scripts/sweep.py writes it: holdout3-n8-r010-h with its target (one hole),
+    swarm and comm range replaced."""
+    changes = {"count": count, "coverage_radius": radius, "comm_range": comm_range}
+    return load("holdout3-n8-r010-h").with_changes(target=outer, holes=(hole,), name="band", **changes)
 
 
-def test_hold_goes_back_to_the_best_placement_of_a_patrolling_swarm_then_polishes(tmp_path):
-    path = tmp_path / "pentagon.toml"
-    path.write_text(PENTAGON)
-    s = load(str(path))
+def pentagon():
+    """3 UAVs of r 0.08 on a hollow pentagon (held-out set 24's): the learned swarm travels round it to the end."""
+    outer = ((0.808, 0.263), (0.5, -0.688), (-0.5, -0.688), (-0.808, 0.263), (0.0, 0.85))
+    hole = ((-0.428, -0.139), (-0.0, -0.45), (0.428, -0.139), (0.265, 0.364), (-0.265, 0.364))
+    return band(outer, hole, 3, 0.08, 0.45)
+
+
+def test_hold_goes_back_to_the_best_placement_of_a_patrolling_swarm_then_polishes():
+    s = pentagon()
     env_a, env_b = CoverageEnv(s, reward_path="exact"), CoverageEnv(s, reward_path="exact")
     hold, polish = make_policy("learned-hold", env_a), make_policy("learned-polish", env_b)
     assert isinstance(hold, HeldPolicy) and hold.label == "learned-hold"
@@ -121,10 +111,8 @@ def test_hold_goes_back_to_the_best_placement_of_a_patrolling_swarm_then_polishe
     assert share[0] >= 0.99 and share[0] > share[1] + 0.05 and trace[-1] >= best - 1e-9, share
 
 
-def test_hold_forgets_the_best_placement_when_the_swarm_changes(tmp_path):
-    path = tmp_path / "pentagon.toml"
-    path.write_text(PENTAGON)
-    s = with_faults(load(str(path)), ["add:step=100,at=0;-0.57"])
+def test_hold_forgets_the_best_placement_when_the_swarm_changes():
+    s = with_faults(pentagon(), ["add:step=100,at=0;-0.57"])
     env = CoverageEnv(s, reward_path="exact")
     hold = make_policy("learned-hold", env)
     obs, _ = env.reset(seed=2)
@@ -138,32 +126,15 @@ def test_hold_forgets_the_best_placement_when_the_swarm_changes(tmp_path):
     assert not any(p or back for p, back, _ in held[added + 1 : added + 11])  # the new swarm is flown by learned-sym
 
 
-#: 12 UAVs of r 0.08 on a hexagonal frame (held-out set 22's): seed 4 of learned-hold ends with one disk over the hole
-HEX_FRAME = """
-name = "hexagonal frame, 12 UAVs of r 0.08"
-[world]
-bounds = [-1.0, -1.0, 1.0, 1.0]
-dt = 0.1
-[agents]
-count = 12
-coverage_radius = 0.08
-comm_range = 0.5
-body_radius = 0.03
-spawn = "random"
-[target]
-polygon = [[0.425, -0.736], [-0.425, -0.736], [-0.85, 0.0], [-0.425, 0.736], [0.425, 0.736], [0.85, 0.0]]
-holes = [[[0.0, 0.45], [-0.39, 0.225], [-0.39, -0.225], [-0.0, -0.45], [0.39, -0.225], [0.39, 0.225]]]
-placement = "fixed"
-rotation = "fixed"
-[episode]
-max_steps = 150
-"""
+def hex_frame():
+    """12 UAVs of r 0.08 on a hexagonal frame (held-out set 22's): seed 4 of learned-hold ends with a disk over the hole."""
+    outer = ((0.425, -0.736), (-0.425, -0.736), (-0.85, 0.0), (-0.425, 0.736), (0.425, 0.736), (0.85, 0.0))
+    hole = ((0.0, 0.45), (-0.39, 0.225), (-0.39, -0.225), (-0.0, -0.45), (0.39, -0.225), (0.39, 0.225))
+    return band(outer, hole, 12, 0.08, 0.5)
 
 
-def test_fill_sends_a_disk_that_covers_nothing_to_the_target(tmp_path):
-    path = tmp_path / "hex.toml"
-    path.write_text(HEX_FRAME)
-    s = load(str(path))
+def test_fill_sends_a_disk_that_covers_nothing_to_the_target():
+    s = hex_frame()
     ends = {}
     for name in ("learned-hold", "learned-fill"):
         env = CoverageEnv(s, reward_path="exact")
