@@ -228,12 +228,12 @@ class FilledPolicy(HeldPolicy):
         r, target = env.scenario.coverage_radius, env.target
         disks = shapely.buffer(shapely.points(pos), r, quad_segs=16)
         idle = np.flatnonzero(~self._exposed.any(1))
-        gap2 = ((pos[idle][:, None, :] - pos[None, :, :]) ** 2).sum(-1)  # (idle, n)
-        gap2[np.arange(len(idle)), idle] = np.inf  # a disk does not cut itself away
-        order = np.argsort(gap2, axis=1, kind="stable")  # each idle disk's others, nearest first
+        dist2 = ((pos[idle][:, None, :] - pos[None, :, :]) ** 2).sum(-1)  # (idle, n)
+        dist2[np.arange(len(idle)), idle] = np.inf  # a disk does not cut itself away
+        order = np.argsort(dist2, axis=1, kind="stable")  # each idle disk's others, nearest first
         own = shapely.intersection(disks[idle], target)  # the part of the target only the disk covers, cut down
         for k in range(len(pos) - 1):  # by one more disk at a time, for the disks it still has and that overlap it
-            cut = ~shapely.is_empty(own) & (np.take_along_axis(gap2, order[:, k : k + 1], 1)[:, 0] < (2.0 * r) ** 2)
+            cut = ~shapely.is_empty(own) & (np.take_along_axis(dist2, order[:, k : k + 1], 1)[:, 0] < (2.0 * r) ** 2)
             if not cut.any():
                 break
             own[cut] = shapely.difference(own[cut], disks[order[cut, k]])
