@@ -148,18 +148,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
         inner = LearnedPolicy.from_checkpoint(actor)
         return LinkKeptPolicy(SymmetricPolicy(inner) if name == "learned-sym" else inner, name)
-    if name == "learned-polish":  # learned-sym until the swarm settles, then gradient ascent on its coverage
-        from .polish import PolishedPolicy
+    if name in ("learned-polish", "learned-hold", "learned-fill"):  # learned-sym, then gradient ascent on its
+        from . import polish  # coverage once it settles (hold: or stalls; fill: idle disks sent to the gaps)
 
-        return PolishedPolicy(make_policy("learned-sym", env, actor))
-    if name == "learned-hold":  # learned-polish that also holds a patrolling swarm at its best placement
-        from .polish import HeldPolicy
-
-        return HeldPolicy(make_policy("learned-sym", env, actor))
-    if name == "learned-fill":  # learned-hold whose ascent also sends a disk that covers nothing to the nearest gap
-        from .polish import FilledPolicy
-
-        return FilledPolicy(make_policy("learned-sym", env, actor))
+        return polish.FINISHERS[name](make_policy("learned-sym", env, actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

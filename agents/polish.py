@@ -117,8 +117,8 @@ class PolishedPolicy(InnerActorView):
         for :data:`WINDOW` steps (the actor's fixed point); a change of the live swarm, a split or a moved
         target starts the count again. A swarm still travelling along a band, or patrolling it, is never
         polished: its coverage is not at a fixed point for the ascent to finish."""
-        live = tuple(env.live_index.tolist())
-        if live != self._live or env.metrics().get("components", 2) != 1 or env.target is not self._watched:
+        live, m = tuple(env.live_index.tolist()), env.metrics()
+        if live != self._live or m.get("components", 2) != 1 or env.target is not self._watched:
             self._live, self._watched = live, env.target
             self._restart()
             return
@@ -126,20 +126,23 @@ class PolishedPolicy(InnerActorView):
             return
         speed = float(np.linalg.norm(env.world.state()[1][env.live_index], axis=1).mean())
         self._since = self._since + 1 if speed < SETTLED else 0
-        self.polishing = self._since >= WINDOW or self._stalled(env)
+        self.polishing = self._since >= WINDOW or self._stalled(env, m)
 
     def _restart(self) -> None:
         """A new live swarm, a split or a moved target: the inner policy flies until the swarm settles again."""
         self._since, self.polishing = 0, False
 
-    def _stalled(self, env: CoverageEnv) -> bool:
-        """Whether to polish a swarm that has not come to rest (never, here)."""
+    def _stalled(self, env: CoverageEnv, metrics: dict[str, float]) -> bool:
+        """Whether to polish a swarm that has not come to rest (never, here); ``metrics``: the env's, this step."""
         return False
 
     def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
-        """Where each live UAV's rest point is aimed: one step up the gradient of the covered area."""
-        self._exposed = exposed_points(pos, env.scenario.coverage_radius, env.target)
-        return pos + STEP * _gradient(self._exposed, env.scenario.coverage_radius)
+        """Where each live UAV's rest point is aimed: the ascent's goal, from the exposed points of the circles."""
+        return self._ascent(env, pos, exposed_points(pos, env.scenario.coverage_radius, env.target))
+
+    def _ascent(self, env: CoverageEnv, pos: np.ndarray, exposed: np.ndarray) -> np.ndarray:
+        """One step up the gradient of the covered area, from :func:`exposed_points`' ``exposed``."""
+        return pos + STEP * _gradient(exposed, env.scenario.coverage_radius)
 
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         self._watch(env)
@@ -175,7 +178,7 @@ class HeldPolicy(PolishedPolicy):
     @property
     def label(self) -> str:
         """The HUD's name: says when the swarm flies back to its best placement, and when it is polished."""
-        if self._best_at is not None and self.polishing:
+        if self._best_at is not None:  # kept only from the stall until the swarm is back
             return f"{self.name} (back to its best)"
         return super().label
 
@@ -183,10 +186,10 @@ class HeldPolicy(PolishedPolicy):
         super()._restart()
         self._best, self._best_pos, self._best_at, self._stale = -1.0, None, None, 0
 
-    def _stalled(self, env: CoverageEnv) -> bool:
+    def _stalled(self, env: CoverageEnv, metrics: dict[str, float]) -> bool:
         """Track the best connected coverage and where the swarm was then; stalled after :data:`STALE` steps
         without a rise by the factor ``1 + GAIN``, and the placement to go back to is kept."""
-        coverage = float(env.metrics()["connected_coverage"])
+        coverage = float(metrics["connected_coverage"])
         if coverage > self._best:
             self._stale = 0 if coverage > self._best * (1.0 + GAIN) else self._stale + 1
             self._best, self._best_pos = coverage, env.world.positions()[env.live_index].copy()
@@ -219,15 +222,14 @@ class FilledPolicy(HeldPolicy):
     def __init__(self, inner: LinkKeptPolicy, name: str = "learned-fill") -> None:
         super().__init__(inner, name)
 
-    def _goal(self, env: CoverageEnv, pos: np.ndarray) -> np.ndarray:
-        """:class:`HeldPolicy`'s goal, an idle disk's aimed at the nearest gap instead."""
-        back = self._best_at is not None  # flying back to the best placement: no ascent this step
-        goal = super()._goal(env, pos)
-        if back or self._exposed.any(1).all():  # no disk idle
+    def _ascent(self, env: CoverageEnv, pos: np.ndarray, exposed: np.ndarray) -> np.ndarray:
+        """The gradient's goal, an idle disk's aimed at the nearest gap instead."""
+        goal = super()._ascent(env, pos, exposed)
+        idle = np.flatnonzero(~exposed.any(1))
+        if len(idle) == 0:
             return goal
         r, target = env.scenario.coverage_radius, env.target
         disks = shapely.buffer(shapely.points(pos), r, quad_segs=16)
-        idle = np.flatnonzero(~self._exposed.any(1))
         dist2 = ((pos[idle][:, None, :] - pos[None, :, :]) ** 2).sum(-1)  # (idle, n)
         dist2[np.arange(len(idle)), idle] = np.inf  # a disk does not cut itself away
         order = np.argsort(dist2, axis=1, kind="stable")  # each idle disk's others, nearest first
@@ -248,3 +250,7 @@ class FilledPolicy(HeldPolicy):
             if ends:  # the nearest point of the target that no other disk covers
                 goal[i] = min(ends, key=lambda q: float(((q - pos[i]) ** 2).sum()))
         return goal
+
+
+#: the policy class behind each name that finishes ``learned-sym``'s placement (agents.policies.make_policy)
+FINISHERS = {"learned-polish": PolishedPolicy, "learned-hold": HeldPolicy, "learned-fill": FilledPolicy}
