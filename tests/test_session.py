@@ -102,3 +102,31 @@ def test_killing_every_uav_leaves_a_drawable_state_and_one_can_be_added_back():
     sb.add((0.0, 0.0))
     sb.run(1)
     assert sb.metrics()["alive"] == 1 and sb.metrics()["total_coverage"] > 0
+
+
+def test_a_session_flies_what_eval_flies_on_the_same_seed():
+    """The app's and the lessons' flights are eval's episodes: the run log's JSON actions move no UAV elsewhere."""
+    from agents.evaluate import run_episode
+    from agents.policies import default_policy, make_policy
+    from sandbox.cli.args import with_faults
+    from sandbox.core.env import CoverageEnv
+    from sandbox.session import Session
+
+    scenario = with_faults(load("paper-exp1-n8").with_changes(max_steps=60), ["add:step=30,at=0;0/0.08;0.08"])
+    name, seed = default_policy(), 3
+    env = CoverageEnv(scenario, reward_path="exact")
+    policy = make_policy(name, env, seed=seed)
+    obs, _ = env.reset(seed=seed)
+    policy.reset(env, seed=seed)
+    positions, coverage = [env.world.positions().copy()], [env.metrics()["connected_coverage"]]
+    for _ in range(scenario.max_steps):
+        obs, *_ = env.step(policy.act(env, obs))
+        positions.append(env.world.positions().copy())
+        coverage.append(env.metrics()["connected_coverage"])
+    sb = Session(scenario, policy=lambda e: make_policy(name, e, seed=seed), seed=seed)
+    flown = [sb.env.world.positions().copy()] + [(sb.step(), sb.env.world.positions().copy())[1] for _ in range(60)]
+    assert sb.metrics()["alive"] == 10
+    assert all(np.array_equal(a, b) for a, b in zip(positions, flown, strict=True))
+    assert np.array_equal(coverage, [m["connected_coverage"] for m in sb.history])
+    fresh = CoverageEnv(scenario, reward_path="exact")
+    assert run_episode(fresh, make_policy(name, fresh, seed=seed), seed)["coverage"] == coverage[-1]
