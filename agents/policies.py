@@ -7,6 +7,7 @@ A policy maps the env's current observations to one action per live agent.
 from __future__ import annotations
 
 import functools
+import importlib
 from typing import Any, Protocol
 
 import numpy as np
@@ -24,7 +25,15 @@ _RULED = (
     "learned-polish",
     "learned-hold",
     "learned-fill",
+    "learned-relocate",
 )
+#: the policies that finish learned-sym's placement: name -> (module of agents, class)
+FINISHERS = {
+    "learned-polish": ("polish", "PolishedPolicy"),
+    "learned-hold": ("polish", "HeldPolicy"),
+    "learned-fill": ("polish", "FilledPolicy"),
+    "learned-relocate": ("relocate", "RelocatedPolicy"),
+}
 POLICIES = ("learned", "mappo", "maddpg", "imitation", *_RULED, "lloyd", "lloyd-fine", "random", "idle")
 #: The policies that fly a checkpoint given as ``--actor`` (the default actor without one).
 ACTOR_POLICIES = ("learned", *_RULED)
@@ -148,10 +157,10 @@ def make_policy(name: str, env: CoverageEnv, actor: str | None = None, seed: int
 
         inner = LearnedPolicy.from_checkpoint(actor)
         return LinkKeptPolicy(SymmetricPolicy(inner) if name == "learned-sym" else inner, name)
-    if name in ("learned-polish", "learned-hold", "learned-fill"):  # learned-sym, then gradient ascent on its
-        from . import polish  # coverage once it settles (hold: or stalls; fill: idle disks sent to the gaps)
-
-        return polish.FINISHERS[name](make_policy("learned-sym", env, actor))
+    if name in FINISHERS:  # learned-sym, then gradient ascent on its coverage once it settles (hold: or
+        module, cls = FINISHERS[name]  # stalls; fill: idle disks sent to the gaps; relocate: jumps out of a
+        finisher = getattr(importlib.import_module(f"agents.{module}"), cls)  # local maximum)
+        return finisher(make_policy("learned-sym", env, actor))
 
     if name != "learned":  # a bundled actor, named on the HUD and in eval tables
         policy = LearnedPolicy.from_checkpoint(BUNDLED[name])

@@ -118,7 +118,7 @@ class PolishedPolicy(InnerActorView):
         target starts the count again. A swarm still travelling along a band, or patrolling it, is never
         polished: its coverage is not at a fixed point for the ascent to finish."""
         live, m = tuple(env.live_index.tolist()), env.metrics()
-        if live != self._live or m.get("components", 2) != 1 or env.target is not self._watched:
+        if live != self._live or not self._one_swarm(env, m) or env.target is not self._watched:
             self._live, self._watched = live, env.target
             self._restart()
             return
@@ -127,6 +127,10 @@ class PolishedPolicy(InnerActorView):
         speed = float(np.linalg.norm(env.world.state()[1][env.live_index], axis=1).mean())
         self._since = self._since + 1 if speed < SETTLED else 0
         self.polishing = self._since >= WINDOW or self._stalled(env, m)
+
+    def _one_swarm(self, env: CoverageEnv, metrics: dict[str, float]) -> bool:
+        """Whether the live swarm counts as one comm component (``metrics``: the env's, this step)."""
+        return metrics.get("components", 2) == 1
 
     def _restart(self) -> None:
         """A new live swarm, a split or a moved target: the inner policy flies until the swarm settles again."""
@@ -144,6 +148,10 @@ class PolishedPolicy(InnerActorView):
         """One step up the gradient of the covered area, from :func:`exposed_points`' ``exposed``."""
         return pos + STEP * _gradient(exposed, env.scenario.coverage_radius)
 
+    def _free(self, env: CoverageEnv) -> np.ndarray:
+        """Indices (in ``env.live_index`` order) of the UAVs that fly their own thrust, links not kept: none."""
+        return np.zeros(0, dtype=int)
+
     def act(self, env: CoverageEnv, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         self._watch(env)
         if not self.polishing:
@@ -157,6 +165,8 @@ class PolishedPolicy(InnerActorView):
         norm = np.linalg.norm(thrust, axis=1, keepdims=True)
         thrust = np.where(norm > 1.0, thrust / np.maximum(norm, 1e-12), thrust)
         kept = kept_thrust(env, thrust, model, len(live) <= self.inner.upto)
+        free = self._free(env)
+        kept[free] = thrust[free]
         names = set(obs)
         return {f"uav_{g}": kept[k].astype(np.float32) for k, g in enumerate(live.tolist()) if f"uav_{g}" in names}
 
@@ -250,7 +260,3 @@ class FilledPolicy(HeldPolicy):
             if ends:  # the nearest point of the target that no other disk covers
                 goal[i] = min(ends, key=lambda q: float(((q - pos[i]) ** 2).sum()))
         return goal
-
-
-#: the policy class behind each name that finishes ``learned-sym``'s placement (agents.policies.make_policy)
-FINISHERS = {"learned-polish": PolishedPolicy, "learned-hold": HeldPolicy, "learned-fill": FilledPolicy}
