@@ -55,7 +55,7 @@ def test_learned_rally_is_a_policy_of_every_command_and_takes_an_actor(capsys):
     assert "learned-rally" in available_policies()
     with pytest.raises(
         UserError,
-        match="only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill, not 'lloyd'",
+        match="only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill or learned-relocate, not 'lloyd'",
     ):
         make_policy("lloyd", env, actor="assets/scratch_actor.pt")
     shares = {}

@@ -197,11 +197,11 @@ def test_train_refuses_a_negative_seed_too(tmp_path, capsys, monkeypatch):
         ),
         (
             ["--actor", "x.pt", "--policy", "lloyd"],
-            "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill, not 'lloyd'",
+            "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill or learned-relocate, not 'lloyd'",
         ),
         (
             ["--actor", "x.pt", "--compare", "lloyd,lloyd-fine"],
-            "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill, not 'lloyd', 'lloyd-fine'",
+            "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill or learned-relocate, not 'lloyd', 'lloyd-fine'",
         ),
         (["--kill", "150:uav_1"], "error: --kill: step must be in 0..149 (the episode length), got 150 in '150:uav_1'"),
         (["--steps", "x"], "error: argument --steps: invalid int value: 'x' (see main.py gif --help)"),
@@ -256,7 +256,7 @@ def test_policy_and_actor_rules_hold_for_run(capsys):
     assert (
         rc == 2
         and one_line(err)
-        == "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill, not 'lloyd'"
+        == "error: --actor: only used with --policy learned or learned-rally or learned-links or learned-compact or learned-compact-small or learned-sym or learned-polish or learned-hold or learned-fill or learned-relocate, not 'lloyd'"
     )
     rc, _, err = cli(capsys, "run", "default", "--policy", "genius")
     assert rc == 2 and one_line(err).startswith("error: --policy: unknown policy 'genius'")

@@ -177,17 +177,17 @@ def test_p_cycles_every_bundled_actor_and_baseline_naming_each(tmp_path, monkeyp
     monkeypatch.setattr(a.renderer, "draw", lambda *args, **kw: drawn.append(kw.get("policy")) or draw(*args, **kw))
     seen, toasts = [], []
     try:
-        for _ in range(17):
+        for _ in range(18):
             a.run(frames=1, script={0: [key(pygame.K_p, "p")]})
             seen.append(a.sb.policy_name)
             toasts.append(a.toast[0])
     finally:
         a.close()
-    assert seen[:16] == [
+    assert seen[:17] == [
         "learned", "mappo", "maddpg", "imitation", "learned-rally", "learned-links", "learned-compact",
-        "learned-compact-small", "learned-sym", "learned-polish", "learned-hold", "learned-fill", "lloyd",
-        "lloyd-fine", "random", "idle",
+        "learned-compact-small", "learned-sym", "learned-polish", "learned-hold", "learned-fill",
+        "learned-relocate", "lloyd", "lloyd-fine", "random", "idle",
     ]  # fmt: skip
-    assert seen[16] == "learned"
+    assert seen[17] == "learned"
     assert toasts[:4] == ["policy learned", "policy mappo", "policy maddpg", "policy imitation"]
     assert "learned" in drawn and "mappo" in drawn and "learned-rally" in drawn and "lloyd-fine" in drawn
