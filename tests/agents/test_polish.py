@@ -126,6 +126,20 @@ def test_hold_forgets_the_best_placement_when_the_swarm_changes():
     assert not any(p or back for p, back, _ in held[added + 1 : added + 11])  # the new swarm is flown by learned-sym
 
 
+def flown(s, name, seed):
+    """``name`` flown over one whole episode of ``s`` on the exact path: the env at its end, the policy and
+    every HUD label it showed."""
+    env = CoverageEnv(s, reward_path="exact")
+    policy = make_policy(name, env)
+    obs, _ = env.reset(seed=seed)
+    policy.reset(env, seed=seed)
+    labels = set()
+    for _ in range(s.max_steps):
+        obs, *_ = env.step(policy.act(env, obs))
+        labels.add(policy.label)
+    return env, policy, labels
+
+
 def hex_frame():
     """12 UAVs of r 0.08 on a hexagonal frame (held-out set 22's): seed 4 of learned-hold ends with a disk over the hole."""
     outer = ((0.425, -0.736), (-0.425, -0.736), (-0.85, 0.0), (-0.425, 0.736), (0.425, 0.736), (0.85, 0.0))
@@ -137,12 +151,7 @@ def test_fill_sends_a_disk_that_covers_nothing_to_the_target():
     s = hex_frame()
     ends = {}
     for name in ("learned-hold", "learned-fill"):
-        env = CoverageEnv(s, reward_path="exact")
-        policy = make_policy(name, env)
-        obs, _ = env.reset(seed=4)
-        policy.reset(env, seed=4)
-        for _ in range(s.max_steps):
-            obs, *_ = env.step(policy.act(env, obs))
+        env, policy, _ = flown(s, name, 4)
         idle = ~exposed_points(env.world.positions(), s.coverage_radius, env.target).any(1)
         ends[name] = (env.metrics()["connected_coverage"] / coverage_limit(s, 12), int(idle.sum()), policy)
     assert isinstance(ends["learned-fill"][2], FilledPolicy)

@@ -4,10 +4,8 @@ import numpy as np
 import shapely
 
 from agents.evaluate import coverage_limit
-from agents.policies import make_policy
 from agents.relocate import RelocatedPolicy, best_jump, target_grid
-from sandbox.core.env import CoverageEnv
-from tests.agents.test_polish import covered, hex_frame
+from tests.agents.test_polish import covered, flown, hex_frame
 
 STRIP = shapely.box(-1.0, -0.1, 1.0, 0.1)
 
@@ -48,14 +46,7 @@ def test_relocate_lifts_the_hexagonal_frames_16_where_fill_leaves_disks_piled():
     s = hex_frame().with_changes(count=16, coverage_radius=0.15)  # the development cell sw-hex-frame-n16-r0.15
     ends = {}
     for name in ("learned-fill", "learned-relocate"):
-        env = CoverageEnv(s, reward_path="exact")
-        policy = make_policy(name, env)
-        obs, _ = env.reset(seed=0)
-        policy.reset(env, seed=0)
-        labels = set()
-        for _ in range(s.max_steps):
-            obs, *_ = env.step(policy.act(env, obs))
-            labels.add(policy.label)
+        env, policy, labels = flown(s, name, 0)
         ends[name] = (env.metrics()["connected_coverage"] / coverage_limit(s, 16), labels, policy)
     assert isinstance(ends["learned-relocate"][2], RelocatedPolicy)
     assert "learned-relocate (moving a UAV)" in ends["learned-relocate"][1]
