@@ -15,7 +15,10 @@ others one comm component, ``c`` over the uncovered points of the target within 
 range from one of them. When the best gain is over :data:`MIN_GAIN` of a disk's area, that UAV flies its
 rest point to ``c`` on its own thrust (its links not kept: the others stay linked without it) until it is
 within :data:`ARRIVED` radii of it or :data:`MOVE_STEPS` have passed; the ascent then goes on from the new
-placement and the next jump is looked for :data:`COOL` steps later.
+placement and the next jump is looked for :data:`COOL` steps later. A swarm that is not at rest, whose best
+coverage has not risen for :data:`PAUSED` steps and that has a jump worth :data:`WORTH` of a disk, is polished
+from where it is: the learned actor often never hands over on such bands, its swarm gaining a little now and
+then (docs/training.md, "Jumping a disk out of a local maximum").
 """
 
 from __future__ import annotations
@@ -125,8 +128,9 @@ class RelocatedPolicy(FilledPolicy):
         return len(k) == 1 and int((labels == labels[k[0]]).sum()) == 1
 
     def _stalled(self, env: CoverageEnv, metrics: dict[str, float]) -> bool:
-        """The hold's stall, or a swarm one component for :data:`JOINED` steps with a jump worth
-        :data:`WORTH` of a disk: such a swarm is polished from where it is."""
+        """The hold's stall, or a swarm whose best coverage has not risen for :data:`PAUSED` steps with a jump
+        worth :data:`WORTH` of a disk (looked for every :data:`CHECK`-th step): such a swarm is polished from
+        where it is."""
         if super()._stalled(env, metrics):
             return True
         if self._stale < PAUSED or env.t % CHECK:
@@ -135,13 +139,15 @@ class RelocatedPolicy(FilledPolicy):
         return jump is not None and jump[2] > WORTH * np.pi * env.scenario.coverage_radius**2
 
     def _jump(self, env: CoverageEnv, pos: np.ndarray) -> tuple[int, np.ndarray, float] | None:
+        """:func:`best_jump` for the live UAVs at ``pos``, on the target's grid (made again when it moves)."""
         s = env.scenario
         if self._grid is None or self._grid[0] is not env.target:
             self._grid = (env.target, *target_grid(env.target, s.coverage_radius))
         return best_jump(pos, s.coverage_radius, s.comm_range, self._grid[1], self._grid[2])
 
     def _ascent(self, env: CoverageEnv, pos: np.ndarray, exposed: np.ndarray) -> np.ndarray:
-        """The fill's goal; the mover's is its destination; and each step a jump is looked for."""
+        """The fill's goal; the mover's is its destination; and every :data:`CHECK`-th step out of a jump's
+        :data:`COOL` steps, a jump is looked for."""
         goal = super()._ascent(env, pos, exposed)
         live = env.live_index
         s = env.scenario
