@@ -109,15 +109,17 @@ def check_actor(names: list[str], actor: str | None) -> None:
 
 
 def default_policy() -> str:
-    """``learned-fill``: the default bundled actor (assets/default_actor.pt) flown as the mean of its views under
-    the square's eight symmetries (agents/symmetric.py), its comm links kept and held within 3r too while the
-    swarm has at most 8 live UAVs (agents/links.py), and, once the swarm is one component at rest or its best
-    coverage has stalled for 40 steps (then from where it was best), every UAV moved up the gradient of the
-    covered area, a disk that covers nothing of its own sent to the nearest gap (agents/polish.py); chosen by
-    the rule registered in docs/training.md ("Keeping the links at flight time", "The 3r hold for small swarms
-    only", "A westward drift", "Finishing the placement by gradient ascent", "Holding a patrolling swarm at its
-    best placement" and "Sending idle disks to the nearest gap")."""
-    return "learned-fill"
+    """``learned-relocate``: the default bundled actor (assets/default_actor.pt) flown as the mean of its views
+    under the square's eight symmetries (agents/symmetric.py), its comm links kept and held within 3r too while
+    the swarm has at most 8 live UAVs (agents/links.py), and, once the swarm is one component at rest or its
+    best coverage has stalled (then from where it was best, or from where it is when a jump would pay), every
+    UAV moved up the gradient of the covered area, a disk that covers nothing of its own sent to the nearest
+    gap (agents/polish.py), and the disk that covers least of its own jumped to where it adds most
+    (agents/relocate.py); chosen by the rule registered in docs/training.md ("Keeping the links at flight
+    time", "The 3r hold for small swarms only", "A westward drift", "Finishing the placement by gradient
+    ascent", "Holding a patrolling swarm at its best placement", "Sending idle disks to the nearest gap" and
+    "Jumping a disk out of a local maximum")."""
+    return "learned-relocate"
 
 
 def bundled_twin(name: str) -> str | None:

@@ -175,9 +175,9 @@ def test_the_end_state_check_counts_components_and_the_share_of_the_limit():
         assert both <= min(r["one_component_fraction"], r["at_recover_to_of_limit_fraction"])
 
 
-def test_eval_without_a_policy_flies_the_default_actor_held_polished_and_filled(capsys):
+def test_eval_without_a_policy_flies_the_default_actor_held_polished_filled_and_relocated(capsys):
     assert run_eval(["paper-exp1-n4", "--episodes", "1", "--json", "--fast"]) == 0
     default = json.loads(capsys.readouterr().out)
-    assert default["policy"] == "learned-fill"
-    assert run_eval(["paper-exp1-n4", "--policy", "learned-fill", "--episodes", "1", "--json", "--fast"]) == 0
+    assert default["policy"] == "learned-relocate"
+    assert run_eval(["paper-exp1-n4", "--policy", "learned-relocate", "--episodes", "1", "--json", "--fast"]) == 0
     assert json.loads(capsys.readouterr().out)["coverage_mean"] == default["coverage_mean"]
