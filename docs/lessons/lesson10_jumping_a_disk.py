@@ -38,9 +38,7 @@ def main() -> None:
     limit = coverage_limit(runs[0].env.scenario, 16)  # no UAV is lost or added: the limit stays
     series = {p: [m["connected_coverage"] / limit for m in sb.history] for p, sb in zip(POLICIES, runs, strict=True)}
     title = f"16 UAVs of r 0.15 on a hexagonal frame, seed {SEED}"
-    series_plot(
-        HERE / "lesson10-jumping-a-disk.png", series, ylabel="connected coverage (% of the limit)", title=title
-    )
+    series_plot(HERE / "lesson10-jumping-a-disk.png", series, ylabel="connected coverage (% of the limit)", title=title)
     report_finals(runs, POLICIES)
 
 
