@@ -168,9 +168,10 @@ def test_ablate_finds_no_effect_of_a_block_the_actor_has_zero_weights_on_and_ref
         (29, [(3, 0.06), (12, 0.06), (16, 0.15), (32, 0.08)]),
         (30, [(3, 0.08), (12, 0.08), (16, 0.15), (32, 0.06)]),
         (31, [(3, 0.06), (12, 0.15), (16, 0.08), (32, 0.08)]),
+        (32, [(3, 0.08), (12, 0.06), (16, 0.08), (32, 0.15)]),
     ],
 )
-def test_held_out_sets_13_to_31_are_their_six_drawn_shapes_at_four_sizes_and_no_shipped_target(
+def test_held_out_sets_13_to_32_are_their_six_drawn_shapes_at_four_sizes_and_no_shipped_target(
     tmp_path, capsys, number, sizes
 ):
     from sandbox.core.scenario import load_scenario
@@ -190,7 +191,7 @@ def test_held_out_sets_13_to_31_are_their_six_drawn_shapes_at_four_sizes_and_no_
         assert s.target not in shipped and s.target_polygon().is_valid and s.comm_range >= 2 * s.coverage_radius
         seen.add((shape, s.count))
     assert len(seen) == 24
-    assert sweep.main(["write-held32", str(tmp_path)]) == 2
+    assert sweep.main(["write-held33", str(tmp_path)]) == 2
 
 
 def test_full_swarms_tabulates_the_cells_of_limit_100_and_counts_coverage_on_shrunk_disks(tmp_path):

@@ -28,11 +28,12 @@ python docs/scripts/sweep.py write-held28 DIR  # held-out set 28: 6 new shapes x
 python docs/scripts/sweep.py write-held29 DIR  # held-out set 29: 6 new shapes x (3, 0.06), (12, 0.06), (16, 0.15), (32, 0.08)
 python docs/scripts/sweep.py write-held30 DIR  # held-out set 30: 6 new shapes x (3, 0.08), (12, 0.08), (16, 0.15), (32, 0.06)
 python docs/scripts/sweep.py write-held31 DIR  # held-out set 31: 6 new shapes x (3, 0.06), (12, 0.15), (16, 0.08), (32, 0.08)
+python docs/scripts/sweep.py write-held32 DIR  # held-out set 32: 6 new shapes x (3, 0.08), (12, 0.06), (16, 0.08), (32, 0.15)
 
 Each file is the shipped scenario with ``count``, ``coverage_radius`` and ``name`` replaced, everything
 else (target, comm range, episode) as shipped; the file names are ``sw-SHAPE-nN-rR.toml``. The shapes of
-sets 13 to 31 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET31_SHAPES`, sets 21-26 in
-``drawn_shapes_21.py``, sets 27 to 30 in ``drawn_shapes_27.py``, set 31 in ``drawn_shapes_31.py``) are no shipped
+sets 13 to 32 (:data:`NEW_SHAPES`, :data:`SET14_SHAPES` to :data:`SET32_SHAPES`, sets 21-26 in
+``drawn_shapes_21.py``, sets 27 to 30 in ``drawn_shapes_27.py``, sets 31 and 32 in ``drawn_shapes_31.py``) are no shipped
 scenario's: each is ``holdout3-n8-r010-h`` with its target and comm range replaced.
 """
 
@@ -60,7 +61,7 @@ from drawn_shapes_21 import (
     SET26_SHAPES,
 )
 from drawn_shapes_27 import SET27_SHAPES, SET28_SHAPES, SET29_SHAPES, SET30_SHAPES
-from drawn_shapes_31 import DRAWN, SET31_SHAPES
+from drawn_shapes_31 import DRAWN, SET31_SHAPES, SET32_SHAPES
 
 from sandbox.core.catalog import load
 from sandbox.core.scenario import Scenario
@@ -137,6 +138,7 @@ SETS: dict[str, tuple[tuple[str, ...], list[tuple[int, float]]]] = {
     "write-held29": (tuple(SET29_SHAPES), [(3, 0.06), (12, 0.06), (16, 0.15), (32, 0.08)]),
     "write-held30": (tuple(SET30_SHAPES), [(3, 0.08), (12, 0.08), (16, 0.15), (32, 0.06)]),
     "write-held31": (tuple(SET31_SHAPES), [(3, 0.06), (12, 0.15), (16, 0.08), (32, 0.08)]),
+    "write-held32": (tuple(SET32_SHAPES), [(3, 0.08), (12, 0.06), (16, 0.08), (32, 0.15)]),
 }  # fmt: skip
 
 
