@@ -5,7 +5,8 @@ Gradient ascent (agents/polish.py) only slides each disk along the boundary it h
 piled several disks in one place keeps them there once the ascent has settled: 16 UAVs of r 0.15 on a G end
 with three or four disks over the G's bar and the arc between its other disks left uncovered. A swarm at a
 local maximum of the covered area ``A`` moves out of it only by a jump. Here, while the swarm is polished,
-at every :data:`CHECK`-th step the net gain of moving one disk ``i`` to a point ``c`` is estimated on a grid of the target:
+at every :data:`CHECK`-th step the net gain of moving one disk ``i`` to a point ``c`` is estimated on a grid
+of the target:
 
     gain(i, c) = mu((T \\ U_{j != i} D_j) & D(c)) - mu(own_i),    own_i = (T & D_i) \\ U_{j != i} D_j
 

@@ -1,4 +1,5 @@
-"""``learned-relocate``: ``learned-fill`` whose polish also jumps one disk out of a local maximum (agents/relocate.py)."""
+"""``learned-relocate``: ``learned-fill`` whose polish also jumps one disk out of a local maximum
+(agents/relocate.py)."""
 
 import numpy as np
 import shapely
