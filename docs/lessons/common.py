@@ -41,3 +41,20 @@ def report_finals(runs, policies):
         m = sb.metrics()
         share = m["connected_coverage"] / coverage_limit(sb.env.scenario, int(m["alive"]))
         print(f"{p}: final connected coverage {100 * m['connected_coverage']:.1f}%, {100 * share:.1f}% of the limit")
+
+
+def fly_on_a_shape(stem, policies, seed, name, title, steps=150, **shape):
+    """Two policies side by side on held-out set 3's cell with its target, swarm and comm range replaced by
+    ``shape``: writes ``STEM.gif`` and ``STEM.png`` (connected coverage as a share of the limit, which stays
+    put: no UAV is lost or added) and prints the finals."""
+    from agents.evaluate import coverage_limit
+    from sandbox.plots import series_plot
+    from sandbox.viewer.media import panel_frames
+
+    runs = [session("holdout3-n8-r010-h", p, seed, name=name, **shape) for p in policies]
+    half = (SIZE[0] // 2, SIZE[1] // 2)
+    save_gif(f"{stem}.gif", list(panel_frames(runs, policies, steps, half, progress=False)), fps=10.0)
+    limit = coverage_limit(runs[0].env.scenario, shape["count"])
+    series = {p: [m["connected_coverage"] / limit for m in sb.history] for p, sb in zip(policies, runs, strict=True)}
+    series_plot(HERE / f"{stem}.png", series, ylabel="connected coverage (% of the limit)", title=title)
+    report_finals(runs, policies)

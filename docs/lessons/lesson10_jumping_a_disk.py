@@ -16,7 +16,7 @@ same start.
     python docs/lessons/lesson10_jumping_a_disk.py
 """
 
-from common import HERE, SIZE, report_finals, save_gif, session
+from common import fly_on_a_shape
 
 POLICIES = ("learned-fill", "learned-relocate")
 HEXAGON = ((0.425, -0.736), (-0.425, -0.736), (-0.85, 0.0), (-0.425, 0.736), (0.425, 0.736), (0.85, 0.0))
@@ -26,20 +26,11 @@ SEED = 0
 
 
 def main() -> None:
-    from agents.evaluate import coverage_limit
-    from sandbox.plots import series_plot
-    from sandbox.viewer.media import panel_frames
-
     shape = {"target": HEXAGON, "holes": (HOLE,), "count": 16, "coverage_radius": 0.15, "comm_range": 0.5}
-    runs = [session("holdout3-n8-r010-h", p, SEED, name="16 UAVs on a hexagonal frame", **shape) for p in POLICIES]
-    half = (SIZE[0] // 2, SIZE[1] // 2)
-    frames = list(panel_frames(runs, POLICIES, STEPS, half, progress=False))
-    save_gif("lesson10-jumping-a-disk.gif", frames, fps=10.0)
-    limit = coverage_limit(runs[0].env.scenario, 16)  # no UAV is lost or added: the limit stays
-    series = {p: [m["connected_coverage"] / limit for m in sb.history] for p, sb in zip(POLICIES, runs, strict=True)}
     title = f"16 UAVs of r 0.15 on a hexagonal frame, seed {SEED}"
-    series_plot(HERE / "lesson10-jumping-a-disk.png", series, ylabel="connected coverage (% of the limit)", title=title)
-    report_finals(runs, POLICIES)
+    fly_on_a_shape(
+        "lesson10-jumping-a-disk", POLICIES, SEED, "16 UAVs on a hexagonal frame", title, steps=STEPS, **shape
+    )
 
 
 if __name__ == "__main__":
