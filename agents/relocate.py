@@ -29,6 +29,7 @@ import shapely
 
 from sandbox.core.env import CoverageEnv
 from sandbox.core.graph import comm_graph
+from sandbox.core.observation import spaced_grid
 
 from .links import LinkKeptPolicy
 from .polish import FilledPolicy
@@ -61,11 +62,8 @@ MOVERS = 4
 def target_grid(target: shapely.Geometry, radius: float) -> tuple[np.ndarray, float]:
     """Points of a square grid on ``target`` (m, 2), spacing ``SPACING * radius`` or wider so that there are
     about :data:`MAX_POINTS` of them at most, and the area each stands for."""
-    x0, y0, x1, y1 = target.bounds
     h = max(SPACING * radius, float(np.sqrt(target.area / MAX_POINTS)))
-    xs, ys = np.meshgrid(np.arange(x0 + h / 2, x1, h), np.arange(y0 + h / 2, y1, h))
-    keep = shapely.contains_xy(target, xs, ys)
-    return np.stack([xs[keep], ys[keep]], axis=1), h * h
+    return spaced_grid(target, h), h * h
 
 
 def best_jump(
@@ -81,23 +79,22 @@ def best_jump(
     if n < 2 or len(free) == 0:
         return None
     own = covers & (count == 1)[None, :]  # (n, m): the points only that disk covers
-    candidates = free[:: max(1, -(-len(free) // MAX_CANDIDATES))]
-    near = ((grid[candidates][:, None, :] - grid[None, free, :]) ** 2).sum(-1) <= radius * radius
-    gain_free = near.sum(1)  # uncovered points a disk at each candidate would cover
+    candidates = grid[free[:: max(1, -(-len(free) // MAX_CANDIDATES))]]
+    gain_free = (((candidates[:, None, :] - grid[None, free, :]) ** 2).sum(-1) <= radius * radius).sum(1)
+    in_reach = ((candidates[:, None, :] - pos[None]) ** 2).sum(-1) <= (REACH * comm_range) ** 2  # (c, n)
     best = None
     for i in np.argsort(own.sum(1), kind="stable")[:MOVERS].tolist():
-        others = np.delete(pos, i, axis=0)
-        if comm_graph(others, comm_range).count != 1:
+        if comm_graph(np.delete(pos, i, axis=0), comm_range).count != 1:
             continue  # a cut vertex: the others would split without it
-        reach = (((grid[candidates][:, None, :] - others[None]) ** 2).sum(-1) <= (REACH * comm_range) ** 2).any(1)
+        reach = np.delete(in_reach, i, axis=1).any(1)  # within reach of one of the others
         if not reach.any():
             continue
         mine = grid[own[i]]
-        back = (((grid[candidates][:, None, :] - mine[None]) ** 2).sum(-1) <= radius * radius).sum(1)
+        back = (((candidates[:, None, :] - mine[None]) ** 2).sum(-1) <= radius * radius).sum(1)
         net = np.where(reach, gain_free + back, -1) - len(mine)
         k = int(np.argmax(net))
         if best is None or net[k] > best[2]:
-            best = (i, grid[candidates[k]], float(net[k]))
+            best = (i, candidates[k], float(net[k]))
     if best is None:
         return None
     return best[0], best[1], best[2] * cell
@@ -116,7 +113,7 @@ class RelocatedPolicy(FilledPolicy):
 
     def _restart(self) -> None:
         super()._restart()
-        self._mover, self._cool, self._grid = None, 0, None
+        self._mover, self._cool, self._grid, self._asked = None, 0, None, None
 
     def _one_swarm(self, env: CoverageEnv, metrics: dict[str, float]) -> bool:
         """One component, or two of which one is the mover alone (out of range while it flies)."""
@@ -140,11 +137,16 @@ class RelocatedPolicy(FilledPolicy):
         return jump is not None and jump[2] > WORTH * np.pi * env.scenario.coverage_radius**2
 
     def _jump(self, env: CoverageEnv, pos: np.ndarray) -> tuple[int, np.ndarray, float] | None:
-        """:func:`best_jump` for the live UAVs at ``pos``, on the target's grid (made again when it moves)."""
+        """:func:`best_jump` for the live UAVs at ``pos``, on the target's grid (made again when it moves); once
+        for the same positions: the stall test that starts the polish and the polish's first step ask at once."""
+        if self._asked is not None and self._asked[0] == env.t and np.array_equal(self._asked[1], pos):
+            return self._asked[2]
         s = env.scenario
         if self._grid is None or self._grid[0] is not env.target:
             self._grid = (env.target, *target_grid(env.target, s.coverage_radius))
-        return best_jump(pos, s.coverage_radius, s.comm_range, self._grid[1], self._grid[2])
+        jump = best_jump(pos, s.coverage_radius, s.comm_range, self._grid[1], self._grid[2])
+        self._asked = (env.t, pos.copy(), jump)
+        return jump
 
     def _ascent(self, env: CoverageEnv, pos: np.ndarray, exposed: np.ndarray) -> np.ndarray:
         """The fill's goal; the mover's is its destination; and every :data:`CHECK`-th step out of a jump's

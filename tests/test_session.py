@@ -124,7 +124,10 @@ def test_a_session_flies_what_eval_flies_on_the_same_seed():
         positions.append(env.world.positions().copy())
         coverage.append(env.metrics()["connected_coverage"])
     sb = Session(scenario, policy=lambda e: make_policy(name, e, seed=seed), seed=seed)
-    flown = [sb.env.world.positions().copy()] + [(sb.step(), sb.env.world.positions().copy())[1] for _ in range(60)]
+    flown = [sb.env.world.positions().copy()]
+    for _ in range(scenario.max_steps):
+        sb.step()
+        flown.append(sb.env.world.positions().copy())
     assert sb.metrics()["alive"] == 10
     assert all(np.array_equal(a, b) for a, b in zip(positions, flown, strict=True))
     assert np.array_equal(coverage, [m["connected_coverage"] for m in sb.history])

@@ -239,8 +239,13 @@ def build_observations(
 
 def grid_points(target: shapely.Geometry, count: int) -> np.ndarray:
     """(P, 2) points of a regular grid inside ``target``, about ``count`` of them (each stands for area / P)."""
+    return spaced_grid(target, math.sqrt(target.area / count))
+
+
+def spaced_grid(target: shapely.Geometry, step: float) -> np.ndarray:
+    """(P, 2) points of a square grid of spacing ``step`` inside ``target``, row by row from its south-west
+    corner (each stands for ``step ** 2``)."""
     xmin, ymin, xmax, ymax = target.bounds
-    step = math.sqrt(target.area / count)
     xs, ys = np.meshgrid(np.arange(xmin + step / 2, xmax, step), np.arange(ymin + step / 2, ymax, step))
     pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
     return pts[shapely.contains_xy(target, pts[:, 0], pts[:, 1])]
